@@ -1,0 +1,156 @@
+//! Per-polygon geometry at one frame: area vector, area, dorsal normal and
+//! area-weighted centroid (physics.md, "Per face, per frame").
+
+use glam::DVec3;
+
+/// Area below which a face is treated as degenerate (m^2): 1e-18 m^2 is a
+/// square a nanometre on a side.
+pub const DEGENERATE_AREA: f64 = 1e-18;
+
+/// The geometry of one polygon at one frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolygonGeometry {
+    /// Area vector `a = 1/2 sum p_j x p_(j+1)` (m^2, analysis frame). Its
+    /// direction is the dorsal normal.
+    pub area_vector: DVec3,
+    /// Area-weighted centroid (m, analysis frame).
+    pub centroid: DVec3,
+}
+
+impl PolygonGeometry {
+    /// Area `|a|` (m^2).
+    #[must_use]
+    pub fn area(&self) -> f64 {
+        self.area_vector.length()
+    }
+
+    /// Unit dorsal normal `a/|a|`, or zero for a degenerate polygon.
+    #[must_use]
+    pub fn normal(&self) -> DVec3 {
+        let a = self.area();
+        if a > DEGENERATE_AREA {
+            self.area_vector / a
+        } else {
+            DVec3::ZERO
+        }
+    }
+}
+
+/// Geometry of the polygon whose vertices are `positions[i]` for `i` in
+/// `face`, by Newell's method (exact for planar polygons; for non-planar ones
+/// the vector area of the closed loop). The centroid is the area-weighted
+/// mean of the centroids of a fan of triangles from the first vertex,
+/// weighted by their area projected on the polygon's normal, which is exact
+/// for planar polygons.
+#[must_use]
+#[inline]
+pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
+    match face.len() {
+        3 => {
+            let (p0, p1, p2) = (
+                positions[face[0] as usize],
+                positions[face[1] as usize],
+                positions[face[2] as usize],
+            );
+            PolygonGeometry {
+                area_vector: 0.5 * (p1 - p0).cross(p2 - p0),
+                centroid: (p0 + p1 + p2) / 3.0,
+            }
+        }
+        4 => {
+            let (p0, p1, p2, p3) = (
+                positions[face[0] as usize],
+                positions[face[1] as usize],
+                positions[face[2] as usize],
+                positions[face[3] as usize],
+            );
+            let area_vector = 0.5 * (p2 - p0).cross(p3 - p1);
+            let a1 = (p1 - p0).cross(p2 - p0);
+            let a2 = (p2 - p0).cross(p3 - p0);
+            let w1 = a1.dot(area_vector);
+            let w2 = a2.dot(area_vector);
+            let c1 = (p0 + p1 + p2) / 3.0;
+            let c2 = (p0 + p2 + p3) / 3.0;
+            let w = w1 + w2;
+            let centroid = if w.abs() > 0.0 {
+                (c1 * w1 + c2 * w2) / w
+            } else {
+                (p0 + p1 + p2 + p3) * 0.25
+            };
+            PolygonGeometry {
+                area_vector,
+                centroid,
+            }
+        }
+        _ => general(positions, face),
+    }
+}
+
+fn general(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
+    let n = face.len();
+    let mut area_vector = DVec3::ZERO;
+    for j in 0..n {
+        let p = positions[face[j] as usize];
+        let q = positions[face[(j + 1) % n] as usize];
+        area_vector += p.cross(q);
+    }
+    area_vector *= 0.5;
+    let p0 = positions[face[0] as usize];
+    let mut weighted = DVec3::ZERO;
+    let mut total = 0.0;
+    for j in 1..n - 1 {
+        let p1 = positions[face[j] as usize];
+        let p2 = positions[face[j + 1] as usize];
+        let w = (p1 - p0).cross(p2 - p0).dot(area_vector);
+        weighted += (p0 + p1 + p2) / 3.0 * w;
+        total += w;
+    }
+    let centroid = if total.abs() > 0.0 {
+        weighted / total
+    } else {
+        face.iter().map(|&i| positions[i as usize]).sum::<DVec3>() / n as f64
+    };
+    PolygonGeometry {
+        area_vector,
+        centroid,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unit_square_counter_clockwise_points_up_z() {
+        let p = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        ];
+        let g = polygon(&p, &[0, 1, 2, 3]);
+        assert!((g.area_vector - DVec3::Z).length() < 1e-15);
+        assert!((g.centroid - DVec3::new(0.5, 0.5, 0.0)).length() < 1e-15);
+        let g5 = general(&p, &[0, 1, 2, 3]);
+        assert!((g5.area_vector - g.area_vector).length() < 1e-15);
+        assert!((g5.centroid - g.centroid).length() < 1e-15);
+    }
+
+    #[test]
+    fn l_shaped_hexagon_centroid_is_area_weighted() {
+        // L shape: 2x1 bar plus 1x1 square on top of its left half.
+        let p = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(2.0, 1.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(1.0, 2.0, 0.0),
+            DVec3::new(0.0, 2.0, 0.0),
+        ];
+        let g = polygon(&p, &[0, 1, 2, 3, 4, 5]);
+        assert!((g.area() - 3.0).abs() < 1e-14);
+        // Centroid: (2*(1,0.5) + 1*(0.5,1.5)) / 3.
+        let want = DVec3::new(2.5 / 3.0, 2.5 / 3.0, 0.0);
+        assert!((g.centroid - want).length() < 1e-14, "{:?}", g.centroid);
+    }
+}

@@ -1,0 +1,48 @@
+//! # wingbeat-core
+//!
+//! The quasi-steady blade-element model of D. M. Kaplan, *The Aerodynamics of
+//! Bird Flight* (Cornell), Chapter 5, applied to every polygon of an animated
+//! wing mesh, with the corrections of `shared/docs/physics.md`.
+//!
+//! The data flows through these modules, in order:
+//! - [`mesh`]: an animated mesh (fixed polygon topology, one position array per
+//!   frame, uniform frame interval) and the [`FrameSource`] trait for meshes
+//!   that are posed on demand.
+//! - [`geometry`]: per-polygon area vector, area, dorsal normal and centroid.
+//! - [`kinematics`]: finite differences in time (central, periodic wrap, or
+//!   one-sided at clip ends) and the blade-element frame of a face.
+//! - [`coefficients`]: lift and drag coefficient curves.
+//! - [`model`]: the force model (terms, presets, element-size rule).
+//! - [`solver`]: the blocked, parallel evaluation of every face at every frame.
+//! - [`analysis`]: the typed result: per-frame totals, impulse, both wings,
+//!   lift ratio, power, per-term shares, dimensionless numbers.
+//!
+//! Conventions (physics.md): SI units and radians everywhere; axes x forward,
+//! y up, z to the side, the analysed (right) wing on +z; the right-hand
+//! normal of a polygon points to the dorsal side.
+//!
+//! This crate does no file I/O: readers and writers live in `wingbeat-formats`.
+#![warn(missing_docs)]
+
+pub mod analysis;
+pub mod coefficients;
+pub mod dimensionless;
+mod error;
+pub mod geometry;
+pub mod kinematics;
+pub mod mesh;
+pub mod model;
+pub mod solver;
+mod strip;
+pub mod synthetic;
+
+pub use analysis::{
+    both_wings, Analysis, FrameTotals, PerFaceFields, Term, TermVectors, Warnings, Weight,
+};
+pub use coefficients::{CoefficientModel, CoefficientTable, FitCoefficients};
+pub use dimensionless::{Dimensionless, DimensionlessInputs};
+pub use error::CoreError;
+pub use glam::DVec3;
+pub use mesh::{AnimatedMesh, FaceGroup, FrameSource, Timing, Topology};
+pub use model::{AddedMassForm, Air, ElementRule, ForceModel, Preset, Terms};
+pub use solver::{analyze, analyze_with, FaceMask, SolveOptions};

@@ -1,0 +1,373 @@
+//! Animated meshes: a fixed topology of polygons, one position array per
+//! frame, and a uniform frame interval.
+//!
+//! Positions are in metres, in the analysis frame (x forward, y up, z side;
+//! see physics.md). A mesh is either in the lab frame (the bird's forward
+//! motion is in the positions) or in the body frame (posed about the
+//! shoulder); for the body frame the flight velocity is added to every face's
+//! velocity by the model (see [`crate::Air`]).
+
+use std::borrow::Cow;
+
+use glam::DVec3;
+
+use crate::error::CoreError;
+
+/// A named set of faces: a feather, a panel, an OBJ group.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FaceGroup {
+    /// The group's name (as in the source file, e.g. `primary_9`).
+    pub name: String,
+    /// Indices of the faces that belong to it, ascending.
+    pub faces: Vec<u32>,
+}
+
+/// The fixed connectivity of a wing mesh: polygons of any size (three or more
+/// vertices) over a vertex array, and named face groups.
+///
+/// Winding: the right-hand normal of each polygon points to the dorsal
+/// (upper) side of the wing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Topology {
+    vertex_count: usize,
+    /// `offsets[i]..offsets[i+1]` indexes `indices` for face `i`.
+    offsets: Vec<u32>,
+    indices: Vec<u32>,
+    face_group: Vec<u32>,
+    groups: Vec<FaceGroup>,
+}
+
+impl Topology {
+    /// Builds a topology from polygons (lists of 0-based vertex indices).
+    ///
+    /// Every face is put in one group named `wing`.
+    pub fn new(vertex_count: usize, polygons: &[Vec<u32>]) -> Result<Self, CoreError> {
+        let groups = vec![("wing".to_string(), (0..polygons.len() as u32).collect())];
+        Self::with_groups(vertex_count, polygons, groups)
+    }
+
+    /// Builds a topology with named groups. A face not listed in any group is
+    /// put in a group named `ungrouped`; a face listed twice stays in the first.
+    pub fn with_groups(
+        vertex_count: usize,
+        polygons: &[Vec<u32>],
+        groups: Vec<(String, Vec<u32>)>,
+    ) -> Result<Self, CoreError> {
+        if polygons.is_empty() {
+            return Err(CoreError::NoFaces);
+        }
+        let mut offsets = Vec::with_capacity(polygons.len() + 1);
+        let mut indices = Vec::new();
+        offsets.push(0u32);
+        for (face, poly) in polygons.iter().enumerate() {
+            if poly.len() < 3 {
+                return Err(CoreError::FaceTooSmall {
+                    face,
+                    count: poly.len(),
+                });
+            }
+            for &v in poly {
+                if v as usize >= vertex_count {
+                    return Err(CoreError::VertexOutOfRange {
+                        face,
+                        vertex: v as usize,
+                        vertex_count,
+                    });
+                }
+            }
+            indices.extend_from_slice(poly);
+            offsets.push(indices.len() as u32);
+        }
+        let unassigned = u32::MAX;
+        let mut face_group = vec![unassigned; polygons.len()];
+        let mut out_groups: Vec<FaceGroup> = Vec::new();
+        for (name, faces) in groups {
+            let gi = out_groups.len() as u32;
+            let mut kept = Vec::new();
+            for f in faces {
+                let fi = f as usize;
+                if fi >= polygons.len() {
+                    return Err(CoreError::param(
+                        "groups",
+                        format!(
+                            "group `{name}` lists face {f}, but there are {} faces",
+                            polygons.len()
+                        ),
+                    ));
+                }
+                if face_group[fi] == unassigned {
+                    face_group[fi] = gi;
+                    kept.push(f);
+                }
+            }
+            kept.sort_unstable();
+            out_groups.push(FaceGroup { name, faces: kept });
+        }
+        let rest: Vec<u32> = (0..polygons.len() as u32)
+            .filter(|&f| face_group[f as usize] == unassigned)
+            .collect();
+        if !rest.is_empty() {
+            let gi = out_groups.len() as u32;
+            for &f in &rest {
+                face_group[f as usize] = gi;
+            }
+            out_groups.push(FaceGroup {
+                name: "ungrouped".into(),
+                faces: rest,
+            });
+        }
+        out_groups.retain(|g| !g.faces.is_empty());
+        // Re-number after dropping empty groups.
+        for (gi, g) in out_groups.iter().enumerate() {
+            for &f in &g.faces {
+                face_group[f as usize] = gi as u32;
+            }
+        }
+        Ok(Topology {
+            vertex_count,
+            offsets,
+            indices,
+            face_group,
+            groups: out_groups,
+        })
+    }
+
+    /// Number of vertices every frame must have.
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        self.vertex_count
+    }
+
+    /// Number of polygons.
+    #[must_use]
+    pub fn face_count(&self) -> usize {
+        self.offsets.len() - 1
+    }
+
+    /// The vertex indices of face `i`.
+    #[must_use]
+    pub fn face(&self, i: usize) -> &[u32] {
+        &self.indices[self.offsets[i] as usize..self.offsets[i + 1] as usize]
+    }
+
+    /// Iterator over all faces' vertex index lists.
+    pub fn faces(&self) -> impl Iterator<Item = &[u32]> + '_ {
+        (0..self.face_count()).map(move |i| self.face(i))
+    }
+
+    /// The named face groups.
+    #[must_use]
+    pub fn groups(&self) -> &[FaceGroup] {
+        &self.groups
+    }
+
+    /// The index (into [`Topology::groups`]) of the group face `i` belongs to.
+    #[must_use]
+    pub fn group_of(&self, face: usize) -> usize {
+        self.face_group[face] as usize
+    }
+
+    /// The same topology with every polygon's winding reversed, which flips
+    /// every normal (dorsal becomes ventral).
+    #[must_use]
+    pub fn flipped(&self) -> Topology {
+        let mut t = self.clone();
+        for i in 0..self.face_count() {
+            let (a, b) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+            t.indices[a..b].reverse();
+        }
+        t
+    }
+}
+
+/// The time base of an animation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    /// Interval between frames (s). Must be positive and finite.
+    pub dt: f64,
+    /// `true`: the N frames span exactly one period `T = N dt` (frame N would
+    /// equal frame 0) and differences wrap around. `false`: an open clip,
+    /// differentiated one-sidedly at its ends, spanning `(N-1) dt`.
+    pub periodic: bool,
+}
+
+impl Timing {
+    /// Checks that `dt` is a positive finite number.
+    pub fn validate(&self) -> Result<(), CoreError> {
+        if self.dt.is_finite() && self.dt > 0.0 {
+            Ok(())
+        } else {
+            Err(CoreError::BadInterval(self.dt))
+        }
+    }
+
+    /// The duration (s) the clip represents: `N dt` if periodic, else `(N-1) dt`.
+    #[must_use]
+    pub fn duration(&self, frames: usize) -> f64 {
+        if self.periodic {
+            frames as f64 * self.dt
+        } else {
+            frames.saturating_sub(1) as f64 * self.dt
+        }
+    }
+}
+
+/// Anything that can give the vertex positions (m, analysis frame) of frame
+/// `k` on demand: an in-memory [`AnimatedMesh`], or a rig posed as a function
+/// of time.
+pub trait FrameSource: Sync {
+    /// Number of frames.
+    fn frame_count(&self) -> usize;
+    /// Vertex positions (m) of frame `k` (`k < frame_count()`); the slice has
+    /// the topology's vertex count.
+    fn frame(&self, k: usize) -> Cow<'_, [DVec3]>;
+}
+
+/// A mesh with fixed topology and one position array per frame, all in
+/// memory.
+#[derive(Debug, Clone)]
+pub struct AnimatedMesh {
+    /// The polygons and groups.
+    pub topology: Topology,
+    /// `positions[k * V + v]`: position (m) of vertex `v` at frame `k`.
+    positions: Vec<DVec3>,
+    frames: usize,
+    /// The time base.
+    pub timing: Timing,
+}
+
+impl AnimatedMesh {
+    /// Builds an animated mesh, checking every frame's vertex count and that
+    /// every coordinate is finite, that there are at least three frames and
+    /// that the frame interval is positive.
+    pub fn new(
+        topology: Topology,
+        frames: Vec<Vec<DVec3>>,
+        timing: Timing,
+    ) -> Result<Self, CoreError> {
+        let v = topology.vertex_count();
+        for (k, f) in frames.iter().enumerate() {
+            if f.len() != v {
+                return Err(CoreError::FrameVertexCount {
+                    frame: k,
+                    got: f.len(),
+                    expected: v,
+                });
+            }
+        }
+        let n = frames.len();
+        let positions: Vec<DVec3> = frames.into_iter().flatten().collect();
+        Self::from_flat(topology, positions, n, timing)
+    }
+
+    /// Builds an animated mesh from a flat array `positions[k * V + v]`.
+    pub fn from_flat(
+        topology: Topology,
+        positions: Vec<DVec3>,
+        frames: usize,
+        timing: Timing,
+    ) -> Result<Self, CoreError> {
+        timing.validate()?;
+        let v = topology.vertex_count();
+        if positions.len() != frames * v {
+            return Err(CoreError::FrameVertexCount {
+                frame: positions.len() / v.max(1),
+                got: positions.len() % v.max(1),
+                expected: v,
+            });
+        }
+        if frames < 3 {
+            return Err(CoreError::TooFewFrames(frames));
+        }
+        for (i, p) in positions.iter().enumerate() {
+            for value in p.to_array() {
+                if !value.is_finite() {
+                    return Err(CoreError::NonFinite {
+                        frame: i / v,
+                        vertex: i % v,
+                        value,
+                    });
+                }
+            }
+        }
+        Ok(AnimatedMesh {
+            topology,
+            positions,
+            frames,
+            timing,
+        })
+    }
+
+    /// Number of frames.
+    #[must_use]
+    pub fn frame_count(&self) -> usize {
+        self.frames
+    }
+
+    /// Positions (m) of frame `k`.
+    #[must_use]
+    pub fn positions(&self, k: usize) -> &[DVec3] {
+        let v = self.topology.vertex_count();
+        &self.positions[k * v..(k + 1) * v]
+    }
+
+    /// Every frame's positions, flat: `[k * V + v]`.
+    #[must_use]
+    pub fn flat_positions(&self) -> &[DVec3] {
+        &self.positions
+    }
+
+    /// The same mesh with every vertex mapped by `f` (e.g. a rigid motion).
+    #[must_use]
+    pub fn map_positions(&self, f: impl Fn(DVec3) -> DVec3) -> AnimatedMesh {
+        AnimatedMesh {
+            topology: self.topology.clone(),
+            positions: self.positions.iter().map(|&p| f(p)).collect(),
+            frames: self.frames,
+            timing: self.timing,
+        }
+    }
+
+    /// The same mesh with its topology replaced (same vertex count).
+    pub fn with_topology(&self, topology: Topology) -> Result<AnimatedMesh, CoreError> {
+        if topology.vertex_count() != self.topology.vertex_count() {
+            return Err(CoreError::FrameVertexCount {
+                frame: 0,
+                got: self.topology.vertex_count(),
+                expected: topology.vertex_count(),
+            });
+        }
+        Ok(AnimatedMesh {
+            topology,
+            positions: self.positions.clone(),
+            frames: self.frames,
+            timing: self.timing,
+        })
+    }
+
+    /// The same periodic mesh started at frame `start` (frames rotated).
+    #[must_use]
+    pub fn rotated_start(&self, start: usize) -> AnimatedMesh {
+        let v = self.topology.vertex_count();
+        let mut positions = Vec::with_capacity(self.positions.len());
+        for k in 0..self.frames {
+            let src = (k + start) % self.frames;
+            positions.extend_from_slice(&self.positions[src * v..(src + 1) * v]);
+        }
+        AnimatedMesh {
+            topology: self.topology.clone(),
+            positions,
+            frames: self.frames,
+            timing: self.timing,
+        }
+    }
+}
+
+impl FrameSource for AnimatedMesh {
+    fn frame_count(&self) -> usize {
+        self.frames
+    }
+    fn frame(&self, k: usize) -> Cow<'_, [DVec3]> {
+        Cow::Borrowed(self.positions(k))
+    }
+}

@@ -1,0 +1,555 @@
+//! Evaluation of the force model on every face at every frame.
+//!
+//! Frames are processed in blocks (so a mesh posed on demand never needs all
+//! its frames in memory at once), each block with a halo of frames on either
+//! side for the finite differences. Within a block the faces are split into
+//! fixed chunks evaluated in parallel; each chunk sums its faces in order and
+//! the chunks' sums are added in chunk order, so the result does not depend
+//! on the number of threads: parallel equals serial, bit for bit.
+
+use std::borrow::Cow;
+use std::f64::consts::FRAC_PI_4;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::analysis::{Analysis, FrameTotals, PerFaceFields, TermVectors, Warnings};
+use crate::error::CoreError;
+use crate::geometry::{self, DEGENERATE_AREA};
+use crate::kinematics::{BladeElement, Stencil};
+use crate::mesh::{AnimatedMesh, FrameSource, Timing, Topology};
+use crate::model::{ElementRule, ForceModel, Preset};
+use crate::strip::{self, Adjacency};
+
+/// Frames per block.
+const BLOCK: usize = 64;
+/// Halo frames on each side of a block: velocities need +-1, accelerations
+/// and angle-of-attack rates +-2, one-sided ends up to 3.
+const HALO: usize = 3;
+/// Faces per parallel work item (fixed, so the summation order is fixed).
+const CHUNK: usize = 512;
+
+/// Which faces count at which frame (e.g. not occluded by another feather).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FaceMask {
+    frames: usize,
+    faces: usize,
+    bits: Vec<u64>,
+}
+
+impl FaceMask {
+    /// A mask of `frames x faces` with every entry set to `counted`.
+    #[must_use]
+    pub fn new(frames: usize, faces: usize, counted: bool) -> Self {
+        let words = (frames * faces).div_ceil(64);
+        FaceMask {
+            frames,
+            faces,
+            bits: vec![if counted { u64::MAX } else { 0 }; words],
+        }
+    }
+    /// Whether face `f` counts at frame `k`.
+    #[must_use]
+    #[inline]
+    pub fn get(&self, k: usize, f: usize) -> bool {
+        let i = k * self.faces + f;
+        self.bits[i / 64] >> (i % 64) & 1 == 1
+    }
+    /// Sets whether face `f` counts at frame `k`.
+    pub fn set(&mut self, k: usize, f: usize, counted: bool) {
+        let i = k * self.faces + f;
+        if counted {
+            self.bits[i / 64] |= 1 << (i % 64);
+        } else {
+            self.bits[i / 64] &= !(1 << (i % 64));
+        }
+    }
+    /// Number of frames.
+    #[must_use]
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+    /// Number of faces.
+    #[must_use]
+    pub fn faces(&self) -> usize {
+        self.faces
+    }
+}
+
+/// What to compute.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SolveOptions {
+    /// The force model.
+    pub model: ForceModel,
+    /// Flight velocity `V` (m/s, analysis frame), added to every face's
+    /// velocity: `U = dC/dt + V`. Zero for a lab-frame mesh (the forward
+    /// motion is in the positions) or for hovering.
+    pub flight_velocity: DVec3,
+    /// Keep per-face, per-frame fields in the result (memory: about 120
+    /// bytes per face-frame).
+    pub per_face: bool,
+}
+
+/// Analyses an in-memory animated mesh.
+pub fn analyze(mesh: &AnimatedMesh, options: &SolveOptions) -> Result<Analysis, CoreError> {
+    analyze_with(&mesh.topology, mesh, mesh.timing, options, None)
+}
+
+/// Analyses any frame source, optionally counting only the faces `mask` marks.
+pub fn analyze_with(
+    topology: &Topology,
+    source: &dyn FrameSource,
+    timing: Timing,
+    options: &SolveOptions,
+    mask: Option<&FaceMask>,
+) -> Result<Analysis, CoreError> {
+    timing.validate()?;
+    options.model.validate()?;
+    let n = source.frame_count();
+    if n < 3 {
+        return Err(CoreError::TooFewFrames(n));
+    }
+    let v = options.flight_velocity;
+    if !v.is_finite() {
+        return Err(CoreError::param(
+            "flight-velocity",
+            format!("must be three finite numbers (m/s), got {v:?}"),
+        ));
+    }
+    let nf = topology.face_count();
+    if let Some(m) = mask {
+        if m.frames != n || m.faces != nf {
+            return Err(CoreError::MaskShape {
+                got_frames: m.frames,
+                got_faces: m.faces,
+                frames: n,
+                faces: nf,
+            });
+        }
+    }
+    let adjacency = (options.model.element == ElementRule::Strip).then(|| Adjacency::new(topology));
+    let ctx = Context {
+        topology,
+        timing,
+        options,
+        mask,
+        adjacency: adjacency.as_ref(),
+    };
+    let mut totals = vec![Accum::default(); n];
+    let mut per_face = options.per_face.then(|| PerFaceFields::zeroed(n, nf));
+    let chunks = nf.div_ceil(CHUNK);
+    for b0 in (0..n).step_by(BLOCK) {
+        let b1 = (b0 + BLOCK).min(n);
+        let window = Window::new(b0, b1, n, timing.periodic);
+        let frames = load_frames(source, &window, topology.vertex_count())?;
+        let results: Vec<ChunkResult> = (0..chunks)
+            .into_par_iter()
+            .map(|c| ctx.chunk(c * CHUNK..((c + 1) * CHUNK).min(nf), &window, &frames))
+            .collect();
+        for (c, r) in results.into_iter().enumerate() {
+            for (i, a) in r.frames.iter().enumerate() {
+                totals[b0 + i].add(a);
+            }
+            if let Some(pf) = per_face.as_mut() {
+                let f0 = c * CHUNK;
+                for (j, rec) in r.faces.iter().enumerate() {
+                    let (fl, kl) = (j / (b1 - b0), j % (b1 - b0));
+                    pf.store(b0 + kl, f0 + fl, rec);
+                }
+            }
+        }
+    }
+    Ok(build_analysis(totals, timing, nf, v, per_face))
+}
+
+/// The frames a block reads, in unwrapped frame numbers `start..start+len`.
+struct Window {
+    start: isize,
+    len: usize,
+    /// Local index of the first output frame.
+    lo: usize,
+    /// Local index past the last output frame.
+    hi: usize,
+    frames: usize,
+    periodic: bool,
+}
+
+impl Window {
+    fn new(b0: usize, b1: usize, n: usize, periodic: bool) -> Window {
+        let (start, end) = if periodic {
+            (b0 as isize - HALO as isize, (b1 + HALO) as isize)
+        } else {
+            (
+                b0.saturating_sub(HALO) as isize,
+                (b1 + HALO).min(n) as isize,
+            )
+        };
+        Window {
+            start,
+            len: (end - start) as usize,
+            lo: (b0 as isize - start) as usize,
+            hi: (b1 as isize - start) as usize,
+            frames: n,
+            periodic,
+        }
+    }
+    /// The frame number (0..n) of local index `l`.
+    fn frame(&self, l: usize) -> usize {
+        (self.start + l as isize).rem_euclid(self.frames as isize) as usize
+    }
+    /// The difference stencil at local index `l`.
+    fn stencil(&self, l: usize) -> Stencil {
+        Stencil::at(self.frame(l), self.frames, self.periodic)
+    }
+}
+
+fn load_frames<'a>(
+    source: &'a dyn FrameSource,
+    window: &Window,
+    vertices: usize,
+) -> Result<Vec<Cow<'a, [DVec3]>>, CoreError> {
+    (0..window.len)
+        .map(|l| {
+            let k = window.frame(l);
+            let f = source.frame(k);
+            if f.len() != vertices {
+                return Err(CoreError::FrameVertexCount {
+                    frame: k,
+                    got: f.len(),
+                    expected: vertices,
+                });
+            }
+            if let Some((vi, p)) = f.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+                let value = p
+                    .to_array()
+                    .into_iter()
+                    .find(|x| !x.is_finite())
+                    .unwrap_or(f64::NAN);
+                return Err(CoreError::NonFinite {
+                    frame: k,
+                    vertex: vi,
+                    value,
+                });
+            }
+            Ok(f)
+        })
+        .collect()
+}
+
+/// Per-frame sums over faces.
+#[derive(Debug, Clone, Copy, Default)]
+struct Accum {
+    forces: TermVectors,
+    area: f64,
+    alpha_area: f64,
+    speed_area: f64,
+    moving_area: f64,
+    power: f64,
+    all_area: f64,
+    vertical_area: f64,
+    ventral_area: f64,
+    counted: u32,
+    zero_area: u32,
+    at_rest: u32,
+    occluded: u32,
+    strip_fallback: u32,
+}
+
+impl Accum {
+    fn add(&mut self, o: &Accum) {
+        self.forces.lift += o.forces.lift;
+        self.forces.drag += o.forces.drag;
+        self.forces.added_mass += o.forces.added_mass;
+        self.forces.rotational += o.forces.rotational;
+        self.area += o.area;
+        self.alpha_area += o.alpha_area;
+        self.speed_area += o.speed_area;
+        self.moving_area += o.moving_area;
+        self.power += o.power;
+        self.all_area += o.all_area;
+        self.vertical_area += o.vertical_area;
+        self.ventral_area += o.ventral_area;
+        self.counted += o.counted;
+        self.zero_area += o.zero_area;
+        self.at_rest += o.at_rest;
+        self.occluded += o.occluded;
+        self.strip_fallback += o.strip_fallback;
+    }
+}
+
+/// One face at one frame, as kept for per-face output.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct FaceRecord {
+    pub area: f64,
+    pub alpha: f64,
+    pub speed: f64,
+    pub counted: bool,
+    pub forces: TermVectors,
+}
+
+struct ChunkResult {
+    frames: Vec<Accum>,
+    /// `[face_in_chunk * block_frames + frame_in_block]`, when per-face output is on.
+    faces: Vec<FaceRecord>,
+}
+
+struct Context<'a> {
+    topology: &'a Topology,
+    timing: Timing,
+    options: &'a SolveOptions,
+    mask: Option<&'a FaceMask>,
+    adjacency: Option<&'a Adjacency>,
+}
+
+/// Per-face time series over a window (scratch, reused across a chunk's faces).
+struct Series {
+    area: Vec<f64>,
+    normal: Vec<DVec3>,
+    centroid: Vec<DVec3>,
+    velocity: Vec<DVec3>,
+    alpha: Vec<f64>,
+    normal_speed: Vec<f64>,
+    element: Vec<Option<BladeElement>>,
+}
+
+impl Series {
+    fn new(len: usize) -> Series {
+        Series {
+            area: vec![0.0; len],
+            normal: vec![DVec3::ZERO; len],
+            centroid: vec![DVec3::ZERO; len],
+            velocity: vec![DVec3::ZERO; len],
+            alpha: vec![0.0; len],
+            normal_speed: vec![0.0; len],
+            element: vec![None; len],
+        }
+    }
+}
+
+impl Context<'_> {
+    fn chunk(
+        &self,
+        faces: std::ops::Range<usize>,
+        w: &Window,
+        frames: &[Cow<'_, [DVec3]>],
+    ) -> ChunkResult {
+        let out_len = w.hi - w.lo;
+        let mut acc = vec![Accum::default(); out_len];
+        let mut records = Vec::new();
+        if self.options.per_face {
+            records.reserve(faces.len() * out_len);
+        }
+        let mut s = Series::new(w.len);
+        for f in faces {
+            self.face_series(f, w, frames, &mut s);
+            for l in w.lo..w.hi {
+                let rec = self.face_forces(f, l, w, frames, &s, &mut acc[l - w.lo]);
+                if self.options.per_face {
+                    records.push(rec);
+                }
+            }
+        }
+        ChunkResult {
+            frames: acc,
+            faces: records,
+        }
+    }
+
+    /// Geometry, velocity and angle of attack of face `f` over the window.
+    fn face_series(&self, f: usize, w: &Window, frames: &[Cow<'_, [DVec3]>], s: &mut Series) {
+        let face = self.topology.face(f);
+        for (l, pos) in frames.iter().enumerate() {
+            let g = geometry::polygon(pos, face);
+            s.area[l] = g.area();
+            s.normal[l] = g.normal();
+            s.centroid[l] = g.centroid;
+        }
+        let inv_dt = 1.0 / self.timing.dt;
+        let v = self.options.flight_velocity;
+        for l in 0..w.len {
+            let st = w.stencil(l);
+            if !st.fits(l, w.len) {
+                continue;
+            }
+            let u = st.apply(&s.centroid, l) * inv_dt + v;
+            let n = s.normal[l];
+            let be = BladeElement::new(n, u);
+            s.velocity[l] = u;
+            s.normal_speed[l] = u.dot(n);
+            s.alpha[l] = be.map_or(0.0, |b| b.alpha);
+            s.element[l] = be;
+        }
+    }
+
+    /// The four terms on face `f` at local frame `l`, added to `acc`.
+    fn face_forces(
+        &self,
+        f: usize,
+        l: usize,
+        w: &Window,
+        frames: &[Cow<'_, [DVec3]>],
+        s: &Series,
+        acc: &mut Accum,
+    ) -> FaceRecord {
+        let model = &self.options.model;
+        let area = s.area[l];
+        let k = w.frame(l);
+        let mut rec = FaceRecord {
+            area,
+            ..FaceRecord::default()
+        };
+        if !(area > DEGENERATE_AREA) {
+            acc.zero_area += 1;
+            return rec;
+        }
+        let u = s.velocity[l];
+        let n = s.normal[l];
+        acc.all_area += area;
+        acc.vertical_area += area * (u.y - self.options.flight_velocity.y);
+        let counted = self.mask.is_none_or(|m| m.get(k, f));
+        rec.counted = counted;
+        if !counted {
+            acc.occluded += 1;
+            return rec;
+        }
+        let be = s.element[l];
+        let inv_dt = 1.0 / self.timing.dt;
+        let st = w.stencil(l);
+        let rho = model.air.density;
+        // Element size c^2 l (m^3).
+        let c2l = match (model.element, be) {
+            (ElementRule::Strip, Some(b)) if b.x_be != DVec3::ZERO => {
+                match strip::local_chord(
+                    &frames[l],
+                    self.topology,
+                    self.adjacency.expect("adjacency"),
+                    f,
+                    s.centroid[l],
+                    b.x_be,
+                ) {
+                    Some(c) => c * area,
+                    None => {
+                        acc.strip_fallback += 1;
+                        area * area.sqrt()
+                    }
+                }
+            }
+            (ElementRule::Strip, _) => {
+                acc.strip_fallback += 1;
+                area * area.sqrt()
+            }
+            (ElementRule::Square, _) => area * area.sqrt(),
+        };
+        let mut t = TermVectors::default();
+        let terms = model.terms;
+        if let Some(b) = be {
+            let q = 0.5 * rho * b.speed * b.speed * area;
+            let (cl, cd) = model
+                .coefficients
+                .eval_sc(b.alpha, b.sin_alpha, b.cos_alpha);
+            if terms.lift {
+                t.lift = b.y_v * (cl * q);
+            }
+            if terms.drag {
+                t.drag = b.x_v * (-cd * q);
+            }
+            let alpha_dot = st.apply(&s.alpha, l) * inv_dt;
+            if terms.rotational {
+                let mag = model.rotational_coefficient() * rho * b.speed * alpha_dot * c2l;
+                t.rotational = match model.preset {
+                    Preset::Thesis => b.y_v * mag,
+                    Preset::ThinPlate => n * mag,
+                };
+            }
+            if terms.added_mass && model.preset == Preset::Thesis {
+                let accel = st.apply(&s.velocity, l) * inv_dt;
+                let omega = st.rotation_rate(&s.normal, l, b.z_be, self.timing.dt);
+                t.added_mass = (b.x_be * (accel.length() * b.cos_alpha)
+                    - n * (omega * b.speed * b.cos_alpha))
+                    * (-FRAC_PI_4 * rho * c2l);
+            }
+            acc.alpha_area += area * b.alpha;
+            acc.moving_area += area;
+            rec.alpha = b.alpha;
+            rec.speed = b.speed;
+        } else {
+            acc.at_rest += 1;
+        }
+        if terms.added_mass && model.preset == Preset::ThinPlate {
+            let d_un = st.apply(&s.normal_speed, l) * inv_dt;
+            t.added_mass = n * (-FRAC_PI_4 * rho * c2l * d_un);
+        }
+        acc.forces.lift += t.lift;
+        acc.forces.drag += t.drag;
+        acc.forces.added_mass += t.added_mass;
+        acc.forces.rotational += t.rotational;
+        acc.area += area;
+        acc.speed_area += area * rec.speed;
+        acc.power -= t.total().dot(u);
+        if n.y < 0.0 {
+            acc.ventral_area += area;
+        }
+        acc.counted += 1;
+        rec.forces = t;
+        rec
+    }
+}
+
+fn build_analysis(
+    totals: Vec<Accum>,
+    timing: Timing,
+    faces: usize,
+    flight_velocity: DVec3,
+    per_face: Option<PerFaceFields>,
+) -> Analysis {
+    let mut warnings = Warnings::default();
+    let frames: Vec<FrameTotals> = totals
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            warnings.zero_area_face_frames += u64::from(a.zero_area);
+            warnings.rest_face_frames += u64::from(a.at_rest);
+            warnings.occluded_face_frames += u64::from(a.occluded);
+            warnings.strip_fallback_face_frames += u64::from(a.strip_fallback);
+            let vertical_velocity = if a.all_area > 0.0 {
+                a.vertical_area / a.all_area
+            } else {
+                0.0
+            };
+            FrameTotals {
+                frame: k,
+                time: k as f64 * timing.dt,
+                area: a.area,
+                mean_alpha: if a.moving_area > 0.0 {
+                    a.alpha_area / a.moving_area
+                } else {
+                    0.0
+                },
+                mean_speed: if a.area > 0.0 {
+                    a.speed_area / a.area
+                } else {
+                    0.0
+                },
+                forces: a.forces,
+                power: a.power,
+                vertical_velocity,
+                downstroke: vertical_velocity < 0.0,
+                counted_faces: a.counted as usize,
+            }
+        })
+        .collect();
+    // Orientation check at mid-downstroke: the frame where the wing moves
+    // down fastest.
+    if let Some((k, _)) = frames
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.vertical_velocity < 0.0)
+        .min_by(|a, b| a.1.vertical_velocity.total_cmp(&b.1.vertical_velocity))
+    {
+        let a = &totals[k];
+        if a.area > 0.0 && a.ventral_area > 0.5 * a.area {
+            warnings.ventral_mid_downstroke = Some((k, a.ventral_area / a.area));
+        }
+    }
+    Analysis::new(timing, faces, flight_velocity, frames, warnings, per_face)
+}

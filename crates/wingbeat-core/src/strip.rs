@@ -1,0 +1,180 @@
+//! The local chord of a connected surface through a point, along a
+//! direction: the element size of [`crate::ElementRule::Strip`].
+//!
+//! From the face's centroid a line is followed, in the surface, forwards and
+//! backwards along the flow direction `x_BE`, crossing from face to face over
+//! shared edges (within the face's group) until it leaves the surface at a
+//! boundary edge. The chord is the total length of the two walks. For a
+//! planar wing this is exactly the wing's chord through the point, whatever
+//! the mesh resolution.
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+
+use crate::mesh::Topology;
+
+const NONE: u32 = u32::MAX;
+
+/// Edge adjacency within groups: `neighbour[offset(face) + j]` is the face
+/// across edge `j` (from vertex `j` to vertex `j+1`) and that edge's index in
+/// the neighbour.
+#[derive(Debug, Clone)]
+pub(crate) struct Adjacency {
+    offsets: Vec<u32>,
+    across: Vec<(u32, u32)>,
+}
+
+impl Adjacency {
+    pub(crate) fn new(topology: &Topology) -> Adjacency {
+        let nf = topology.face_count();
+        let mut offsets = Vec::with_capacity(nf + 1);
+        offsets.push(0u32);
+        let mut edges: HashMap<(u32, u32, usize), Vec<(u32, u32)>> = HashMap::new();
+        for f in 0..nf {
+            let face = topology.face(f);
+            let g = topology.group_of(f);
+            for j in 0..face.len() {
+                let (a, b) = (face[j], face[(j + 1) % face.len()]);
+                edges
+                    .entry((a.min(b), a.max(b), g))
+                    .or_default()
+                    .push((f as u32, j as u32));
+            }
+            offsets.push(offsets[f] + face.len() as u32);
+        }
+        let mut across = vec![(NONE, NONE); offsets[nf] as usize];
+        for list in edges.values() {
+            // Only manifold edges (exactly two faces) connect.
+            if let [(f1, e1), (f2, e2)] = list[..] {
+                across[(offsets[f1 as usize] + e1) as usize] = (f2, e2);
+                across[(offsets[f2 as usize] + e2) as usize] = (f1, e1);
+            }
+        }
+        Adjacency { offsets, across }
+    }
+
+    fn neighbour(&self, face: usize, edge: usize) -> Option<(usize, usize)> {
+        let (f, e) = self.across[self.offsets[face] as usize + edge];
+        (f != NONE).then_some((f as usize, e as usize))
+    }
+}
+
+/// Length (m) of the walk from `start` (a point of `face`) along `dir`
+/// through the surface until a boundary.
+fn walk(
+    positions: &[DVec3],
+    topology: &Topology,
+    adjacency: &Adjacency,
+    face: usize,
+    start: DVec3,
+    dir: DVec3,
+) -> f64 {
+    let max_steps = topology.face_count() + 8;
+    let (mut f, mut p, mut d) = (face, start, dir);
+    let mut entry: Option<usize> = None;
+    let mut total = 0.0;
+    for _ in 0..max_steps {
+        let verts = topology.face(f);
+        let n = crate::geometry::polygon(positions, verts).normal();
+        if n == DVec3::ZERO {
+            break;
+        }
+        d = (d - d.dot(n) * n).normalize_or_zero();
+        if d == DVec3::ZERO {
+            break;
+        }
+        let e2 = n.cross(d);
+        let m = verts.len();
+        let mut best: Option<(f64, usize, DVec3)> = None;
+        for j in 0..m {
+            if Some(j) == entry {
+                continue;
+            }
+            let a = positions[verts[j] as usize];
+            let b = positions[verts[(j + 1) % m] as usize];
+            let (a2, b2) = ((a - p).dot(e2), (b - p).dot(e2));
+            if (a2 > 0.0 && b2 > 0.0) || (a2 < 0.0 && b2 < 0.0) || a2 == b2 {
+                continue;
+            }
+            let s = (a2 / (a2 - b2)).clamp(0.0, 1.0);
+            let hit = a + s * (b - a);
+            let t = (hit - p).dot(d);
+            let scale = (b - a).length();
+            if t > 1e-12 * scale.max(1e-12) && best.is_none_or(|(bt, _, _)| t < bt) {
+                best = Some((t, j, hit));
+            }
+        }
+        let Some((t, j, hit)) = best else { break };
+        total += t;
+        p = hit;
+        match adjacency.neighbour(f, j) {
+            Some((nf, ne)) => {
+                f = nf;
+                entry = Some(ne);
+            }
+            None => break,
+        }
+    }
+    total
+}
+
+/// The local chord (m) through `point` of `face` along `dir` (a unit vector
+/// in the face's plane), or `None` if the walk finds no extent.
+pub(crate) fn local_chord(
+    positions: &[DVec3],
+    topology: &Topology,
+    adjacency: &Adjacency,
+    face: usize,
+    point: DVec3,
+    dir: DVec3,
+) -> Option<f64> {
+    let c = walk(positions, topology, adjacency, face, point, dir)
+        + walk(positions, topology, adjacency, face, point, -dir);
+    (c.is_finite() && c > 0.0).then_some(c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A planar rectangle `chord x span` in the x-z plane split into `nc x ns` quads.
+    fn plate(chord: f64, span: f64, nc: usize, ns: usize) -> (Topology, Vec<DVec3>) {
+        let mut pos = Vec::new();
+        for j in 0..=ns {
+            for i in 0..=nc {
+                pos.push(DVec3::new(
+                    chord * i as f64 / nc as f64,
+                    0.0,
+                    span * j as f64 / ns as f64,
+                ));
+            }
+        }
+        let id = |i: usize, j: usize| (j * (nc + 1) + i) as u32;
+        let mut faces = Vec::new();
+        for j in 0..ns {
+            for i in 0..nc {
+                // Counter-clockwise seen from +y: normal +y.
+                faces.push(vec![id(i, j), id(i, j + 1), id(i + 1, j + 1), id(i + 1, j)]);
+            }
+        }
+        (Topology::new(pos.len(), &faces).unwrap(), pos)
+    }
+
+    #[test]
+    fn chord_of_a_rectangle_does_not_depend_on_resolution() {
+        for (nc, ns) in [(1, 1), (4, 3), (10, 7)] {
+            let (t, p) = plate(0.06, 0.16, nc, ns);
+            let adj = Adjacency::new(&t);
+            for f in [0, t.face_count() / 2, t.face_count() - 1] {
+                let c = crate::geometry::polygon(&p, t.face(f)).centroid;
+                let chord = local_chord(&p, &t, &adj, f, c, DVec3::X).unwrap();
+                assert!((chord - 0.06).abs() < 1e-12, "{nc}x{ns} face {f}: {chord}");
+                // Oblique direction: chord / cos(angle) while inside the span.
+                let dir = DVec3::new(1.0, 0.0, 0.1).normalize();
+                let oblique = local_chord(&p, &t, &adj, f, c, dir).unwrap();
+                assert!(oblique >= 0.06 - 1e-12);
+            }
+        }
+    }
+}

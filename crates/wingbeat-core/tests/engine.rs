@@ -1,0 +1,722 @@
+//! Physics tests of the core engine: analytic cases, invariants, refinement,
+//! the blocked solver against a plain reference, parallel against serial,
+//! and pinned regression values.
+
+use std::f64::consts::{PI, TAU};
+
+use wingbeat_core::geometry::polygon;
+use wingbeat_core::kinematics::{BladeElement, Stencil};
+use wingbeat_core::synthetic::{plate, FlappingWing};
+use wingbeat_core::*;
+
+fn close(a: f64, b: f64, rel: f64, what: &str) {
+    let scale = a.abs().max(b.abs()).max(1e-300);
+    assert!(
+        (a - b).abs() <= rel * scale,
+        "{what}: got {a:.12e}, expected {b:.12e} (relative difference {:.3e}, allowed {rel:.1e})",
+        (a - b).abs() / scale
+    );
+}
+
+fn close_vec(a: DVec3, b: DVec3, tol: f64, what: &str) {
+    assert!(
+        (a - b).length() <= tol,
+        "{what}: got {a:?}, expected {b:?} (|difference| {:.3e}, allowed {tol:.1e})",
+        (a - b).length()
+    );
+}
+
+fn options(preset: Preset, element: ElementRule, v: DVec3) -> SolveOptions {
+    SolveOptions {
+        model: ForceModel {
+            preset,
+            element,
+            ..ForceModel::default()
+        },
+        flight_velocity: v,
+        per_face: false,
+    }
+}
+
+/// A plate pitched nose-up by `alpha` about z, translating along +x at
+/// `speed` in the lab frame (an open clip).
+fn translating_plate(alpha: f64, speed: f64, nc: usize, ns: usize) -> AnimatedMesh {
+    let (topo, rest) = plate(0.06, 0.16, 0.0, nc, ns).unwrap();
+    let (s, c) = alpha.sin_cos();
+    let dt = 0.002;
+    let frames = (0..7)
+        .map(|k| {
+            rest.iter()
+                .map(|p| {
+                    DVec3::new(p.x * c - p.y * s, p.x * s + p.y * c, p.z)
+                        + DVec3::X * (speed * dt * k as f64)
+                })
+                .collect()
+        })
+        .collect();
+    AnimatedMesh::new(
+        topo,
+        frames,
+        Timing {
+            dt,
+            periodic: false,
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn translating_plate_gets_steady_lift_and_drag_exactly() {
+    let air = Air::default();
+    for deg in [5.0f64, 20.0, 45.0, 70.0, -15.0] {
+        let alpha = deg.to_radians();
+        let speed = 4.36;
+        let mesh = translating_plate(alpha, speed, 3, 4);
+        let r = analyze(
+            &mesh,
+            &options(Preset::Thesis, ElementRule::Square, DVec3::ZERO),
+        )
+        .unwrap();
+        let area = 0.06 * 0.16;
+        let q = 0.5 * air.density * speed * speed * area;
+        let (cl, cd) = CoefficientModel::thesis().eval(alpha);
+        for f in &r.frames {
+            close(f.forces.lift.y, cl * q, 1e-9, "lift");
+            close(f.forces.drag.x, -cd * q, 1e-9, "drag");
+            assert!(f.forces.lift.x.abs() < 1e-12 && f.forces.drag.y.abs() < 1e-12);
+            assert!(
+                f.forces.added_mass.length() < 1e-12,
+                "no acceleration, no added mass"
+            );
+            assert!(
+                f.forces.rotational.length() < 1e-12,
+                "no rotation, no rotational lift"
+            );
+            close(f.mean_alpha, alpha, 1e-12, "mean alpha");
+            close(f.mean_speed, speed, 1e-12, "mean speed");
+            // Power: the wing works against drag only.
+            close(f.power, cd * q * speed, 1e-9, "power");
+        }
+        if deg > 0.0 {
+            assert!(r.frames[3].forces.lift.y > 0.0, "nose-up plate lifts up");
+        }
+        assert!(r.frames[3].forces.drag.x < 0.0, "drag opposes the motion");
+        // The same plate held still in a body frame with the flight velocity.
+        let still = AnimatedMesh::new(
+            mesh.topology.clone(),
+            (0..5).map(|_| mesh.positions(0).to_vec()).collect(),
+            Timing {
+                dt: 0.002,
+                periodic: true,
+            },
+        )
+        .unwrap();
+        let r2 = analyze(
+            &still,
+            &options(Preset::Thesis, ElementRule::Square, DVec3::X * speed),
+        )
+        .unwrap();
+        close(r2.frames[0].forces.lift.y, cl * q, 1e-12, "body-frame lift");
+        close(
+            r2.total_impulse().y,
+            cl * q * 5.0 * 0.002,
+            1e-12,
+            "periodic impulse",
+        );
+    }
+}
+
+#[test]
+fn every_coefficient_model_drives_the_plate_with_its_own_curve() {
+    let alpha = 30f64.to_radians();
+    let mesh = translating_plate(alpha, 3.0, 2, 2);
+    let q = 0.5 * 1.225 * 9.0 * 0.06 * 0.16;
+    let rows: Vec<(f64, f64, f64)> = (0..=18)
+        .map(|i| {
+            let a = (i as f64 * 5.0).to_radians();
+            (a, 1.2 * (2.0 * a).sin(), 1.4 - (2.0 * a).cos())
+        })
+        .collect();
+    for model in [
+        CoefficientModel::Fit(FitCoefficients::dickinson_1999()),
+        CoefficientModel::StalledPlate,
+        CoefficientModel::AttachedPlate,
+        CoefficientModel::Table(CoefficientTable::new(&rows).unwrap()),
+    ] {
+        let mut o = options(Preset::Thesis, ElementRule::Square, DVec3::ZERO);
+        o.model.coefficients = model.clone();
+        let r = analyze(&mesh, &o).unwrap();
+        let (cl, cd) = model.eval(alpha);
+        close(r.frames[2].forces.lift.y, cl * q, 1e-9, model.name());
+        close(r.frames[2].forces.drag.x, -cd * q, 1e-9, model.name());
+    }
+}
+
+/// A flat rectangular wing (root `r0` from the axis, length `span`, chord
+/// `chord`) revolving about the vertical axis at `omega` with fixed pitch
+/// `alpha`, over one revolution in `frames` frames; hovering (no flight speed).
+fn revolving_wing(alpha: f64, frames: usize, nc: usize, ns: usize) -> (AnimatedMesh, f64) {
+    let (topo, rest) = plate(0.06, 0.14, 0.03, nc, ns).unwrap();
+    let omega = TAU / 0.1; // one revolution per 0.1 s
+    let dt = 0.1 / frames as f64;
+    let (s, c) = alpha.sin_cos();
+    // Centre the chord on the radial line (x = 0) so that every face's
+    // velocity is perpendicular to the span and its angle of attack is the
+    // pitch exactly (off the line the flow is skewed and alpha is smaller).
+    // The plate's span lies along +z, its chord along x; revolving about +y
+    // with the leading edge (+x) ahead needs the rotation z -> x: angle +omega t about y.
+    let pitched: Vec<DVec3> = rest
+        .iter()
+        .map(|p| DVec3::new(p.x + 0.015, p.y, p.z))
+        .map(|p| DVec3::new(p.x * c - p.y * s, p.x * s + p.y * c, p.z))
+        .collect();
+    let frames_pos = (0..frames)
+        .map(|k| {
+            let th = omega * dt * k as f64;
+            let q = glam::DQuat::from_rotation_y(th);
+            pitched.iter().map(|&p| q * p).collect()
+        })
+        .collect();
+    (
+        AnimatedMesh::new(topo, frames_pos, Timing { dt, periodic: true }).unwrap(),
+        omega,
+    )
+}
+
+#[test]
+fn revolving_wing_lift_matches_blade_element_theory() {
+    let alpha = 25f64.to_radians();
+    let (cl, _) = CoefficientModel::thesis().eval(alpha);
+    let mut errors = Vec::new();
+    for frames in [100usize, 200] {
+        let (mesh, omega) = revolving_wing(alpha, frames, 1, 10);
+        let sum_ar2: f64 = mesh
+            .topology
+            .faces()
+            .map(|f| {
+                let g = polygon(mesh.positions(0), f);
+                let r = (g.centroid.x.powi(2) + g.centroid.z.powi(2)).sqrt();
+                g.area() * r * r
+            })
+            .sum();
+        let theory = 0.5 * 1.225 * cl * omega * omega * sum_ar2;
+        let r = analyze(
+            &mesh,
+            &options(Preset::ThinPlate, ElementRule::Square, DVec3::ZERO),
+        )
+        .unwrap();
+        let mean_fy = r.mean_force().total().y;
+        // Theory at a loose tolerance: the central difference of a point on a
+        // circle has speed omega r sin(omega dt)/(omega dt), an error of
+        // (omega dt)^2/3 on |U|^2 (1.3e-3 at 100 frames).
+        close(mean_fy, theory, 2e-3, "revolving-wing mean vertical force");
+        // ... and with that known discretisation factor, exactly.
+        let x = omega * mesh.timing.dt;
+        close(
+            mean_fy,
+            theory * (x.sin() / x).powi(2),
+            1e-9,
+            "discrete revolving-wing force",
+        );
+        errors.push((mean_fy - theory).abs() / theory);
+        for f in &r.frames {
+            assert!(
+                f.forces.added_mass.length() < 1e-9 * f.forces.lift.length(),
+                "thin-plate added mass vanishes"
+            );
+            assert!(
+                f.forces.rotational.length() < 1e-9 * f.forces.lift.length(),
+                "rotational lift vanishes"
+            );
+        }
+        // The thesis's added mass does not vanish: it uses |dU/dt|, the centripetal acceleration.
+        let rt = analyze(
+            &mesh,
+            &options(Preset::Thesis, ElementRule::Square, DVec3::ZERO),
+        )
+        .unwrap();
+        assert!(rt.frames[0].forces.added_mass.length() > 1e-6);
+    }
+    // Second-order convergence: doubling the frames quarters the error.
+    let ratio = errors[0] / errors[1];
+    assert!(
+        (3.5..4.5).contains(&ratio),
+        "error ratio {ratio} (errors {errors:?})"
+    );
+}
+
+fn rotated(mesh: &AnimatedMesh, q: glam::DQuat, shift: DVec3) -> AnimatedMesh {
+    mesh.map_positions(|p| q * p + shift)
+}
+
+fn flapping(nc: usize, ns: usize, frames: usize) -> AnimatedMesh {
+    FlappingWing::blackbird_like(nc, ns, frames)
+        .unwrap()
+        .to_mesh()
+        .unwrap()
+}
+
+const V: DVec3 = DVec3::new(4.36, 0.0, 0.0);
+
+#[test]
+fn rotating_and_translating_the_scene_rotates_the_forces() {
+    let mesh = flapping(4, 8, 40);
+    let q = glam::DQuat::from_euler(glam::EulerRot::YXZ, 0.7, -0.4, 1.1);
+    for preset in [Preset::Thesis, Preset::ThinPlate] {
+        for element in [ElementRule::Square, ElementRule::Strip] {
+            let a = analyze(&mesh, &options(preset, element, V)).unwrap();
+            let b = analyze(
+                &rotated(&mesh, q, DVec3::new(0.3, -1.0, 2.0)),
+                &options(preset, element, q * V),
+            )
+            .unwrap();
+            for (fa, fb) in a.frames.iter().zip(&b.frames) {
+                for t in Term::ALL {
+                    let scale = fa.forces.get(t).length().max(1e-6);
+                    close_vec(
+                        q * fa.forces.get(t),
+                        fb.forces.get(t),
+                        1e-8 * scale,
+                        t.key(),
+                    );
+                }
+                close(fa.power, fb.power, 1e-8, "power");
+            }
+        }
+    }
+}
+
+#[test]
+fn mirrored_wing_gives_mirrored_forces() {
+    let mesh = flapping(4, 8, 40);
+    let m = mesh.map_positions(|p| DVec3::new(p.x, p.y, -p.z));
+    // A reflection reverses orientation: flip the winding to keep normals dorsal.
+    let m = m.with_topology(mesh.topology.flipped()).unwrap();
+    for preset in [Preset::Thesis, Preset::ThinPlate] {
+        let a = analyze(&mesh, &options(preset, ElementRule::Strip, V)).unwrap();
+        let b = analyze(&m, &options(preset, ElementRule::Strip, V)).unwrap();
+        for (fa, fb) in a.frames.iter().zip(&b.frames) {
+            for t in Term::ALL {
+                let x = fa.forces.get(t);
+                close_vec(
+                    DVec3::new(x.x, x.y, -x.z),
+                    fb.forces.get(t),
+                    1e-12 * x.length().max(1e-9),
+                    t.key(),
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn reversed_winding_leaves_every_term_unchanged_for_flat_plate_curves() {
+    let mesh = flapping(4, 8, 40);
+    let flipped = mesh.with_topology(mesh.topology.flipped()).unwrap();
+    for preset in [Preset::Thesis, Preset::ThinPlate] {
+        let a = analyze(&mesh, &options(preset, ElementRule::Square, V)).unwrap();
+        let b = analyze(&flipped, &options(preset, ElementRule::Square, V)).unwrap();
+        for (fa, fb) in a.frames.iter().zip(&b.frames) {
+            for t in Term::ALL {
+                let x = fa.forces.get(t);
+                close_vec(x, fb.forces.get(t), 1e-12 * x.length().max(1e-9), t.key());
+            }
+        }
+        // The ventral winding is noticed at mid-downstroke.
+        assert!(a.warnings.ventral_mid_downstroke.is_none());
+        assert!(b.warnings.ventral_mid_downstroke.is_some());
+    }
+    // A cambered (asymmetric) curve does depend on the winding.
+    let mut o = options(Preset::Thesis, ElementRule::Square, V);
+    let mut fit = FitCoefficients::dickinson_1999();
+    fit.symmetric = false;
+    o.model.coefficients = CoefficientModel::Fit(fit);
+    let a = analyze(&mesh, &o).unwrap();
+    let b = analyze(&flipped, &o).unwrap();
+    assert!((a.impulse.lift - b.impulse.lift).length() > 1e-3 * a.impulse.lift.length());
+}
+
+#[test]
+fn refinement_keeps_lift_and_drag_and_strip_unsteady_terms_but_halves_square_ones() {
+    let coarse = flapping(3, 6, 40);
+    let fine = flapping(6, 12, 40);
+    for preset in [Preset::Thesis, Preset::ThinPlate] {
+        let sq_c = analyze(&coarse, &options(preset, ElementRule::Square, V)).unwrap();
+        let sq_f = analyze(&fine, &options(preset, ElementRule::Square, V)).unwrap();
+        close(
+            sq_c.impulse.lift.y,
+            sq_f.impulse.lift.y,
+            0.01,
+            "lift under refinement",
+        );
+        close(
+            sq_c.impulse.drag.x,
+            sq_f.impulse.drag.x,
+            0.01,
+            "drag under refinement",
+        );
+        // c^2 l = A^(3/2): four faces of a quarter area each carry half the term.
+        for t in [Term::AddedMass, Term::Rotational] {
+            let (c, f) = (sq_c.impulse.get(t), sq_f.impulse.get(t));
+            let ratio = f.length() / c.length();
+            assert!(
+                (ratio - 0.5).abs() < 0.03,
+                "{preset:?} {}: square refinement ratio {ratio}",
+                t.key()
+            );
+        }
+        let st_c = analyze(&coarse, &options(preset, ElementRule::Strip, V)).unwrap();
+        let st_f = analyze(&fine, &options(preset, ElementRule::Strip, V)).unwrap();
+        for t in [Term::AddedMass, Term::Rotational] {
+            let (c, f) = (st_c.impulse.get(t), st_f.impulse.get(t));
+            let ratio = f.length() / c.length();
+            assert!(
+                (ratio - 1.0).abs() < 0.03,
+                "{preset:?} {}: strip refinement ratio {ratio}",
+                t.key()
+            );
+        }
+        assert_eq!(st_f.warnings.strip_fallback_face_frames, 0);
+    }
+}
+
+#[test]
+fn periodic_impulse_does_not_depend_on_the_start_frame() {
+    let mesh = flapping(3, 5, 41);
+    let base = analyze(&mesh, &options(Preset::Thesis, ElementRule::Square, V)).unwrap();
+    for start in [1, 17, 40] {
+        let r = analyze(
+            &mesh.rotated_start(start),
+            &options(Preset::Thesis, ElementRule::Square, V),
+        )
+        .unwrap();
+        close_vec(r.total_impulse(), base.total_impulse(), 1e-14, "impulse");
+        for t in Term::ALL {
+            close_vec(r.impulse.get(t), base.impulse.get(t), 1e-14, t.key());
+        }
+    }
+}
+
+/// The plain way: every face's whole time series, then the thesis preset
+/// term by term. The blocked solver must agree with it.
+fn reference_thesis(mesh: &AnimatedMesh, v: DVec3) -> Vec<TermVectors> {
+    let n = mesh.frame_count();
+    let dt = mesh.timing.dt;
+    let periodic = mesh.timing.periodic;
+    let wrap = |k: isize| k.rem_euclid(n as isize) as usize;
+    let mut out = vec![TermVectors::default(); n];
+    let d = |series: &dyn Fn(usize) -> f64, k: usize| -> f64 {
+        let st = Stencil::at(k, n, periodic);
+        let mut s = 0.0;
+        for j in 0..3 {
+            if st.weights[j] != 0.0 {
+                s += st.weights[j] * series(wrap(k as isize + st.offsets[j]));
+            }
+        }
+        s / dt
+    };
+    for face in mesh.topology.faces() {
+        let geo: Vec<_> = (0..n).map(|k| polygon(mesh.positions(k), face)).collect();
+        let u: Vec<DVec3> = (0..n)
+            .map(|k| {
+                DVec3::new(
+                    d(&|j| geo[j].centroid.x, k),
+                    d(&|j| geo[j].centroid.y, k),
+                    d(&|j| geo[j].centroid.z, k),
+                ) + v
+            })
+            .collect();
+        let be: Vec<_> = (0..n)
+            .map(|k| BladeElement::new(geo[k].normal(), u[k]).unwrap())
+            .collect();
+        for k in 0..n {
+            let a = geo[k].area();
+            let b = be[k];
+            let n_k = geo[k].normal();
+            let q = 0.5 * 1.225 * b.speed * b.speed * a;
+            let acc = DVec3::new(d(&|j| u[j].x, k), d(&|j| u[j].y, k), d(&|j| u[j].z, k));
+            let adot = d(&|j| be[j].alpha, k);
+            let st = Stencil::at(k, n, periodic);
+            let (ka, kb, span) = match st.offsets {
+                [-1, 1, _] => (wrap(k as isize - 1), wrap(k as isize + 1), 2.0),
+                [0, 1, 2] => (k, k + 1, 1.0),
+                _ => (k - 1, k, 1.0),
+            };
+            let omega = geo[ka].normal().cross(geo[kb].normal()).dot(b.z_be) / (span * dt);
+            let a32 = a.powf(1.5);
+            out[k].lift += b.y_v * (1.64 * (2.0 * b.alpha).sin() * q);
+            out[k].drag += b.x_v * (-1.5 * (1.0 - (2.0 * b.alpha).cos()) * q);
+            out[k].added_mass += (b.x_be * (acc.length() * b.cos_alpha)
+                - n_k * (omega * b.speed * b.cos_alpha))
+                * (-PI / 4.0 * 1.225 * a32);
+            out[k].rotational += b.y_v * (PI / 2.0 * 1.225 * b.speed * adot * a32);
+        }
+    }
+    out
+}
+
+#[test]
+fn blocked_solver_agrees_with_the_plain_reference() {
+    // 150 frames: three blocks, so block edges and halos are exercised; both
+    // a periodic wingbeat and an open clip of it.
+    let periodic = flapping(3, 4, 150);
+    let open = AnimatedMesh::from_flat(
+        periodic.topology.clone(),
+        periodic.flat_positions()[..periodic.topology.vertex_count() * 131].to_vec(),
+        131,
+        Timing {
+            dt: periodic.timing.dt,
+            periodic: false,
+        },
+    )
+    .unwrap();
+    for mesh in [periodic, open] {
+        let want = reference_thesis(&mesh, V);
+        let got = analyze(&mesh, &options(Preset::Thesis, ElementRule::Square, V)).unwrap();
+        for (k, (w, g)) in want.iter().zip(&got.frames).enumerate() {
+            for t in Term::ALL {
+                let x = w.get(t);
+                close_vec(
+                    g.forces.get(t),
+                    x,
+                    1e-10 * x.length().max(1e-6),
+                    &format!("frame {k} {}", t.key()),
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn parallel_equals_serial_bit_for_bit() {
+    // More faces than one parallel chunk, more frames than one block.
+    let mesh = flapping(20, 60, 70);
+    for element in [ElementRule::Square, ElementRule::Strip] {
+        let mut o = options(Preset::ThinPlate, element, V);
+        o.per_face = true;
+        let par = analyze(&mesh, &o).unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let ser = pool.install(|| analyze(&mesh, &o)).unwrap();
+        assert_eq!(par, ser);
+    }
+}
+
+#[test]
+fn posed_on_demand_equals_in_memory() {
+    let wing = FlappingWing::blackbird_like(4, 6, 90).unwrap();
+    let mesh = wing.to_mesh().unwrap();
+    let o = options(Preset::Thesis, ElementRule::Square, V);
+    let a = analyze(&mesh, &o).unwrap();
+    let b = analyze_with(&wing.topology, &wing, wing.timing(), &o, None).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn masked_faces_are_not_counted() {
+    let mesh = flapping(2, 4, 30);
+    let o = options(Preset::Thesis, ElementRule::Square, V);
+    let all = analyze(&mesh, &o).unwrap();
+    let mut mask = FaceMask::new(30, 8, true);
+    for k in 0..30 {
+        for f in 0..4 {
+            mask.set(k, f, false);
+        }
+    }
+    let half = analyze_with(&mesh.topology, &mesh, mesh.timing, &o, Some(&mask)).unwrap();
+    assert_eq!(half.warnings.occluded_face_frames, 4 * 30);
+    assert!(half.frames.iter().all(|f| f.counted_faces == 4));
+    // Masking does not change the kinematics of the counted faces: the sum of
+    // the two halves is the whole.
+    let mut other = FaceMask::new(30, 8, false);
+    for k in 0..30 {
+        for f in 0..4 {
+            other.set(k, f, true);
+        }
+    }
+    let rest = analyze_with(&mesh.topology, &mesh, mesh.timing, &o, Some(&other)).unwrap();
+    close_vec(
+        half.total_impulse() + rest.total_impulse(),
+        all.total_impulse(),
+        1e-14,
+        "halves",
+    );
+    let bad = FaceMask::new(29, 8, true);
+    assert!(matches!(
+        analyze_with(&mesh.topology, &mesh, mesh.timing, &o, Some(&bad)),
+        Err(CoreError::MaskShape { .. })
+    ));
+}
+
+#[test]
+fn degenerate_faces_and_rest_make_no_force_and_no_nan() {
+    // A wing with a zero-area face, hovering in place (no motion at all).
+    let pos = vec![
+        DVec3::ZERO,
+        DVec3::new(0.0, 0.0, 0.1),
+        DVec3::new(0.05, 0.0, 0.1),
+        DVec3::new(0.05, 0.0, 0.0),
+        DVec3::new(0.1, 0.0, 0.0),
+    ];
+    let topo = Topology::new(5, &[vec![0, 1, 2, 3], vec![0, 3, 4]]).unwrap();
+    let mesh = AnimatedMesh::new(
+        topo,
+        vec![pos.clone(); 4],
+        Timing {
+            dt: 0.01,
+            periodic: true,
+        },
+    )
+    .unwrap();
+    let r = analyze(&mesh, &SolveOptions::default()).unwrap();
+    assert_eq!(r.warnings.zero_area_face_frames, 4);
+    assert_eq!(r.warnings.rest_face_frames, 4);
+    assert!(r
+        .frames
+        .iter()
+        .all(|f| f.forces.total() == DVec3::ZERO && f.mean_alpha == 0.0));
+    assert!(!r.warnings.messages().is_empty());
+}
+
+#[test]
+fn hovering_wing_that_reverses_stays_finite() {
+    // Stroke reversal in hover: the wing stops and turns; no NaN anywhere.
+    let mut wing = FlappingWing::blackbird_like(3, 6, 60).unwrap();
+    wing.pitch_mean = 0.0;
+    wing.pitch_amplitude = 45f64.to_radians();
+    let mesh = wing.to_mesh().unwrap();
+    for preset in [Preset::Thesis, Preset::ThinPlate] {
+        let mut o = options(preset, ElementRule::Strip, DVec3::ZERO);
+        o.per_face = true;
+        let r = analyze(&mesh, &o).unwrap();
+        assert!(r
+            .frames
+            .iter()
+            .all(|f| f.forces.total().is_finite() && f.power.is_finite()));
+        let pf = r.per_face.unwrap();
+        assert!(pf.alpha.iter().chain(&pf.speed).all(|x| x.is_finite()));
+    }
+}
+
+#[test]
+fn bad_inputs_are_refused_with_their_names() {
+    let mesh = flapping(2, 2, 10);
+    let mut o = SolveOptions::default();
+    o.model.air.density = -1.0;
+    assert!(analyze(&mesh, &o).unwrap_err().to_string().contains("rho"));
+    let mut o = SolveOptions::default();
+    o.flight_velocity = DVec3::new(f64::NAN, 0.0, 0.0);
+    assert!(analyze(&mesh, &o)
+        .unwrap_err()
+        .to_string()
+        .contains("flight-velocity"));
+    let t = Topology::new(3, &[vec![0, 1, 2]]).unwrap();
+    let e = AnimatedMesh::new(
+        t.clone(),
+        vec![vec![DVec3::ZERO; 3]; 2],
+        Timing {
+            dt: 0.01,
+            periodic: true,
+        },
+    );
+    assert_eq!(e.unwrap_err(), CoreError::TooFewFrames(2));
+    let e = AnimatedMesh::new(
+        t.clone(),
+        vec![vec![DVec3::ZERO; 3]; 3],
+        Timing {
+            dt: 0.0,
+            periodic: true,
+        },
+    );
+    assert_eq!(e.unwrap_err(), CoreError::BadInterval(0.0));
+    let mut f = vec![vec![DVec3::ZERO; 3]; 3];
+    f[1][2].y = f64::INFINITY;
+    let e = AnimatedMesh::new(
+        t,
+        f,
+        Timing {
+            dt: 0.01,
+            periodic: true,
+        },
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            CoreError::NonFinite {
+                frame: 1,
+                vertex: 2,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(matches!(
+        Topology::new(3, &[vec![0, 1, 5]]),
+        Err(CoreError::VertexOutOfRange { .. })
+    ));
+    assert!(matches!(
+        Topology::new(3, &[vec![0, 1]]),
+        Err(CoreError::FaceTooSmall { .. })
+    ));
+}
+
+#[test]
+fn lift_ratio_and_both_wings_follow_the_thesis_definitions() {
+    let mesh = flapping(3, 6, 40);
+    let r = analyze(&mesh, &options(Preset::Thesis, ElementRule::Square, V)).unwrap();
+    let w = Weight {
+        mass: 0.043,
+        g: 9.81,
+    };
+    close(r.period(), 0.083, 1e-12, "period");
+    close(r.required_impulse(w), 0.043 * 9.81 * 0.083, 1e-12, "I*");
+    close(
+        r.lift_ratio(w),
+        2.0 * r.total_impulse().y / (0.043 * 9.81 * 0.083),
+        1e-12,
+        "lift ratio",
+    );
+    let both = r.impulse_both_wings();
+    assert_eq!(both.z, 0.0);
+    close(both.y, 2.0 * r.total_impulse().y, 1e-15, "both wings");
+    let shares = r.vertical_shares().unwrap();
+    close(shares.iter().sum::<f64>(), 1.0, 1e-12, "shares sum to one");
+    // The downstroke is the first half of this wingbeat.
+    let down: Vec<bool> = r.frames.iter().map(|f| f.downstroke).collect();
+    assert!(
+        down[1..19].iter().all(|&d| d) && down[21..39].iter().all(|&d| !d),
+        "{down:?}"
+    );
+}
+
+/// Today's values for the blackbird-like flapping plate, pinned so that any
+/// change to the numerics shows. (Not a validation: see the theory tests.)
+#[test]
+fn pinned_regression_flapping_plate() {
+    let mesh = flapping(4, 8, 42);
+    let r = analyze(&mesh, &options(Preset::Thesis, ElementRule::Square, V)).unwrap();
+    let i = r.impulse;
+    let got = [
+        i.lift.y,
+        i.drag.y,
+        i.added_mass.y,
+        i.rotational.y,
+        r.mean_power,
+    ];
+    let pinned = PINNED;
+    eprintln!("pinned regression values now: {got:?}");
+    for (g, p) in got.iter().zip(pinned) {
+        close(*g, p, 1e-9, "pinned");
+    }
+}
+
+const PINNED: [f64; 5] = [
+    0.0017531039280061006,
+    0.006451217328413376,
+    -0.0006014366892783807,
+    -3.717054923546398e-5,
+    3.031986642218575,
+];
