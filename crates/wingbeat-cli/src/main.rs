@@ -1,1 +1,29 @@
-fn main() {}
+//! `wingbeat`: aerodynamic forces on flapping wings from animated meshes.
+
+mod analyze;
+mod args;
+mod table;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+/// Exit code for input the program refused (bad files, bad parameters).
+const EXIT_BAD_INPUT: u8 = 2;
+
+fn main() -> ExitCode {
+    let cli = args::Cli::parse();
+    let result = match cli.command {
+        args::Command::Analyze(a) => analyze::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(EXIT_BAD_INPUT)
+        }
+    }
+}

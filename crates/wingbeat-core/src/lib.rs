@@ -23,12 +23,16 @@
 //!
 //! This crate does no file I/O: readers and writers live in `wingbeat-formats`.
 #![warn(missing_docs)]
+// `!(x > limit)` is deliberate throughout: it is true for NaN, which must
+// count as "not above the limit".
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod analysis;
 pub mod coefficients;
 pub mod dimensionless;
 mod error;
 pub mod geometry;
+mod kernel;
 pub mod kinematics;
 pub mod mesh;
 pub mod model;

@@ -39,6 +39,15 @@ pub enum AddedMassForm {
 }
 
 impl Preset {
+    /// The name used on the command line and in files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Thesis => "thesis",
+            Preset::ThinPlate => "thin-plate",
+        }
+    }
+
     /// The added-mass form this preset uses.
     #[must_use]
     pub fn added_mass_form(self) -> AddedMassForm {
@@ -63,6 +72,17 @@ pub enum ElementRule {
     /// direction `x_BE`, and `l = A / c`, so `c^2 l = c A`, independent of
     /// how finely the wing is meshed.
     Strip,
+}
+
+impl ElementRule {
+    /// The name used on the command line and in files.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            ElementRule::Square => "square",
+            ElementRule::Strip => "strip",
+        }
+    }
 }
 
 /// Which terms are summed.

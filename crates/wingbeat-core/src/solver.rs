@@ -8,17 +8,16 @@
 //! on the number of threads: parallel equals serial, bit for bit.
 
 use std::borrow::Cow;
-use std::f64::consts::FRAC_PI_4;
 
 use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::analysis::{Analysis, FrameTotals, PerFaceFields, TermVectors, Warnings};
 use crate::error::CoreError;
-use crate::geometry::{self, DEGENERATE_AREA};
-use crate::kinematics::{BladeElement, Stencil};
+use crate::kernel::{self, FrameOut, KernelParams, LaneInputs, Lanes, LANES};
+use crate::kinematics::{Stencil, REST_SPEED};
 use crate::mesh::{AnimatedMesh, FrameSource, Timing, Topology};
-use crate::model::{ElementRule, ForceModel, Preset};
+use crate::model::{ElementRule, ForceModel};
 use crate::strip::{self, Adjacency};
 
 /// Frames per block.
@@ -142,9 +141,19 @@ pub fn analyze_with(
         let b1 = (b0 + BLOCK).min(n);
         let window = Window::new(b0, b1, n, timing.periodic);
         let frames = load_frames(source, &window, topology.vertex_count())?;
+        let stencils: Vec<Option<Stencil>> = (0..window.len)
+            .map(|l| Some(window.stencil(l)).filter(|st| st.fits(l, window.len)))
+            .collect();
         let results: Vec<ChunkResult> = (0..chunks)
             .into_par_iter()
-            .map(|c| ctx.chunk(c * CHUNK..((c + 1) * CHUNK).min(nf), &window, &frames))
+            .map(|c| {
+                ctx.chunk(
+                    c * CHUNK..((c + 1) * CHUNK).min(nf),
+                    &window,
+                    &frames,
+                    &stencils,
+                )
+            })
             .collect();
         for (c, r) in results.into_iter().enumerate() {
             for (i, a) in r.frames.iter().enumerate() {
@@ -301,37 +310,27 @@ struct Context<'a> {
     adjacency: Option<&'a Adjacency>,
 }
 
-/// Per-face time series over a window (scratch, reused across a chunk's faces).
-struct Series {
-    area: Vec<f64>,
-    normal: Vec<DVec3>,
-    centroid: Vec<DVec3>,
-    velocity: Vec<DVec3>,
-    alpha: Vec<f64>,
-    normal_speed: Vec<f64>,
-    element: Vec<Option<BladeElement>>,
-}
-
-impl Series {
-    fn new(len: usize) -> Series {
-        Series {
-            area: vec![0.0; len],
-            normal: vec![DVec3::ZERO; len],
-            centroid: vec![DVec3::ZERO; len],
-            velocity: vec![DVec3::ZERO; len],
-            alpha: vec![0.0; len],
-            normal_speed: vec![0.0; len],
-            element: vec![None; len],
+impl Context<'_> {
+    fn params(&self) -> KernelParams<'_> {
+        let m = &self.options.model;
+        KernelParams {
+            rho: m.air.density,
+            c_rot: m.rotational_coefficient(),
+            preset: m.preset,
+            element: m.element,
+            coefficients: &m.coefficients,
+            terms: m.terms,
+            flight_velocity: self.options.flight_velocity,
+            dt: self.timing.dt,
         }
     }
-}
 
-impl Context<'_> {
     fn chunk(
         &self,
         faces: std::ops::Range<usize>,
         w: &Window,
         frames: &[Cow<'_, [DVec3]>],
+        stencils: &[Option<Stencil>],
     ) -> ChunkResult {
         let out_len = w.hi - w.lo;
         let mut acc = vec![Accum::default(); out_len];
@@ -339,159 +338,111 @@ impl Context<'_> {
         if self.options.per_face {
             records.reserve(faces.len() * out_len);
         }
-        let mut s = Series::new(w.len);
-        for f in faces {
-            self.face_series(f, w, frames, &mut s);
+        let params = self.params();
+        let mut lanes = Lanes::new(w.len);
+        let mut inp = LaneInputs::new();
+        let mut out = FrameOut::default();
+        let mut ids: Vec<&[u32]> = Vec::with_capacity(LANES);
+        let mut group_records: Vec<FaceRecord> = Vec::new();
+        for g0 in faces.clone().step_by(LANES) {
+            let g1 = (g0 + LANES).min(faces.end);
+            ids.clear();
+            ids.extend((g0..g1).map(|f| self.topology.face(f)));
+            let m = ids.len();
+            kernel::series(&mut lanes, &ids, frames, stencils, &params);
+            if self.options.per_face {
+                group_records.clear();
+                group_records.resize(m * out_len, FaceRecord::default());
+            }
             for l in w.lo..w.hi {
-                let rec = self.face_forces(f, l, w, frames, &s, &mut acc[l - w.lo]);
+                let a = &mut acc[l - w.lo];
+                let k = w.frame(l);
+                let st = stencils[l].expect("output frames have a full stencil");
+                kernel::coefficients(&lanes, l, &params, &mut inp);
+                kernel::square_c2l(&lanes, l, &mut inp.c2l);
+                inp.counted = [0.0; LANES];
+                for i in 0..m {
+                    let f = g0 + i;
+                    let (area, speed, _, _) = kernel::state(&lanes, l, i);
+                    if area == 0.0 {
+                        a.zero_area += 1;
+                        continue;
+                    }
+                    if !self.mask.is_none_or(|mk| mk.get(k, f)) {
+                        a.occluded += 1;
+                        continue;
+                    }
+                    inp.counted[i] = 1.0;
+                    if !(speed > REST_SPEED) {
+                        a.at_rest += 1;
+                    }
+                    if params.element == ElementRule::Strip {
+                        let dir = kernel::chord_direction(&lanes, l, i);
+                        let chord = (dir != DVec3::ZERO)
+                            .then(|| {
+                                let adj = self.adjacency.expect("adjacency for strip elements");
+                                strip::local_chord(
+                                    &frames[l],
+                                    self.topology,
+                                    adj,
+                                    f,
+                                    kernel::centroid(&lanes, l, i),
+                                    dir,
+                                )
+                            })
+                            .flatten();
+                        match chord {
+                            Some(c) => inp.c2l[i] = c * area,
+                            None => a.strip_fallback += 1,
+                        }
+                    }
+                }
+                kernel::forces(&lanes, l, st, &inp, &params, &mut out);
+                let fv = |j: usize| kernel::sum(&out.f[j]);
+                a.forces.lift += DVec3::new(fv(0), fv(1), fv(2));
+                a.forces.drag += DVec3::new(fv(3), fv(4), fv(5));
+                a.forces.added_mass += DVec3::new(fv(6), fv(7), fv(8));
+                a.forces.rotational += DVec3::new(fv(9), fv(10), fv(11));
+                a.area += kernel::sum(&out.area);
+                a.alpha_area += kernel::sum(&out.alpha_area);
+                a.speed_area += kernel::sum(&out.speed_area);
+                a.moving_area += kernel::sum(&out.moving_area);
+                a.power += kernel::sum(&out.power);
+                a.all_area += kernel::sum(&out.all_area);
+                a.vertical_area += kernel::sum(&out.vertical_area);
+                a.ventral_area += kernel::sum(&out.ventral_area);
+                a.counted += inp.counted.iter().filter(|&&c| c > 0.0).count() as u32;
                 if self.options.per_face {
-                    records.push(rec);
+                    for i in 0..m {
+                        let (area, speed, alpha, _) = kernel::state(&lanes, l, i);
+                        let counted = inp.counted[i] > 0.0;
+                        let v =
+                            |j: usize| DVec3::new(out.f[j][i], out.f[j + 1][i], out.f[j + 2][i]);
+                        group_records[i * out_len + (l - w.lo)] = FaceRecord {
+                            area,
+                            alpha: if counted && speed > REST_SPEED {
+                                alpha
+                            } else {
+                                0.0
+                            },
+                            speed: if counted { speed } else { 0.0 },
+                            counted,
+                            forces: TermVectors {
+                                lift: v(0),
+                                drag: v(3),
+                                added_mass: v(6),
+                                rotational: v(9),
+                            },
+                        };
+                    }
                 }
             }
+            records.extend_from_slice(&group_records);
         }
         ChunkResult {
             frames: acc,
             faces: records,
         }
-    }
-
-    /// Geometry, velocity and angle of attack of face `f` over the window.
-    fn face_series(&self, f: usize, w: &Window, frames: &[Cow<'_, [DVec3]>], s: &mut Series) {
-        let face = self.topology.face(f);
-        for (l, pos) in frames.iter().enumerate() {
-            let g = geometry::polygon(pos, face);
-            s.area[l] = g.area();
-            s.normal[l] = g.normal();
-            s.centroid[l] = g.centroid;
-        }
-        let inv_dt = 1.0 / self.timing.dt;
-        let v = self.options.flight_velocity;
-        for l in 0..w.len {
-            let st = w.stencil(l);
-            if !st.fits(l, w.len) {
-                continue;
-            }
-            let u = st.apply(&s.centroid, l) * inv_dt + v;
-            let n = s.normal[l];
-            let be = BladeElement::new(n, u);
-            s.velocity[l] = u;
-            s.normal_speed[l] = u.dot(n);
-            s.alpha[l] = be.map_or(0.0, |b| b.alpha);
-            s.element[l] = be;
-        }
-    }
-
-    /// The four terms on face `f` at local frame `l`, added to `acc`.
-    fn face_forces(
-        &self,
-        f: usize,
-        l: usize,
-        w: &Window,
-        frames: &[Cow<'_, [DVec3]>],
-        s: &Series,
-        acc: &mut Accum,
-    ) -> FaceRecord {
-        let model = &self.options.model;
-        let area = s.area[l];
-        let k = w.frame(l);
-        let mut rec = FaceRecord {
-            area,
-            ..FaceRecord::default()
-        };
-        if !(area > DEGENERATE_AREA) {
-            acc.zero_area += 1;
-            return rec;
-        }
-        let u = s.velocity[l];
-        let n = s.normal[l];
-        acc.all_area += area;
-        acc.vertical_area += area * (u.y - self.options.flight_velocity.y);
-        let counted = self.mask.is_none_or(|m| m.get(k, f));
-        rec.counted = counted;
-        if !counted {
-            acc.occluded += 1;
-            return rec;
-        }
-        let be = s.element[l];
-        let inv_dt = 1.0 / self.timing.dt;
-        let st = w.stencil(l);
-        let rho = model.air.density;
-        // Element size c^2 l (m^3).
-        let c2l = match (model.element, be) {
-            (ElementRule::Strip, Some(b)) if b.x_be != DVec3::ZERO => {
-                match strip::local_chord(
-                    &frames[l],
-                    self.topology,
-                    self.adjacency.expect("adjacency"),
-                    f,
-                    s.centroid[l],
-                    b.x_be,
-                ) {
-                    Some(c) => c * area,
-                    None => {
-                        acc.strip_fallback += 1;
-                        area * area.sqrt()
-                    }
-                }
-            }
-            (ElementRule::Strip, _) => {
-                acc.strip_fallback += 1;
-                area * area.sqrt()
-            }
-            (ElementRule::Square, _) => area * area.sqrt(),
-        };
-        let mut t = TermVectors::default();
-        let terms = model.terms;
-        if let Some(b) = be {
-            let q = 0.5 * rho * b.speed * b.speed * area;
-            let (cl, cd) = model
-                .coefficients
-                .eval_sc(b.alpha, b.sin_alpha, b.cos_alpha);
-            if terms.lift {
-                t.lift = b.y_v * (cl * q);
-            }
-            if terms.drag {
-                t.drag = b.x_v * (-cd * q);
-            }
-            let alpha_dot = st.apply(&s.alpha, l) * inv_dt;
-            if terms.rotational {
-                let mag = model.rotational_coefficient() * rho * b.speed * alpha_dot * c2l;
-                t.rotational = match model.preset {
-                    Preset::Thesis => b.y_v * mag,
-                    Preset::ThinPlate => n * mag,
-                };
-            }
-            if terms.added_mass && model.preset == Preset::Thesis {
-                let accel = st.apply(&s.velocity, l) * inv_dt;
-                let omega = st.rotation_rate(&s.normal, l, b.z_be, self.timing.dt);
-                t.added_mass = (b.x_be * (accel.length() * b.cos_alpha)
-                    - n * (omega * b.speed * b.cos_alpha))
-                    * (-FRAC_PI_4 * rho * c2l);
-            }
-            acc.alpha_area += area * b.alpha;
-            acc.moving_area += area;
-            rec.alpha = b.alpha;
-            rec.speed = b.speed;
-        } else {
-            acc.at_rest += 1;
-        }
-        if terms.added_mass && model.preset == Preset::ThinPlate {
-            let d_un = st.apply(&s.normal_speed, l) * inv_dt;
-            t.added_mass = n * (-FRAC_PI_4 * rho * c2l * d_un);
-        }
-        acc.forces.lift += t.lift;
-        acc.forces.drag += t.drag;
-        acc.forces.added_mass += t.added_mass;
-        acc.forces.rotational += t.rotational;
-        acc.area += area;
-        acc.speed_area += area * rec.speed;
-        acc.power -= t.total().dot(u);
-        if n.y < 0.0 {
-            acc.ventral_area += area;
-        }
-        acc.counted += 1;
-        rec.forces = t;
-        rec
     }
 }
 

@@ -606,8 +606,10 @@ fn bad_inputs_are_refused_with_their_names() {
     let mut o = SolveOptions::default();
     o.model.air.density = -1.0;
     assert!(analyze(&mesh, &o).unwrap_err().to_string().contains("rho"));
-    let mut o = SolveOptions::default();
-    o.flight_velocity = DVec3::new(f64::NAN, 0.0, 0.0);
+    let o = SolveOptions {
+        flight_velocity: DVec3::new(f64::NAN, 0.0, 0.0),
+        ..SolveOptions::default()
+    };
     assert!(analyze(&mesh, &o)
         .unwrap_err()
         .to_string()

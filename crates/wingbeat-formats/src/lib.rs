@@ -1,1 +1,16 @@
-//! placeholder
+//! # wingbeat-formats
+//!
+//! Readers and writers around the pure core: OBJ sequences (one file per
+//! frame), coefficient tables (CSV), and the result files of an analysis
+//! (`summary.json`, `forces.csv`, per-face output).
+//!
+//! Every error names the file, and where it can the line and the field.
+#![warn(missing_docs)]
+
+pub mod coefficients;
+mod error;
+pub mod obj;
+pub mod results;
+pub mod sequence;
+
+pub use error::FormatError;

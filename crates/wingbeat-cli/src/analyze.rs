@@ -1,0 +1,239 @@
+//! `wingbeat analyze`: flags checked into a configuration, then run.
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use glam::DVec3;
+use wingbeat_core::{
+    analyze, Air, Analysis, CoefficientModel, DimensionlessInputs, ElementRule, FitCoefficients,
+    ForceModel, Preset, SolveOptions, Terms, Timing, Weight,
+};
+use wingbeat_formats::results::{write_results, RunInfo, Summary};
+use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
+
+use crate::args::{AnalyzeArgs, ElementArg, FlightArgs, ModelArg, ModelArgs, OutputArgs};
+use crate::table;
+
+/// Parses `X,Y,Z` (three finite numbers) for parameter `name`.
+pub fn parse_vec3(s: &str, name: &str) -> Result<DVec3> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        bail!("{name}: expected three comma-separated numbers X,Y,Z, got `{s}`");
+    }
+    let mut v = [0.0; 3];
+    for (slot, p) in v.iter_mut().zip(&parts) {
+        *slot = p
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .with_context(|| format!("{name}: `{p}` is not a finite number"))?;
+    }
+    Ok(DVec3::from_array(v))
+}
+
+/// A core parameter error, worded with the flag's name.
+pub fn flag_error(e: wingbeat_core::CoreError) -> anyhow::Error {
+    match e {
+        wingbeat_core::CoreError::BadParameter { name, message } => {
+            anyhow::anyhow!("--{name}: {message}")
+        }
+        other => anyhow::anyhow!(other),
+    }
+}
+
+fn positive(value: f64, name: &str, unit: &str) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        bail!("{name} must be a positive number ({unit}), got {value}")
+    }
+}
+
+/// The force model the flags describe.
+pub fn force_model(m: &ModelArgs) -> Result<ForceModel> {
+    let mut coefficients = match m.coefficients.as_str() {
+        "thesis" => CoefficientModel::thesis(),
+        "dickinson-1999" | "dickinson" => CoefficientModel::Fit(FitCoefficients::dickinson_1999()),
+        "stalled-plate" => CoefficientModel::StalledPlate,
+        "attached-plate" => CoefficientModel::AttachedPlate,
+        path => {
+            let p = Path::new(path);
+            if !p.exists() {
+                bail!(
+                    "--coefficients: `{path}` is neither a model name (thesis, dickinson-1999, stalled-plate, attached-plate) nor an existing CSV file"
+                );
+            }
+            CoefficientModel::Table(wingbeat_formats::coefficients::read_table(p)?)
+        }
+    };
+    if m.thesis_a.is_some() || m.thesis_b.is_some() {
+        match &mut coefficients {
+            CoefficientModel::Thesis {
+                lift_max,
+                drag_half_max,
+            } => {
+                if let Some(a) = m.thesis_a {
+                    *lift_max = a;
+                }
+                if let Some(b) = m.thesis_b {
+                    *drag_half_max = b;
+                }
+            }
+            _ => bail!(
+                "--thesis-a and --thesis-b set the thesis curves; they need --coefficients thesis"
+            ),
+        }
+    }
+    let mut terms = Terms {
+        lift: false,
+        drag: false,
+        added_mass: false,
+        rotational: false,
+    };
+    for t in m.terms.split(',').map(str::trim).filter(|t| !t.is_empty()) {
+        match t {
+            "lift" => terms.lift = true,
+            "drag" => terms.drag = true,
+            "added-mass" | "added_mass" => terms.added_mass = true,
+            "rotational" => terms.rotational = true,
+            other => {
+                bail!("--terms: unknown term `{other}` (use lift, drag, added-mass, rotational)")
+            }
+        }
+    }
+    let model = ForceModel {
+        preset: match m.model {
+            ModelArg::Thesis => Preset::Thesis,
+            ModelArg::ThinPlate => Preset::ThinPlate,
+        },
+        coefficients,
+        terms,
+        element: match m.element {
+            ElementArg::Square => ElementRule::Square,
+            ElementArg::Strip => ElementRule::Strip,
+        },
+        pitch_axis: m.pitch_axis,
+        air: Air {
+            density: m.rho,
+            viscosity: m.mu,
+        },
+    };
+    model.validate().map_err(flag_error)?;
+    Ok(model)
+}
+
+/// The flight condition: velocity, weight, dimensionless inputs, and what was assumed.
+pub struct Flight {
+    pub velocity: DVec3,
+    pub weight: Option<Weight>,
+    pub dimensionless: DimensionlessInputs,
+    pub assumptions: Vec<String>,
+}
+
+pub fn flight(f: &FlightArgs, default_velocity: Option<(DVec3, &str)>) -> Result<Flight> {
+    let mut assumptions = Vec::new();
+    let velocity = match (&f.flight_velocity, default_velocity) {
+        (Some(s), _) => parse_vec3(s, "--flight-velocity")?,
+        (None, Some((v, why))) => {
+            assumptions.push(format!(
+                "flight velocity assumed ({:.3}, {:.3}, {:.3}) m/s: {why}",
+                v.x, v.y, v.z
+            ));
+            v
+        }
+        (None, None) => {
+            assumptions.push(
+                "no flight velocity given: taken as 0 (right for a lab-frame mesh, whose forward motion is in the positions, or for hover; give --flight-velocity for a body-frame mesh)"
+                    .into(),
+            );
+            DVec3::ZERO
+        }
+    };
+    let weight = match f.mass {
+        Some(m) => Some(Weight {
+            mass: positive(m, "--mass", "kg")?,
+            g: positive(f.g, "--g", "m/s^2")?,
+        }),
+        None => None,
+    };
+    for (v, name) in [
+        (f.chord, "--chord"),
+        (f.amplitude, "--amplitude"),
+        (f.frequency, "--frequency"),
+    ] {
+        if let Some(x) = v {
+            positive(x, name, "SI")?;
+        }
+    }
+    let speed = velocity.length();
+    Ok(Flight {
+        velocity,
+        weight,
+        dimensionless: DimensionlessInputs {
+            speed: (speed > 0.0).then_some(speed),
+            chord: f.chord,
+            amplitude: f.amplitude,
+            frequency: f.frequency,
+        },
+        assumptions,
+    })
+}
+
+/// Writes the files and prints the summary as the output flags ask.
+pub fn report(
+    analysis: &Analysis,
+    model: &ForceModel,
+    mut info: RunInfo,
+    topology: &wingbeat_core::Topology,
+    out: &OutputArgs,
+) -> Result<Summary> {
+    if info.dimensionless.frequency.is_none()
+        && (info.dimensionless.amplitude.is_some() || info.dimensionless.chord.is_some())
+    {
+        info.dimensionless.frequency = Some(1.0 / analysis.period());
+    }
+    let summary = Summary::new(analysis, model, &info);
+    let written = write_results(&out.out, analysis, &summary, topology)?;
+    if out.json {
+        println!("{}", summary.to_json());
+    } else if !out.quiet {
+        print!("{}", table::render(&summary, &written));
+    }
+    Ok(summary)
+}
+
+pub fn run(a: AnalyzeArgs) -> Result<()> {
+    let dt = match (a.fps, a.dt) {
+        (Some(fps), None) => 1.0 / positive(fps, "--fps", "frames per second")?,
+        (None, Some(dt)) => positive(dt, "--dt", "s")?,
+        _ => bail!("give the frame rate with --fps N or the frame interval with --dt S"),
+    };
+    let model = force_model(&a.model)?;
+    let flight = flight(&a.flight, None)?;
+    let mesh = read_obj_sequence(
+        &a.mesh,
+        &LoadOptions {
+            scale: a.units.scale(),
+            flip_normals: a.flip_normals,
+            timing: Timing {
+                dt,
+                periodic: !a.clip,
+            },
+        },
+    )?;
+    let options = SolveOptions {
+        model: model.clone(),
+        flight_velocity: flight.velocity,
+        per_face: a.output.per_face,
+    };
+    let analysis =
+        analyze(&mesh, &options).with_context(|| format!("analysing {}", a.mesh.display()))?;
+    let info = RunInfo {
+        source: a.mesh.display().to_string(),
+        weight: flight.weight,
+        dimensionless: flight.dimensionless,
+        assumptions: flight.assumptions,
+    };
+    report(&analysis, &model, info, &mesh.topology, &a.output)?;
+    Ok(())
+}

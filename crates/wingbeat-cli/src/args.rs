@@ -1,0 +1,170 @@
+//! Raw command-line flags, as typed (stage one); `analyze.rs` turns them into
+//! a checked configuration (stage two).
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Aerodynamic forces on flapping wings: a quasi-steady blade-element model
+/// applied to every polygon of an animated wing mesh (after D. M. Kaplan,
+/// The Aerodynamics of Bird Flight). Axes: x forward, y up, z side (the
+/// analysed wing on +z); SI units.
+#[derive(Debug, Parser)]
+#[command(name = "wingbeat", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Analyse an animated wing mesh (one OBJ file per frame).
+    Analyze(AnalyzeArgs),
+}
+
+/// The force-term presets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// The thesis's Eqs. 5.28-5.31.
+    Thesis,
+    /// Physically consistent thin-plate added mass and rotational lift.
+    ThinPlate,
+}
+
+/// Element-size rules.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ElementArg {
+    /// c = l = sqrt(A) (the thesis).
+    Square,
+    /// Local chord of the surface along the flow, span = A / chord.
+    Strip,
+}
+
+/// Length units of the input mesh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum UnitsArg {
+    /// Metres.
+    M,
+    /// Centimetres.
+    Cm,
+    /// Millimetres.
+    Mm,
+}
+
+impl UnitsArg {
+    /// Metres per unit.
+    pub fn scale(self) -> f64 {
+        match self {
+            UnitsArg::M => 1.0,
+            UnitsArg::Cm => 0.01,
+            UnitsArg::Mm => 0.001,
+        }
+    }
+}
+
+/// Model options shared by every command that computes forces.
+#[derive(Debug, Clone, Args)]
+pub struct ModelArgs {
+    /// Force-term preset.
+    #[arg(long, value_enum, default_value_t = ModelArg::Thesis)]
+    pub model: ModelArg,
+    /// Lift and drag coefficients: thesis, dickinson-1999, stalled-plate,
+    /// attached-plate, or a CSV file (alpha_deg,C_L,C_D; a 0..90 degree table
+    /// is mirrored).
+    #[arg(long, default_value = "thesis")]
+    pub coefficients: String,
+    /// A of the thesis curve C_L = A sin 2a (maximum lift coefficient).
+    #[arg(long, value_name = "A")]
+    pub thesis_a: Option<f64>,
+    /// B of the thesis curve C_D = B (1 - cos 2a) (half the maximum drag coefficient).
+    #[arg(long, value_name = "B")]
+    pub thesis_b: Option<f64>,
+    /// Element-size rule for the unsteady terms.
+    #[arg(long, value_enum, default_value_t = ElementArg::Square)]
+    pub element: ElementArg,
+    /// Pitch axis x0 in chords from the leading edge, for C_rot = pi (3/4 - x0).
+    #[arg(long, default_value_t = 0.25)]
+    pub pitch_axis: f64,
+    /// Terms to sum, comma-separated: lift, drag, added-mass, rotational.
+    #[arg(long, default_value = "lift,drag,added-mass,rotational")]
+    pub terms: String,
+    /// Air density (kg/m^3).
+    #[arg(long, default_value_t = 1.225)]
+    pub rho: f64,
+    /// Air dynamic viscosity (kg/(m s)).
+    #[arg(long, default_value_t = 1.53e-5)]
+    pub mu: f64,
+}
+
+/// The flight condition and the bird.
+#[derive(Debug, Clone, Args)]
+pub struct FlightArgs {
+    /// Flight velocity X,Y,Z (m/s) added to every face's velocity (for a
+    /// mesh posed in the body frame). Omit for a lab-frame mesh or hover.
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub flight_velocity: Option<String>,
+    /// Body mass (kg), for the required impulse and the lift ratio.
+    #[arg(long, value_name = "KG")]
+    pub mass: Option<f64>,
+    /// Gravitational acceleration (m/s^2).
+    #[arg(long, default_value_t = 9.81)]
+    pub g: f64,
+    /// Mean chord (m), for the Reynolds number and reduced frequency.
+    #[arg(long, value_name = "M")]
+    pub chord: Option<f64>,
+    /// Wingtip vertical amplitude (m), for the Strouhal number.
+    #[arg(long, value_name = "M")]
+    pub amplitude: Option<f64>,
+    /// Wingbeat frequency (Hz); default 1 / the clip's period.
+    #[arg(long, value_name = "HZ")]
+    pub frequency: Option<f64>,
+}
+
+/// Output options.
+#[derive(Debug, Clone, Args)]
+pub struct OutputArgs {
+    /// Directory for summary.json, forces.csv and per-face output.
+    #[arg(long, value_name = "DIR", default_value = "wingbeat-results")]
+    pub out: PathBuf,
+    /// Also write per_face.csv: every face at every frame.
+    #[arg(long)]
+    pub per_face: bool,
+    /// Print the summary as JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct AnalyzeArgs {
+    /// A directory of OBJ frames, or a pattern such as 'frames/wing_*.obj'
+    /// (quote it), in natural order.
+    pub mesh: PathBuf,
+    /// Frames per second of the animation.
+    #[arg(long, conflicts_with = "dt")]
+    pub fps: Option<f64>,
+    /// Frame interval (s).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// The frames are one period that wraps around (default).
+    #[arg(long, conflicts_with = "clip")]
+    pub periodic: bool,
+    /// The frames are an open clip (one-sided differences at its ends).
+    #[arg(long)]
+    pub clip: bool,
+    /// Length units of the mesh.
+    #[arg(long, value_enum, default_value_t = UnitsArg::M)]
+    pub units: UnitsArg,
+    /// Reverse every polygon's winding (normals must point dorsally).
+    #[arg(long)]
+    pub flip_normals: bool,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub flight: FlightArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
+}

@@ -1,0 +1,375 @@
+//! The `wingbeat` binary end to end, on fixtures the tests write.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use wingbeat_core::synthetic::FlappingWing;
+use wingbeat_core::{analyze, DVec3, SolveOptions};
+
+fn wingbeat(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
+        .args(args)
+        .output()
+        .expect("run wingbeat")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Writes the blackbird-like flapping plate as an OBJ sequence.
+fn fixture(dir: &Path) -> (PathBuf, wingbeat_core::AnimatedMesh) {
+    let mesh = FlappingWing::blackbird_like(3, 6, 30)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let frames = dir.join("frames");
+    wingbeat_formats::sequence::write_obj_sequence(&mesh, &frames, "wing").unwrap();
+    (frames, mesh)
+}
+
+fn close(a: f64, b: f64, rel: f64, what: &str) {
+    assert!(
+        (a - b).abs() <= rel * a.abs().max(b.abs()),
+        "{what}: {a} vs {b}"
+    );
+}
+
+#[test]
+fn analyze_writes_summary_forces_and_per_face_equal_to_the_library() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (frames, mesh) = fixture(tmp.path());
+    let out = tmp.path().join("out");
+    let dt = mesh.timing.dt.to_string();
+    let o = wingbeat(&[
+        "analyze",
+        frames.to_str().unwrap(),
+        "--dt",
+        &dt,
+        "--flight-velocity",
+        "4.36,0,0",
+        "--mass",
+        "0.043",
+        "--chord",
+        "0.06",
+        "--amplitude",
+        "0.13",
+        "--per-face",
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value =
+        serde_json::from_slice(&o.stdout).expect("stdout is the JSON summary");
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s, file);
+    for key in [
+        "frames",
+        "period_s",
+        "impulse_one_wing_n_s",
+        "impulse_both_wings_n_s",
+        "mean_force_one_wing_n",
+        "required_impulse_n_s",
+        "lift_ratio",
+        "mean_power_w",
+        "terms",
+        "dimensionless",
+        "warnings",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks `{key}`");
+    }
+    for t in ["lift", "drag", "added_mass", "rotational"] {
+        assert!(
+            s["terms"][t]["impulse_one_wing_n_s"].is_array()
+                && s["terms"][t]["vertical_share"].is_number()
+        );
+    }
+    // The same numbers as the library (the OBJ round trip is exact).
+    let lib = analyze(
+        &mesh,
+        &SolveOptions {
+            flight_velocity: DVec3::new(4.36, 0.0, 0.0),
+            ..SolveOptions::default()
+        },
+    )
+    .unwrap();
+    let iy = s["impulse_one_wing_n_s"][1].as_f64().unwrap();
+    close(iy, lib.total_impulse().y, 1e-12, "I_y");
+    let ratio = s["lift_ratio"].as_f64().unwrap();
+    close(
+        ratio,
+        2.0 * iy / (0.043 * 9.81 * lib.period()),
+        1e-12,
+        "lift ratio",
+    );
+    assert_eq!(s["frames"], 30);
+    let re = s["dimensionless"]["reynolds"].as_f64().unwrap();
+    close(re, 1.225 * 4.36 * 0.06 / 1.53e-5, 1e-12, "Re");
+    // forces.csv: header plus one row per frame, every cell a finite number.
+    let csv = std::fs::read_to_string(out.join("forces.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(lines[0].starts_with(
+        "frame,time_s,area_m2,mean_alpha_deg,mean_speed_m_s,lift_x,lift_y,lift_z,drag_x"
+    ));
+    assert_eq!(lines.len(), 31);
+    let mut sum_fy = 0.0;
+    for l in &lines[1..] {
+        let cells: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+        assert!(cells.iter().all(|c| c.is_finite()));
+        sum_fy += cells[18];
+    }
+    close(
+        sum_fy * mesh.timing.dt,
+        iy,
+        1e-9,
+        "forces.csv integrates to the impulse",
+    );
+    let pf = std::fs::read_to_string(out.join("per_face.csv")).unwrap();
+    assert_eq!(pf.lines().count(), 1 + 30 * 18);
+}
+
+#[test]
+fn table_on_the_terminal_names_the_lift_ratio() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (frames, _) = fixture(tmp.path());
+    let o = wingbeat(&[
+        "analyze",
+        frames.to_str().unwrap(),
+        "--fps",
+        "361.4457831325301",
+        "--mass",
+        "0.043",
+        "--out",
+        tmp.path().join("o").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("lift ratio 2 I_y / I*"), "{text}");
+    assert!(
+        text.contains("no flight velocity given"),
+        "the assumption is stated: {text}"
+    );
+}
+
+fn write(path: &Path, text: &str) {
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(path, text).unwrap();
+}
+
+const TRI: &str = "v 0 0 0\nv 0 0 0.1\nv 0.05 0 0.1\nf 1 2 3\n";
+
+fn bad(args: &[&str], expect: &str) {
+    let o = wingbeat(args);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "args {args:?}: stderr {e}");
+    assert!(
+        e.contains(expect),
+        "args {args:?}: expected `{expect}` in stderr:\n{e}"
+    );
+    assert!(!e.contains("panicked"), "{e}");
+}
+
+#[test]
+fn bad_input_gets_a_message_naming_what_is_wrong() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let out = t.join("out");
+    let o = out.to_str().unwrap();
+    // Missing input.
+    let missing = t.join("nope");
+    bad(
+        &[
+            "analyze",
+            missing.to_str().unwrap(),
+            "--fps",
+            "500",
+            "--out",
+            o,
+        ],
+        "no such directory",
+    );
+    // A directory without OBJ files.
+    std::fs::create_dir_all(t.join("empty")).unwrap();
+    bad(
+        &[
+            "analyze",
+            t.join("empty").to_str().unwrap(),
+            "--fps",
+            "500",
+            "--out",
+            o,
+        ],
+        "contains no .obj frames",
+    );
+    // Mismatched vertex count: the message names the file.
+    let d = t.join("mismatch");
+    write(&d.join("f1.obj"), TRI);
+    write(&d.join("f2.obj"), TRI);
+    write(&d.join("f10.obj"), &format!("{TRI}v 1 1 1\n"));
+    bad(
+        &["analyze", d.to_str().unwrap(), "--fps", "500", "--out", o],
+        "f10.obj: has 4 vertices, but the first frame",
+    );
+    // Different polygons.
+    let d = t.join("polys");
+    write(&d.join("a1.obj"), TRI);
+    write(&d.join("a2.obj"), TRI);
+    write(
+        &d.join("a3.obj"),
+        "v 0 0 0\nv 0 0 0.1\nv 0.05 0 0.1\nf 1 3 2\n",
+    );
+    bad(
+        &["analyze", d.to_str().unwrap(), "--fps", "500", "--out", o],
+        "a3.obj: polygon list differs",
+    );
+    // Non-finite coordinate: file and line.
+    let d = t.join("nan");
+    write(&d.join("a1.obj"), TRI);
+    write(
+        &d.join("a2.obj"),
+        "v 0 0 0\nv 0 nan 0.1\nv 0.05 0 0.1\nf 1 2 3\n",
+    );
+    write(&d.join("a3.obj"), TRI);
+    bad(
+        &["analyze", d.to_str().unwrap(), "--fps", "500", "--out", o],
+        "a2.obj:2: vertex coordinate `nan` is not finite",
+    );
+    // Too few frames.
+    let d = t.join("two");
+    write(&d.join("a1.obj"), TRI);
+    write(&d.join("a2.obj"), TRI);
+    bad(
+        &["analyze", d.to_str().unwrap(), "--fps", "500", "--out", o],
+        "at least 3 are needed",
+    );
+    // Parameters.
+    let (frames, _) = fixture(t);
+    let f = frames.to_str().unwrap();
+    bad(
+        &["analyze", f, "--fps", "0", "--out", o],
+        "--fps must be a positive number",
+    );
+    bad(
+        &["analyze", f, "--dt", "-0.002", "--out", o],
+        "--dt must be a positive number",
+    );
+    bad(
+        &["analyze", f, "--out", o],
+        "give the frame rate with --fps",
+    );
+    bad(
+        &["analyze", f, "--fps", "500", "--mass", "0", "--out", o],
+        "--mass must be a positive number",
+    );
+    bad(
+        &["analyze", f, "--fps", "500", "--mass", "-1", "--out", o],
+        "--mass must be a positive number",
+    );
+    bad(
+        &[
+            "analyze",
+            f,
+            "--fps",
+            "500",
+            "--flight-velocity",
+            "1,2",
+            "--out",
+            o,
+        ],
+        "--flight-velocity: expected three",
+    );
+    bad(
+        &[
+            "analyze",
+            f,
+            "--fps",
+            "500",
+            "--flight-velocity",
+            "1,x,0",
+            "--out",
+            o,
+        ],
+        "`x` is not a finite number",
+    );
+    bad(
+        &["analyze", f, "--fps", "500", "--rho", "0", "--out", o],
+        "--rho",
+    );
+    bad(
+        &[
+            "analyze",
+            f,
+            "--fps",
+            "500",
+            "--terms",
+            "lift,magic",
+            "--out",
+            o,
+        ],
+        "unknown term `magic`",
+    );
+    bad(
+        &[
+            "analyze",
+            f,
+            "--fps",
+            "500",
+            "--coefficients",
+            "nosuch",
+            "--out",
+            o,
+        ],
+        "neither a model name",
+    );
+    let c = t.join("coef.csv");
+    write(&c, "alpha_deg,C_L,C_D\n0,0,0\n45,1.2,zz\n90,0,3\n");
+    bad(
+        &[
+            "analyze",
+            f,
+            "--fps",
+            "500",
+            "--coefficients",
+            c.to_str().unwrap(),
+            "--out",
+            o,
+        ],
+        "coef.csv:3: C_D `zz`",
+    );
+}
+
+#[test]
+fn zero_area_polygons_are_warned_about_not_fatal() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path().join("deg");
+    // A moving triangle plus a degenerate one (three collinear points).
+    for k in 0..4 {
+        let x = 0.01 * k as f64;
+        write(
+            &d.join(format!("w{k}.obj")),
+            &format!(
+                "v {x} 0 0\nv {x} 0 0.1\nv {} 0 0.1\nv {x} 0 0.2\nf 1 2 3\nf 1 2 4\n",
+                x + 0.05
+            ),
+        );
+    }
+    let o = wingbeat(&[
+        "analyze",
+        d.to_str().unwrap(),
+        "--fps",
+        "500",
+        "--json",
+        "--out",
+        tmp.path().join("o").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let w = s["warnings"].as_array().unwrap();
+    assert!(
+        w.iter().any(|m| m.as_str().unwrap().contains("zero area")),
+        "{w:?}"
+    );
+    assert!(!String::from_utf8_lossy(&o.stdout).contains("NaN"));
+}

@@ -1,0 +1,38 @@
+//! Runs the solver on a 20,000-face x 400-frame synthetic wing once, for
+//! profiling and memory measurement:
+//!
+//!     cargo run --release -p wingbeat-core --example profile_solve [faces_nc faces_ns frames] [posed]
+use std::time::Instant;
+
+use wingbeat_core::synthetic::FlappingWing;
+use wingbeat_core::{analyze, analyze_with, DVec3, SolveOptions};
+
+fn main() {
+    let a: Vec<String> = std::env::args().collect();
+    let num = |i: usize, d: usize| a.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
+    let (nc, ns, frames) = (num(1, 100), num(2, 200), num(3, 400));
+    let posed = a.get(4).is_some_and(|s| s == "posed");
+    let wing = FlappingWing::blackbird_like(nc, ns, frames).unwrap();
+    let o = SolveOptions {
+        flight_velocity: DVec3::new(4.36, 0.0, 0.0),
+        ..SolveOptions::default()
+    };
+    let t = Instant::now();
+    let r = if posed {
+        analyze_with(&wing.topology, &wing, wing.timing(), &o, None).unwrap()
+    } else {
+        let mesh = wing.to_mesh().unwrap();
+        let t2 = Instant::now();
+        let r = analyze(&mesh, &o).unwrap();
+        eprintln!("solve only: {:.3} s", t2.elapsed().as_secs_f64());
+        r
+    };
+    let ff = (nc * ns * frames) as f64;
+    let s = t.elapsed().as_secs_f64();
+    eprintln!(
+        "{} faces x {frames} frames: {s:.3} s, {:.1} M face-frames/s; I_y = {:.6e}",
+        nc * ns,
+        ff / s / 1e6,
+        r.total_impulse().y
+    );
+}

@@ -1,0 +1,598 @@
+//! The inner loop: [`LANES`] faces at a time over a window of frames, as
+//! structure-of-arrays so that the compiler vectorises it.
+//!
+//! The blade-element frame needs no normalisation for the thesis terms: for
+//! unit `n` and `x_v` with `d = n . x_v = -sin(alpha)`, the vectors
+//! `n - d x_v`, `x_v - d n` and `x_v x n` all have length `cos(alpha)`, so
+//! - `C_L q y_v = (C_L / cos a) q (n + sin(a) x_v)`, and with the thesis curve
+//!   `C_L / cos a = 2 A sin a`;
+//! - `|dU/dt| cos(a) x_BE = |dU/dt| (x_v + sin(a) n)`;
+//! - `omega_BE |U| cos(a) = |U| ((n(a) x n(b)) . (x_v x n)) / (span dt)`.
+//!
+//! At rest (`|U|` below [`REST_SPEED`]) `x_v` and `sin(a)` are zero, which
+//! zeroes every term that needs a flow direction.
+
+// Indexed loops over fixed-size lanes are what the compiler vectorises.
+#![allow(clippy::needless_range_loop)]
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+
+use glam::DVec3;
+
+use crate::coefficients::CoefficientModel;
+use crate::geometry::{self, DEGENERATE_AREA};
+use crate::kinematics::{Stencil, REST_SPEED};
+use crate::model::{ElementRule, Preset};
+
+/// Faces evaluated together.
+pub(crate) const LANES: usize = 32;
+type Lane = [f64; LANES];
+
+/// Taylor coefficients of `asin(t)/t` in `z = t^2`: `(2n)! / (4^n (n!)^2 (2n+1))`.
+const ASIN_TAYLOR: [f64; 27] = [
+    1.0,
+    0.16666666666666666,
+    0.075,
+    0.044642857142857144,
+    0.030381944444444444,
+    0.022372159090909092,
+    0.017352764423076924,
+    0.01396484375,
+    0.011551800896139705,
+    0.009761609529194078,
+    0.008390335809616815,
+    0.0073125258735988454,
+    0.006447210311889649,
+    0.005740037670841924,
+    0.005153309682319905,
+    0.004660143486915096,
+    0.004240907093679363,
+    0.003880964558837669,
+    0.0035692053938259347,
+    0.003297059503473485,
+    0.0030578216492580306,
+    0.002846178401108942,
+    0.00265787063820729,
+    0.0024894486782468836,
+    0.002338091892111975,
+    0.0022014739737101384,
+    0.0020776610325181676,
+];
+
+/// `asin(s)` for `s` in `[-1, 1]`, branch-free so that it vectorises: the
+/// Taylor series on `|s| <= 1/2`, and `pi/2 - 2 asin(sqrt((1-|s|)/2))`
+/// above, both with `z <= 1/4`, where 27 terms leave an error below 1e-18.
+#[inline(always)]
+pub(crate) fn asin(s: f64) -> f64 {
+    let a = s.abs();
+    let big = a > 0.5;
+    let z_big = 0.5 * (1.0 - a);
+    let z = if big { z_big } else { a * a };
+    let root = z_big.sqrt();
+    let t = if big { root } else { a };
+    let mut p = ASIN_TAYLOR[26];
+    for &c in ASIN_TAYLOR[..26].iter().rev() {
+        p = p * z + c;
+    }
+    let r = t * p;
+    let r = if big { FRAC_PI_2 - 2.0 * r } else { r };
+    r.copysign(s)
+}
+
+/// The series of one group of faces over a window, `[local frame][lane]`.
+pub(crate) struct Lanes {
+    cx: Vec<Lane>,
+    cy: Vec<Lane>,
+    cz: Vec<Lane>,
+    area: Vec<Lane>,
+    nx: Vec<Lane>,
+    ny: Vec<Lane>,
+    nz: Vec<Lane>,
+    ux: Vec<Lane>,
+    uy: Vec<Lane>,
+    uz: Vec<Lane>,
+    speed: Vec<Lane>,
+    sin_a: Vec<Lane>,
+    alpha: Vec<Lane>,
+    un: Vec<Lane>,
+}
+
+impl Lanes {
+    pub(crate) fn new(len: usize) -> Lanes {
+        let z = || vec![[0.0; LANES]; len];
+        Lanes {
+            cx: z(),
+            cy: z(),
+            cz: z(),
+            area: z(),
+            nx: z(),
+            ny: z(),
+            nz: z(),
+            ux: z(),
+            uy: z(),
+            uz: z(),
+            speed: z(),
+            sin_a: z(),
+            alpha: z(),
+            un: z(),
+        }
+    }
+}
+
+/// What the force loop needs to know of the model and the run.
+pub(crate) struct KernelParams<'a> {
+    pub rho: f64,
+    pub c_rot: f64,
+    pub preset: Preset,
+    pub element: ElementRule,
+    pub coefficients: &'a CoefficientModel,
+    pub terms: crate::model::Terms,
+    pub flight_velocity: DVec3,
+    pub dt: f64,
+}
+
+/// Per-face, per-frame outputs of the force loop for one frame.
+#[derive(Default)]
+pub(crate) struct FrameOut {
+    pub f: [Lane; 12],
+    pub area: Lane,
+    pub alpha_area: Lane,
+    pub speed_area: Lane,
+    pub moving_area: Lane,
+    pub power: Lane,
+    pub all_area: Lane,
+    pub vertical_area: Lane,
+    pub ventral_area: Lane,
+}
+
+/// The body of [`series`] (compiled twice: baseline and AVX2).
+#[inline(always)]
+fn series_impl(
+    s: &mut Lanes,
+    faces: &[&[u32]],
+    frames: &[std::borrow::Cow<'_, [DVec3]>],
+    stencils: &[Option<Stencil>],
+    p: &KernelParams<'_>,
+) {
+    let m = faces.len();
+    let small = faces.iter().all(|f| f.len() <= 4);
+    for (l, pos) in frames.iter().enumerate() {
+        if small {
+            quads(s, l, faces, pos);
+        } else {
+            for (i, face) in faces.iter().enumerate() {
+                let g = geometry::polygon(pos, face);
+                s.cx[l][i] = g.centroid.x;
+                s.cy[l][i] = g.centroid.y;
+                s.cz[l][i] = g.centroid.z;
+                s.nx[l][i] = g.area_vector.x;
+                s.ny[l][i] = g.area_vector.y;
+                s.nz[l][i] = g.area_vector.z;
+            }
+            for i in m..LANES {
+                s.cx[l][i] = 0.0;
+                s.cy[l][i] = 0.0;
+                s.cz[l][i] = 0.0;
+                s.nx[l][i] = 0.0;
+                s.ny[l][i] = 0.0;
+                s.nz[l][i] = 0.0;
+            }
+        }
+        let (nx, ny, nz, area) = (&mut s.nx[l], &mut s.ny[l], &mut s.nz[l], &mut s.area[l]);
+        for i in 0..LANES {
+            let a = (nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]).sqrt();
+            let ok = a > DEGENERATE_AREA;
+            let inv = if ok { 1.0 / a } else { 0.0 };
+            nx[i] *= inv;
+            ny[i] *= inv;
+            nz[i] *= inv;
+            area[i] = if ok { a } else { 0.0 };
+        }
+    }
+    let inv_dt = 1.0 / p.dt;
+    let v = p.flight_velocity;
+    for (l, st) in stencils.iter().enumerate() {
+        let Some(st) = st else { continue };
+        let o = st.offsets.map(|o| (l as isize + o) as usize);
+        let w = st.weights.map(|w| w * inv_dt);
+        let diff = |c: &[Lane]| -> Lane {
+            let (a, b, e) = (&c[o[0]], &c[o[1]], &c[o[2]]);
+            std::array::from_fn(|i| w[0] * a[i] + w[1] * b[i] + w[2] * e[i])
+        };
+        let ux: Lane = diff(&s.cx).map(|x| x + v.x);
+        let uy: Lane = diff(&s.cy).map(|x| x + v.y);
+        let uz: Lane = diff(&s.cz).map(|x| x + v.z);
+        let (nx, ny, nz) = (&s.nx[l], &s.ny[l], &s.nz[l]);
+        let mut speed = [0.0; LANES];
+        let mut un = [0.0; LANES];
+        let mut sin_a = [0.0; LANES];
+        let mut alpha = [0.0; LANES];
+        for i in 0..LANES {
+            let sp = (ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i]).sqrt();
+            let inv_s = if sp > REST_SPEED { 1.0 / sp } else { 0.0 };
+            let d = nx[i] * ux[i] + ny[i] * uy[i] + nz[i] * uz[i];
+            let sa = (-d * inv_s).clamp(-1.0, 1.0);
+            speed[i] = sp;
+            un[i] = d;
+            sin_a[i] = sa;
+            alpha[i] = asin(sa);
+        }
+        s.ux[l] = ux;
+        s.uy[l] = uy;
+        s.uz[l] = uz;
+        s.speed[l] = speed;
+        s.un[l] = un;
+        s.sin_a[l] = sin_a;
+        s.alpha[l] = alpha;
+    }
+}
+
+/// Area vectors (into the normal lanes) and centroids of triangles and
+/// quads, vectorised: a triangle is a quad whose last two corners coincide,
+/// for which the quad formulas reduce to the triangle's. Empty lanes get zero.
+#[inline(always)]
+fn quads(s: &mut Lanes, l: usize, faces: &[&[u32]], pos: &[DVec3]) {
+    let mut p = [[[0.0; LANES]; 3]; 4];
+    for (i, f) in faces.iter().enumerate() {
+        for (j, corner) in p.iter_mut().enumerate() {
+            let v = pos[f[j.min(f.len() - 1)] as usize];
+            corner[0][i] = v.x;
+            corner[1][i] = v.y;
+            corner[2][i] = v.z;
+        }
+    }
+    for corner in p.iter_mut() {
+        for axis in corner.iter_mut() {
+            axis[faces.len()..].fill(0.0);
+        }
+    }
+    let [p0, p1, p2, p3] = &p;
+    for i in 0..LANES {
+        let d = |a: &[Lane; 3], b: &[Lane; 3]| {
+            [a[0][i] - b[0][i], a[1][i] - b[1][i], a[2][i] - b[2][i]]
+        };
+        let cross = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let e20 = d(p2, p0);
+        let av = cross(e20, d(p3, p1)).map(|x| 0.5 * x);
+        let w1 = dot(cross(d(p1, p0), e20), av);
+        let w2 = dot(cross(e20, d(p3, p0)), av);
+        let w = w1 + w2;
+        let ok = w.abs() > 0.0;
+        let inv = if ok { 1.0 / w } else { 0.0 };
+        for (k, c) in [&mut s.cx, &mut s.cy, &mut s.cz].into_iter().enumerate() {
+            let (a, b, e, f) = (p0[k][i], p1[k][i], p2[k][i], p3[k][i]);
+            let c1 = (a + b + e) / 3.0;
+            let c2 = (a + e + f) / 3.0;
+            c[l][i] = if ok {
+                (c1 * w1 + c2 * w2) * inv
+            } else {
+                (a + b + e + f) * 0.25
+            };
+        }
+        s.nx[l][i] = av[0];
+        s.ny[l][i] = av[1];
+        s.nz[l][i] = av[2];
+    }
+}
+
+/// Scalar inputs that need more than arithmetic, per lane: `C_L / cos a`,
+/// `C_D` and the element size `c^2 l`.
+pub(crate) struct LaneInputs {
+    pub cl_over_cos: Lane,
+    pub cd: Lane,
+    pub c2l: Lane,
+    /// 1 where the face counts (in the group, not masked, not degenerate).
+    pub counted: Lane,
+}
+
+impl LaneInputs {
+    pub(crate) fn new() -> Self {
+        LaneInputs {
+            cl_over_cos: [0.0; LANES],
+            cd: [0.0; LANES],
+            c2l: [0.0; LANES],
+            counted: [0.0; LANES],
+        }
+    }
+}
+
+/// Coefficients for frame `l` of every lane (the element size and the
+/// counted flags are set by the caller).
+pub(crate) fn coefficients(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneInputs) {
+    let sin_a = &s.sin_a[l];
+    match p.coefficients {
+        CoefficientModel::Thesis {
+            lift_max,
+            drag_half_max,
+        } => {
+            for i in 0..LANES {
+                out.cl_over_cos[i] = 2.0 * lift_max * sin_a[i];
+                out.cd[i] = 2.0 * drag_half_max * sin_a[i] * sin_a[i];
+            }
+        }
+        model => {
+            for i in 0..LANES {
+                let sa = sin_a[i];
+                let ca = (1.0 - sa * sa).max(0.0).sqrt();
+                let (cl, cd) = model.eval_sc(s.alpha[l][i], sa, ca);
+                out.cl_over_cos[i] = if ca > 1e-300 { cl / ca } else { 0.0 };
+                out.cd[i] = cd;
+            }
+        }
+    }
+}
+
+/// The four terms for every lane at local frame `l` with stencil `st`.
+#[inline(always)]
+fn forces_impl(
+    s: &Lanes,
+    l: usize,
+    st: Stencil,
+    inp: &LaneInputs,
+    p: &KernelParams<'_>,
+    out: &mut FrameOut,
+) {
+    let inv_dt = 1.0 / p.dt;
+    let o = st.offsets.map(|o| (l as isize + o) as usize);
+    let w = st.weights.map(|w| w * inv_dt);
+    let (na, nb, span) = match st.offsets {
+        [-1, 1, _] => (l - 1, l + 1, 2.0),
+        [0, 1, 2] => (l, l + 1, 1.0),
+        _ => (l - 1, l, 1.0),
+    };
+    let inv_span_dt = 1.0 / (span * p.dt);
+    let diff = |c: &[Lane]| -> Lane {
+        let (a, b, e) = (&c[o[0]], &c[o[1]], &c[o[2]]);
+        std::array::from_fn(|i| w[0] * a[i] + w[1] * b[i] + w[2] * e[i])
+    };
+    let alpha_dot_l = diff(&s.alpha);
+    let thesis_pre = p.preset == Preset::Thesis;
+    let (gx_l, gy_l, gz_l) = if thesis_pre {
+        (diff(&s.ux), diff(&s.uy), diff(&s.uz))
+    } else {
+        ([0.0; LANES], [0.0; LANES], [0.0; LANES])
+    };
+    let dun_l = if thesis_pre {
+        [0.0; LANES]
+    } else {
+        diff(&s.un)
+    };
+    let (nax, nay, naz) = (&s.nx[na], &s.ny[na], &s.nz[na]);
+    let (nbx, nby, nbz) = (&s.nx[nb], &s.ny[nb], &s.nz[nb]);
+    let (ar, uxl, uyl, uzl) = (&s.area[l], &s.ux[l], &s.uy[l], &s.uz[l]);
+    let (nxl, nyl, nzl, spl, sal, all) = (
+        &s.nx[l],
+        &s.ny[l],
+        &s.nz[l],
+        &s.speed[l],
+        &s.sin_a[l],
+        &s.alpha[l],
+    );
+    let thesis = p.preset == Preset::Thesis;
+    let t = p.terms;
+    let (on_l, on_d, on_a, on_r) = (
+        f64::from(u8::from(t.lift)),
+        f64::from(u8::from(t.drag)),
+        f64::from(u8::from(t.added_mass)),
+        f64::from(u8::from(t.rotational)),
+    );
+    let vy = p.flight_velocity.y;
+    for i in 0..LANES {
+        let area = ar[i];
+        let cm = inp.counted[i];
+        let (ux, uy, uz) = (uxl[i], uyl[i], uzl[i]);
+        let (nx, ny, nz) = (nxl[i], nyl[i], nzl[i]);
+        let speed = spl[i];
+        let moving = speed > REST_SPEED;
+        let mv = if moving { 1.0 } else { 0.0 };
+        let inv_s = if moving { 1.0 / speed } else { 0.0 };
+        let (xx, xy, xz) = (ux * inv_s, uy * inv_s, uz * inv_s);
+        let sa = sal[i];
+        let ca = (1.0 - sa * sa).max(0.0).sqrt();
+        let inv_c = if ca > 1e-300 { 1.0 / ca } else { 0.0 };
+        // n + sin(a) x_v: relative up times cos(a).
+        let (yx, yy, yz) = (nx + sa * xx, ny + sa * xy, nz + sa * xz);
+        let q = 0.5 * p.rho * speed * speed * area;
+        let lift = on_l * mv * inp.cl_over_cos[i] * q;
+        let drag = -on_d * inp.cd[i] * q;
+        let c2l = inp.c2l[i];
+        let alpha_dot = alpha_dot_l[i];
+        let rot = on_r * p.c_rot * p.rho * speed * alpha_dot * c2l;
+        let (rx, ry, rz) = if thesis {
+            let r = rot * inv_c;
+            (r * yx, r * yy, r * yz)
+        } else {
+            (rot * nx, rot * ny, rot * nz)
+        };
+        let (ax, ay, az) = if thesis {
+            let (gx, gy, gz) = (gx_l[i], gy_l[i], gz_l[i]);
+            let acc = (gx * gx + gy * gy + gz * gz).sqrt();
+            // (n(a) x n(b)) . (x_v x n)
+            let (pax, pay, paz) = (nax[i], nay[i], naz[i]);
+            let (pbx, pby, pbz) = (nbx[i], nby[i], nbz[i]);
+            let (kx, ky, kz) = (
+                pay * pbz - paz * pby,
+                paz * pbx - pax * pbz,
+                pax * pby - pay * pbx,
+            );
+            let (zx, zy, zz) = (xy * nz - xz * ny, xz * nx - xx * nz, xx * ny - xy * nx);
+            let omega_term = speed * (kx * zx + ky * zy + kz * zz) * inv_span_dt;
+            let k = -FRAC_PI_4 * p.rho * c2l * on_a;
+            (
+                k * (acc * (xx + sa * nx) - omega_term * nx),
+                k * (acc * (xy + sa * ny) - omega_term * ny),
+                k * (acc * (xz + sa * nz) - omega_term * nz),
+            )
+        } else {
+            let k = -FRAC_PI_4 * p.rho * c2l * on_a * dun_l[i];
+            (k * nx, k * ny, k * nz)
+        };
+        let f = [
+            lift * yx,
+            lift * yy,
+            lift * yz,
+            drag * xx,
+            drag * xy,
+            drag * xz,
+            ax,
+            ay,
+            az,
+            rx,
+            ry,
+            rz,
+        ];
+        for (j, v) in f.iter().enumerate() {
+            out.f[j][i] = v * cm;
+        }
+        let fx = (f[0] + f[3] + f[6] + f[9]) * cm;
+        let fy = (f[1] + f[4] + f[7] + f[10]) * cm;
+        let fz = (f[2] + f[5] + f[8] + f[11]) * cm;
+        out.area[i] = area * cm;
+        out.alpha_area[i] = area * cm * mv * all[i];
+        out.speed_area[i] = area * cm * speed;
+        out.moving_area[i] = area * cm * mv;
+        out.power[i] = -(fx * ux + fy * uy + fz * uz);
+        out.all_area[i] = area;
+        out.vertical_area[i] = area * (uy - vy);
+        out.ventral_area[i] = if ny < 0.0 { area * cm } else { 0.0 };
+    }
+}
+
+/// Fills geometry, velocity and angle of attack for `faces` (at most
+/// [`LANES`]; the rest of the lanes stay empty, with zero area). Uses AVX2
+/// where the processor has it (the same operations, so the same bits).
+pub(crate) fn series(
+    s: &mut Lanes,
+    faces: &[&[u32]],
+    frames: &[std::borrow::Cow<'_, [DVec3]>],
+    stencils: &[Option<Stencil>],
+    p: &KernelParams<'_>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2, checked just above.
+        unsafe { series_avx2(s, faces, frames, stencils, p) };
+        return;
+    }
+    series_impl(s, faces, frames, stencils, p);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn series_avx2(
+    s: &mut Lanes,
+    faces: &[&[u32]],
+    frames: &[std::borrow::Cow<'_, [DVec3]>],
+    stencils: &[Option<Stencil>],
+    p: &KernelParams<'_>,
+) {
+    series_impl(s, faces, frames, stencils, p);
+}
+
+/// The four terms for every lane at local frame `l` with stencil `st`.
+pub(crate) fn forces(
+    s: &Lanes,
+    l: usize,
+    st: Stencil,
+    inp: &LaneInputs,
+    p: &KernelParams<'_>,
+    out: &mut FrameOut,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2, checked just above.
+        unsafe { forces_avx2(s, l, st, inp, p, out) };
+        return;
+    }
+    forces_impl(s, l, st, inp, p, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn forces_avx2(
+    s: &Lanes,
+    l: usize,
+    st: Stencil,
+    inp: &LaneInputs,
+    p: &KernelParams<'_>,
+    out: &mut FrameOut,
+) {
+    forces_impl(s, l, st, inp, p, out);
+}
+
+/// Sum of a lane in a fixed order (four running sums, then pairs).
+#[inline]
+pub(crate) fn sum(v: &Lane) -> f64 {
+    let mut a = [0.0; 4];
+    for c in v.chunks_exact(4) {
+        a[0] += c[0];
+        a[1] += c[1];
+        a[2] += c[2];
+        a[3] += c[3];
+    }
+    (a[0] + a[1]) + (a[2] + a[3])
+}
+
+/// The element size `c^2 l` (m^3) of every lane at frame `l`: `A^(3/2)` for
+/// square elements. Strip chords are filled by the caller; this returns the
+/// square value as the fallback.
+pub(crate) fn square_c2l(s: &Lanes, l: usize, out: &mut Lane) {
+    for i in 0..LANES {
+        let a = s.area[l][i];
+        out[i] = a * a.sqrt();
+    }
+}
+
+/// The chord direction `x_BE` of lane `i` at frame `l`, or zero.
+pub(crate) fn chord_direction(s: &Lanes, l: usize, i: usize) -> DVec3 {
+    let speed = s.speed[l][i];
+    if !(speed > REST_SPEED) {
+        return DVec3::ZERO;
+    }
+    let x_v = DVec3::new(s.ux[l][i], s.uy[l][i], s.uz[l][i]) / speed;
+    let n = DVec3::new(s.nx[l][i], s.ny[l][i], s.nz[l][i]);
+    (x_v + s.sin_a[l][i] * n).normalize_or_zero()
+}
+
+/// The centroid of lane `i` at frame `l`.
+pub(crate) fn centroid(s: &Lanes, l: usize, i: usize) -> DVec3 {
+    DVec3::new(s.cx[l][i], s.cy[l][i], s.cz[l][i])
+}
+
+/// Area, speed, angle of attack and unit normal of lane `i` at frame `l`.
+pub(crate) fn state(s: &Lanes, l: usize, i: usize) -> (f64, f64, f64, DVec3) {
+    (
+        s.area[l][i],
+        s.speed[l][i],
+        s.alpha[l][i],
+        DVec3::new(s.nx[l][i], s.ny[l][i], s.nz[l][i]),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polynomial_asin_matches_the_library_to_a_few_ulp() {
+        let mut worst: f64 = 0.0;
+        let n = 200_001;
+        for k in 0..n {
+            let s = -1.0 + 2.0 * k as f64 / (n - 1) as f64;
+            let (a, b) = (asin(s), s.asin());
+            worst = worst.max((a - b).abs() / b.abs().max(1e-300));
+        }
+        assert!(worst < 1e-15, "worst relative error {worst:e}");
+        assert_eq!(asin(0.0), 0.0);
+        assert_eq!(asin(1.0), FRAC_PI_2);
+        assert_eq!(asin(-1.0), -FRAC_PI_2);
+        assert!(asin(1e-300) > 0.0);
+    }
+}

@@ -1,0 +1,296 @@
+//! The files an analysis leaves behind:
+//! - `summary.json`: totals, impulse, both wings, lift ratio, power, shares,
+//!   dimensionless numbers, the model, assumptions and warnings;
+//! - `forces.csv`: one row per frame, forces by term (N, one wing, x
+//!   forward, y up, z side);
+//! - `per_face.csv`: one row per face per frame (optional).
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+use wingbeat_core::{
+    both_wings, Analysis, CoefficientModel, Dimensionless, DimensionlessInputs, ElementRule,
+    ForceModel, Preset, Term, Topology, Weight,
+};
+
+use crate::error::FormatError;
+
+/// What the run was given, for the record in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RunInfo {
+    /// Where the wing came from (a path, or a description of a built-in wing).
+    pub source: String,
+    /// The bird's weight, if a mass was given.
+    pub weight: Option<Weight>,
+    /// Inputs for the dimensionless numbers.
+    pub dimensionless: DimensionlessInputs,
+    /// Inputs that were assumed rather than given (each a sentence).
+    pub assumptions: Vec<String>,
+}
+
+/// The model as recorded in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelRecord {
+    /// `thesis` or `thin-plate`.
+    pub preset: Preset,
+    /// Name of the coefficient model.
+    pub coefficients: String,
+    /// `square` or `strip`.
+    pub element: ElementRule,
+    /// Pitch axis x0 (chords from the leading edge).
+    pub pitch_axis: f64,
+    /// Rotational coefficient `C_rot = pi (3/4 - x0)`.
+    pub rotational_coefficient: f64,
+    /// Air density (kg/m^3).
+    pub rho_kg_m3: f64,
+    /// Air viscosity (kg/(m s)).
+    pub mu_kg_m_s: f64,
+    /// Terms summed.
+    pub terms: wingbeat_core::Terms,
+    /// Thesis coefficient maxima, when that model is used: `[A, B]`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thesis_a_b: Option<[f64; 2]>,
+}
+
+impl ModelRecord {
+    /// The record of a model.
+    #[must_use]
+    pub fn new(m: &ForceModel) -> Self {
+        ModelRecord {
+            preset: m.preset,
+            coefficients: m.coefficients.name().to_string(),
+            element: m.element,
+            pitch_axis: m.pitch_axis,
+            rotational_coefficient: m.rotational_coefficient(),
+            rho_kg_m3: m.air.density,
+            mu_kg_m_s: m.air.viscosity,
+            terms: m.terms,
+            thesis_a_b: match m.coefficients {
+                CoefficientModel::Thesis {
+                    lift_max,
+                    drag_half_max,
+                } => Some([lift_max, drag_half_max]),
+                _ => None,
+            },
+        }
+    }
+}
+
+/// One term's totals.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TermRecord {
+    /// Impulse of the term over the clip (N s, one wing).
+    pub impulse_one_wing_n_s: [f64; 3],
+    /// The term's share of the total vertical impulse (-), `null` if that is zero.
+    pub vertical_share: Option<f64>,
+}
+
+/// The terms, by name.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TermsRecord {
+    /// Translational lift.
+    pub lift: TermRecord,
+    /// Translational drag.
+    pub drag: TermRecord,
+    /// Added mass.
+    pub added_mass: TermRecord,
+    /// Rotational lift.
+    pub rotational: TermRecord,
+}
+
+/// The content of `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// wingbeat's version.
+    pub wingbeat_version: &'static str,
+    /// Where the wing came from.
+    pub source: String,
+    /// Number of frames.
+    pub frames: usize,
+    /// Number of faces.
+    pub faces: usize,
+    /// Frame interval (s).
+    pub dt_s: f64,
+    /// Whether the clip is one period.
+    pub periodic: bool,
+    /// Duration `T` (s).
+    pub period_s: f64,
+    /// Flight velocity (m/s).
+    pub flight_velocity_m_s: [f64; 3],
+    /// The force model.
+    pub model: ModelRecord,
+    /// Total impulse of one wing (N s).
+    pub impulse_one_wing_n_s: [f64; 3],
+    /// Total impulse of both wings (N s).
+    pub impulse_both_wings_n_s: [f64; 3],
+    /// Mean force of one wing (N).
+    pub mean_force_one_wing_n: [f64; 3],
+    /// Mean force of both wings (N).
+    pub mean_force_both_wings_n: [f64; 3],
+    /// Body mass (kg), if given.
+    pub mass_kg: Option<f64>,
+    /// Gravitational acceleration (m/s^2), if a mass was given.
+    pub g_m_s2: Option<f64>,
+    /// `I* = m g T` (N s).
+    pub required_impulse_n_s: Option<f64>,
+    /// `2 I_y / I*` (-).
+    pub lift_ratio: Option<f64>,
+    /// Mean aerodynamic power of one wing (W).
+    pub mean_power_w: f64,
+    /// Mean aerodynamic power of both wings (W).
+    pub mean_power_both_wings_w: f64,
+    /// Per-term impulse and vertical share.
+    pub terms: TermsRecord,
+    /// Reynolds, Strouhal and reduced frequency, where their inputs were given.
+    pub dimensionless: Option<Dimensionless>,
+    /// What was assumed rather than given.
+    pub assumptions: Vec<String>,
+    /// Warnings about the input or the result.
+    pub warnings: Vec<String>,
+}
+
+impl Summary {
+    /// The summary of an analysis.
+    #[must_use]
+    pub fn new(a: &Analysis, model: &ForceModel, info: &RunInfo) -> Self {
+        let shares = a.vertical_shares();
+        let term = |t: Term, i: usize| TermRecord {
+            impulse_one_wing_n_s: a.impulse.get(t).to_array(),
+            vertical_share: shares.map(|s| s[i]),
+        };
+        let mean = a.mean_force().total();
+        let dims = Dimensionless::compute(&info.dimensionless, &model.air);
+        Summary {
+            wingbeat_version: env!("CARGO_PKG_VERSION"),
+            source: info.source.clone(),
+            frames: a.frames.len(),
+            faces: a.faces,
+            dt_s: a.timing.dt,
+            periodic: a.timing.periodic,
+            period_s: a.period(),
+            flight_velocity_m_s: a.flight_velocity.to_array(),
+            model: ModelRecord::new(model),
+            impulse_one_wing_n_s: a.total_impulse().to_array(),
+            impulse_both_wings_n_s: a.impulse_both_wings().to_array(),
+            mean_force_one_wing_n: mean.to_array(),
+            mean_force_both_wings_n: both_wings(mean).to_array(),
+            mass_kg: info.weight.map(|w| w.mass),
+            g_m_s2: info.weight.map(|w| w.g),
+            required_impulse_n_s: info.weight.map(|w| a.required_impulse(w)),
+            lift_ratio: info.weight.map(|w| a.lift_ratio(w)),
+            mean_power_w: a.mean_power,
+            mean_power_both_wings_w: a.mean_power_both_wings(),
+            terms: TermsRecord {
+                lift: term(Term::Lift, 0),
+                drag: term(Term::Drag, 1),
+                added_mass: term(Term::AddedMass, 2),
+                rotational: term(Term::Rotational, 3),
+            },
+            dimensionless: (!dims.is_empty()).then_some(dims),
+            assumptions: info.assumptions.clone(),
+            warnings: a.warnings.messages(),
+        }
+    }
+
+    /// Pretty JSON text.
+    #[must_use]
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a summary always serializes")
+    }
+}
+
+/// The header of `forces.csv`.
+pub const FORCES_HEADER: &str = "frame,time_s,area_m2,mean_alpha_deg,mean_speed_m_s,lift_x,lift_y,lift_z,drag_x,drag_y,drag_z,added_mass_x,added_mass_y,added_mass_z,rotational_x,rotational_y,rotational_z,total_x,total_y,total_z,power_w,downstroke";
+
+/// `forces.csv` text: one row per frame.
+#[must_use]
+pub fn forces_csv(a: &Analysis) -> String {
+    let mut s = String::with_capacity(a.frames.len() * 300);
+    s.push_str(FORCES_HEADER);
+    s.push('\n');
+    for f in &a.frames {
+        let _ = write!(
+            s,
+            "{},{},{},{},{}",
+            f.frame,
+            f.time,
+            f.area,
+            f.mean_alpha.to_degrees(),
+            f.mean_speed
+        );
+        let t = &f.forces;
+        for v in [t.lift, t.drag, t.added_mass, t.rotational, t.total()] {
+            let _ = write!(s, ",{},{},{}", v.x, v.y, v.z);
+        }
+        let _ = writeln!(s, ",{},{}", f.power, u8::from(f.downstroke));
+    }
+    s
+}
+
+/// The header of `per_face.csv`.
+pub const PER_FACE_HEADER: &str = "frame,face,group,counted,area_m2,alpha_deg,speed_m_s,lift_x,lift_y,lift_z,drag_x,drag_y,drag_z,added_mass_x,added_mass_y,added_mass_z,rotational_x,rotational_y,rotational_z";
+
+/// Writes `per_face.csv` (one row per face per frame) if the analysis kept
+/// per-face fields; returns whether it wrote.
+pub fn write_per_face_csv(
+    a: &Analysis,
+    topology: &Topology,
+    path: &Path,
+) -> Result<bool, FormatError> {
+    let Some(pf) = &a.per_face else {
+        return Ok(false);
+    };
+    let file = std::fs::File::create(path).map_err(|e| FormatError::io(path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    let groups = topology.groups();
+    let mut line = String::new();
+    writeln!(w, "{PER_FACE_HEADER}").map_err(|e| FormatError::io(path, e))?;
+    for k in 0..pf.frames {
+        for f in 0..pf.faces {
+            let i = pf.index(k, f);
+            line.clear();
+            let _ = write!(
+                line,
+                "{k},{f},{},{},{},{},{}",
+                groups[topology.group_of(f)].name.replace(',', ";"),
+                u8::from(pf.counted[i]),
+                pf.area[i],
+                pf.alpha[i].to_degrees(),
+                pf.speed[i]
+            );
+            let t = &pf.forces[i];
+            for v in [t.lift, t.drag, t.added_mass, t.rotational] {
+                let _ = write!(line, ",{},{},{}", v.x, v.y, v.z);
+            }
+            line.push('\n');
+            w.write_all(line.as_bytes())
+                .map_err(|e| FormatError::io(path, e))?;
+        }
+    }
+    w.flush().map_err(|e| FormatError::io(path, e))?;
+    Ok(true)
+}
+
+/// Writes `summary.json`, `forces.csv` and (if kept) `per_face.csv` into `dir`.
+pub fn write_results(
+    dir: &Path,
+    a: &Analysis,
+    summary: &Summary,
+    topology: &Topology,
+) -> Result<Vec<std::path::PathBuf>, FormatError> {
+    std::fs::create_dir_all(dir).map_err(|e| FormatError::io(dir, e))?;
+    let mut written = Vec::new();
+    let p = dir.join("summary.json");
+    std::fs::write(&p, summary.to_json() + "\n").map_err(|e| FormatError::io(&p, e))?;
+    written.push(p);
+    let p = dir.join("forces.csv");
+    std::fs::write(&p, forces_csv(a)).map_err(|e| FormatError::io(&p, e))?;
+    written.push(p);
+    let p = dir.join("per_face.csv");
+    if write_per_face_csv(a, topology, &p)? {
+        written.push(p);
+    }
+    Ok(written)
+}
