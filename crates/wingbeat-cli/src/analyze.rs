@@ -202,6 +202,25 @@ pub fn report(
     Ok(summary)
 }
 
+/// Writes the result files of one analysis into `dir`; returns the summary
+/// and the files written.
+pub fn write_summary(
+    dir: &Path,
+    analysis: &Analysis,
+    model: &ForceModel,
+    mut info: RunInfo,
+    topology: &wingbeat_core::Topology,
+) -> Result<(Summary, Vec<std::path::PathBuf>)> {
+    if info.dimensionless.frequency.is_none()
+        && (info.dimensionless.amplitude.is_some() || info.dimensionless.chord.is_some())
+    {
+        info.dimensionless.frequency = Some(1.0 / analysis.period());
+    }
+    let summary = Summary::new(analysis, model, &info);
+    let written = write_results(dir, analysis, &summary, topology)?;
+    Ok((summary, written))
+}
+
 pub fn run(a: AnalyzeArgs) -> Result<()> {
     let dt = match (a.fps, a.dt) {
         (Some(fps), None) => 1.0 / positive(fps, "--fps", "frames per second")?,

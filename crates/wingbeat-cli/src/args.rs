@@ -17,9 +17,27 @@ pub struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
+// Parsed once per process: the size of the largest variant does not matter.
+#[allow(clippy::large_enum_variant)]
 pub enum Command {
     /// Analyse an animated wing mesh (one OBJ file per frame).
     Analyze(AnalyzeArgs),
+    /// Run a scenario: the digital bird (the built-in blackbird when no
+    /// file is given) and, if its study is on, the thesis's four cases.
+    Run(RunArgs),
+    /// Print the built-in blackbird scenario (TOML) to edit and run.
+    Scenario,
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// A scenario file (TOML); omit it for the built-in blackbird.
+    pub scenario: Option<PathBuf>,
+    /// Write the posed animation of every case as OBJ frames (`mesh/` in each case's folder).
+    #[arg(long)]
+    pub export_mesh: bool,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 /// The force-term presets.

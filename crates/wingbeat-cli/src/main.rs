@@ -2,6 +2,7 @@
 
 mod analyze;
 mod args;
+mod run;
 mod table;
 
 use std::process::ExitCode;
@@ -15,6 +16,11 @@ fn main() -> ExitCode {
     let cli = args::Cli::parse();
     let result = match cli.command {
         args::Command::Analyze(a) => analyze::run(a),
+        args::Command::Run(a) => run::run(a),
+        args::Command::Scenario => {
+            print!("{}", wingbeat_bird::Scenario::blackbird().to_toml());
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

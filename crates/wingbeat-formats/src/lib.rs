@@ -12,5 +12,6 @@ mod error;
 pub mod obj;
 pub mod results;
 pub mod sequence;
+pub mod study;
 
 pub use error::FormatError;

@@ -1,0 +1,40 @@
+//! # wingbeat-bird
+//!
+//! The digital bird of Kaplan's thesis (Chapter 4, sections 6.3-6.6): a
+//! jointed wing with real bone lengths, eighteen flight feathers fanned
+//! from the bones, the arm's own surface, feather bend and twist, a
+//! keyframed periodic wingbeat, virtual markers and the coarse mesh built
+//! from them, feather occlusion, the scenario file and the thesis's study.
+//!
+//! The built-in blackbird ([`Scenario::blackbird`]) is a reconstruction
+//! from published dimensions, not the thesis's scanned bird.
+//!
+//! Units: SI inside, radians in the types; the scenario file uses degrees
+//! in fields named `_deg`. Axes: x forward, y up, z to the right wing.
+#![warn(missing_docs)]
+
+pub mod curves;
+mod error;
+pub mod feather;
+pub mod markers;
+pub mod occlusion;
+pub mod rig;
+pub mod scenario;
+pub mod study;
+pub mod wing;
+
+pub use error::BirdError;
+pub use scenario::Scenario;
+pub use study::{Case, CaseResult, Loaded};
+pub use wing::BirdWing;
+
+impl BirdWing {
+    /// Every frame of the wingbeat in memory.
+    pub fn to_mesh(&self) -> Result<wingbeat_core::AnimatedMesh, wingbeat_core::CoreError> {
+        use wingbeat_core::FrameSource;
+        let frames = (0..self.wingbeat.frames)
+            .map(|k| self.frame(k).into_owned())
+            .collect();
+        wingbeat_core::AnimatedMesh::new(self.topology.clone(), frames, self.wingbeat.timing())
+    }
+}

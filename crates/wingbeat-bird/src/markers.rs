@@ -1,0 +1,134 @@
+//! Virtual markers on the rig, as on the thesis's blackbird (Figure 4.12:
+//! nine markers on the wing), and the coarse mesh built from them (Figure
+//! 4.14, section 6.2), so the coarse-versus-fine comparison can be run.
+
+use glam::DVec3;
+use wingbeat_core::{AnimatedMesh, Topology};
+
+use crate::error::BirdError;
+use crate::feather::Bone;
+use crate::wing::BirdWing;
+
+/// The nine markers, in the order of [`markers`].
+pub const MARKER_NAMES: [&str; 9] = [
+    "shoulder", "elbow", "wrist", "wingtip", "p5_tip", "p1_tip", "s1_tip", "s5_tip", "s9_tip",
+];
+
+/// The coarse mesh's panels as marker indices: arm (shoulder, elbow, S5, S9),
+/// forearm (elbow, wrist, S1, S5), hand tip (wrist, tip, P5), inner hand
+/// (wrist, P5, P1, S1).
+pub const COARSE_PANELS: [&[u32]; 4] = [&[0, 1, 7, 8], &[1, 2, 6, 7], &[2, 3, 4], &[2, 4, 5, 6]];
+
+/// Which feather's tip each tip marker sits on (index into the feathers).
+fn marker_feathers(wing: &BirdWing) -> Result<[usize; 6], BirdError> {
+    let f = &wing.model.feathers;
+    let n = f.len();
+    let last_secondary = f
+        .iter()
+        .rposition(|x| x.bone == Bone::Ulna)
+        .ok_or_else(|| {
+            BirdError::field(
+                "bird.feathers",
+                "markers need at least one secondary (bone = \"ulna\")",
+            )
+        })?;
+    let first_primary = last_secondary + 1;
+    if first_primary >= n || last_secondary < 4 || n - first_primary < 5 {
+        return Err(BirdError::field(
+            "bird.feathers",
+            "markers need at least five secondaries followed by five primaries",
+        ));
+    }
+    Ok([
+        n - 1,
+        n - 5,
+        first_primary,
+        last_secondary,
+        last_secondary - 4,
+        0,
+    ])
+}
+
+/// The tip vertex of feather `j`: the vertex farthest along its rachis.
+fn tip_vertex(wing: &BirdWing, j: usize, rest: &[DVec3]) -> usize {
+    let r = wing.feather_vertices(j);
+    let root = rest[r.start];
+    r.clone()
+        .max_by(|&a, &b| {
+            (rest[a] - root)
+                .length()
+                .total_cmp(&(rest[b] - root).length())
+        })
+        .unwrap_or(r.start)
+}
+
+/// Marker positions (m, body frame) at `phase`.
+pub fn markers(wing: &BirdWing, phase: f64) -> Result<[DVec3; 9], BirdError> {
+    let idx = marker_feathers(wing)?;
+    let rest = wing.extended();
+    let tips: Vec<usize> = idx.iter().map(|&j| tip_vertex(wing, j, &rest)).collect();
+    let p = wing.pose_at(phase);
+    let arm = wing.arm_at(phase);
+    Ok([
+        arm.humerus.origin,
+        arm.ulna.origin,
+        arm.manus.origin,
+        p[tips[0]],
+        p[tips[1]],
+        p[tips[2]],
+        p[tips[3]],
+        p[tips[4]],
+        p[tips[5]],
+    ])
+}
+
+/// The coarse marker mesh over the whole wingbeat, its panels wound so
+/// that their normals point dorsally on the extended wing.
+pub fn coarse_mesh(wing: &BirdWing) -> Result<AnimatedMesh, BirdError> {
+    let idx = marker_feathers(wing)?;
+    let rest = wing.extended();
+    let tips: Vec<usize> = idx.iter().map(|&j| tip_vertex(wing, j, &rest)).collect();
+    let frames = wing.wingbeat.frames;
+    let mut positions = Vec::with_capacity(frames);
+    for k in 0..frames {
+        let phase = k as f64 / frames as f64;
+        let p = wing.pose_at(phase);
+        let arm = wing.arm_at(phase);
+        let mut m = vec![arm.humerus.origin, arm.ulna.origin, arm.manus.origin];
+        m.extend(tips.iter().map(|&t| p[t]));
+        positions.push(m);
+    }
+    let straight = crate::rig::ArmPose::new(
+        wing.model.shoulder,
+        &wing.model.bones,
+        &crate::rig::JointAngles::straight(),
+    );
+    let mut at_rest = vec![
+        straight.humerus.origin,
+        straight.ulna.origin,
+        straight.manus.origin,
+    ];
+    at_rest.extend(tips.iter().map(|&t| rest[t]));
+    let panels: Vec<Vec<u32>> = COARSE_PANELS
+        .iter()
+        .map(|p| {
+            let mut p = p.to_vec();
+            if wingbeat_core::geometry::polygon(&at_rest, &p).area_vector.y < 0.0 {
+                p.reverse();
+            }
+            p
+        })
+        .collect();
+    let names = ["arm", "forearm", "hand_tip", "inner_hand"];
+    let groups = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.to_string(), vec![i as u32]))
+        .collect();
+    let topology = Topology::with_groups(9, &panels, groups)?;
+    Ok(AnimatedMesh::new(
+        topology,
+        positions,
+        wing.wingbeat.timing(),
+    )?)
+}

@@ -1,0 +1,145 @@
+//! `wingbeat run`: a scenario, and the thesis's study when it is on.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use wingbeat_bird::markers::markers;
+use wingbeat_bird::study::{self, Loaded};
+use wingbeat_bird::{CaseResult, Scenario};
+use wingbeat_core::geometry::polygon;
+use wingbeat_core::DimensionlessInputs;
+use wingbeat_formats::results::RunInfo;
+use wingbeat_formats::study::{cases, markdown, read_scenario, record, write_study};
+
+use crate::analyze::write_summary;
+use crate::args::RunArgs;
+
+/// What a reader must know about the inputs of a run.
+fn assumptions(s: &Scenario, builtin: bool) -> Vec<String> {
+    let mut a = Vec::new();
+    if builtin || s.name == "blackbird" {
+        a.push("The bird is wingbeat's built-in Red-winged blackbird: a reconstruction from the dimensions published in Kaplan's thesis and the joint-angle curves it describes, not the thesis's scanned bird or its motion capture.".into());
+    }
+    a.push(format!(
+        "Mass {} kg: {}.",
+        s.bird.mass_kg, s.bird.mass_source
+    ));
+    let v = s.flight.velocity_m_s;
+    a.push(format!(
+        "Flight velocity ({}, {}, {}) m/s from the scenario{}.",
+        v[0],
+        v[1],
+        v[2],
+        if builtin {
+            " (the thesis's blackbird flew at 4.36 m/s in a flight tunnel)"
+        } else {
+            ""
+        }
+    ));
+    a
+}
+
+/// Chord, tip amplitude and frequency of the wing, for the dimensionless numbers.
+fn dimensionless(s: &Scenario, loaded: &Loaded) -> Result<DimensionlessInputs> {
+    let wing = s.wing(&loaded.scans)?;
+    let rest = wing.extended();
+    let reach = rest
+        .iter()
+        .map(|p| (*p - wing.model.shoulder).length())
+        .fold(0.0, f64::max);
+    let unc = wingbeat_bird::occlusion::uncovered(&wing.topology, &rest, s.occlusion.distance_m);
+    let area: f64 = wing
+        .topology
+        .faces()
+        .zip(&unc)
+        .filter(|(_, &u)| u)
+        .map(|(f, _)| polygon(&rest, f).area())
+        .sum();
+    let mut lo = f64::MAX;
+    let mut hi = f64::MIN;
+    for k in 0..wing.wingbeat.frames {
+        let tip = markers(&wing, k as f64 / wing.wingbeat.frames as f64)?[3];
+        lo = lo.min(tip.y);
+        hi = hi.max(tip.y);
+    }
+    let speed = s.flight_velocity().length();
+    Ok(DimensionlessInputs {
+        speed: (speed > 0.0).then_some(speed),
+        chord: Some(area / reach),
+        amplitude: Some(hi - lo),
+        frequency: Some(1.0 / s.wingbeat.period_s),
+    })
+}
+
+fn case_info(
+    s: &Scenario,
+    source: &str,
+    builtin: bool,
+    dims: DimensionlessInputs,
+    what: &str,
+) -> RunInfo {
+    RunInfo {
+        source: format!("{source}: {what}"),
+        weight: Some(study::weight(s)),
+        dimensionless: dims,
+        assumptions: assumptions(s, builtin),
+    }
+}
+
+fn export(r: &CaseResult, dir: &Path) -> Result<()> {
+    wingbeat_formats::sequence::write_obj_sequence(&r.mesh, &dir.join("mesh"), "wing")?;
+    Ok(())
+}
+
+pub fn run(a: RunArgs) -> Result<()> {
+    let (s, loaded, source, builtin) = match &a.scenario {
+        Some(p) => {
+            let (s, l) = read_scenario(p)?;
+            (s, l, p.display().to_string(), false)
+        }
+        None => (
+            Scenario::blackbird(),
+            Loaded::default(),
+            "built-in blackbird".to_string(),
+            true,
+        ),
+    };
+    let dims = dimensionless(&s, &loaded).context("measuring the wing")?;
+    let out = &a.output;
+    let list = cases(&s);
+    if list.is_empty() {
+        let r = study::run_scenario(&s, &loaded, out.per_face)?;
+        let model = s.force_model(loaded.table.clone())?;
+        let info = case_info(&s, &source, builtin, dims, "feathered wing");
+        crate::analyze::report(&r.analysis, &model, info, &r.mesh.topology, out)?;
+        if a.export_mesh {
+            export(&r, &out.out)?;
+        }
+        return Ok(());
+    }
+    let model = s.force_model(loaded.table.clone())?;
+    let mut results = Vec::new();
+    for case in list {
+        let r = study::run_case(&s, case, &loaded, out.per_face)
+            .with_context(|| format!("case {}", case.title()))?;
+        let dir = out.out.join(case.key());
+        let info = case_info(&s, &source, builtin, dims, case.title());
+        write_summary(&dir, &r.analysis, &model, info, &r.mesh.topology)?;
+        if a.export_mesh {
+            export(&r, &dir)?;
+        }
+        results.push(r);
+    }
+    let rec = record(&s, &results);
+    write_study(&out.out, &rec)?;
+    if out.json {
+        println!("{}", serde_json::to_string_pretty(&rec)?);
+    } else if !out.quiet {
+        print!("{}", markdown(&rec));
+        println!(
+            "\nwrote {0}/study.json, {0}/study.md, and each case's summary.json and forces.csv in {0}/<case>/",
+            out.out.display()
+        );
+    }
+    Ok(())
+}

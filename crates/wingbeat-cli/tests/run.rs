@@ -1,0 +1,235 @@
+//! `wingbeat run` and `wingbeat scenario` end to end.
+
+use std::process::{Command, Output};
+
+use wingbeat_bird::study::{self, Loaded};
+use wingbeat_bird::{Case, Scenario};
+use wingbeat_core::Timing;
+use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
+
+fn wingbeat(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
+        .args(args)
+        .output()
+        .expect("run wingbeat")
+}
+
+fn json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn run_without_a_file_is_the_blackbird_study_and_equals_the_library() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = wingbeat(&[
+        "run",
+        "--out",
+        out.to_str().unwrap(),
+        "--export-mesh",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let st = json(&out.join("study.json"));
+    let cases = st["cases"].as_array().unwrap();
+    assert_eq!(cases.len(), 4);
+    let s = Scenario::blackbird();
+    let w = study::weight(&s);
+    for (c, case) in cases.iter().zip(Case::ALL) {
+        assert_eq!(c["key"], case.key());
+        let lib = study::run_case(&s, case, &Loaded::default(), false).unwrap();
+        let r = c["lift_ratio"].as_f64().unwrap();
+        assert!((r - lib.analysis.lift_ratio(w)).abs() < 1e-12);
+        assert_eq!(c["thesis"]["lift_ratio"], case.thesis().lift_ratio);
+        let summary = json(&out.join(case.key()).join("summary.json"));
+        let assumed = summary["assumptions"].to_string();
+        assert!(assumed.contains("reconstruction"), "{assumed}");
+        assert!(
+            assumed.contains("assumed"),
+            "the mass is stated as assumed: {assumed}"
+        );
+        assert!((summary["lift_ratio"].as_f64().unwrap() - r).abs() < 1e-15);
+        assert!(summary["dimensionless"]["reynolds"].as_f64().unwrap() > 1e4);
+        // The exported mesh reads back to the analysed positions.
+        let back = read_obj_sequence(
+            &out.join(case.key()).join("mesh"),
+            &LoadOptions {
+                scale: 1.0,
+                flip_normals: false,
+                timing: Timing {
+                    dt: lib.mesh.timing.dt,
+                    periodic: true,
+                },
+            },
+        )
+        .unwrap();
+        assert_eq!(back.flat_positions(), lib.mesh.flat_positions());
+        assert_eq!(back.topology.face_count(), lib.mesh.topology.face_count());
+    }
+    let md = std::fs::read_to_string(out.join("study.md")).unwrap();
+    assert!(md.contains("| fine feathered mesh, rigid |") && md.contains("reconstruction"));
+}
+
+#[test]
+fn printed_scenario_runs_to_the_same_numbers_and_can_switch_the_study_off() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = wingbeat(&["scenario"]);
+    assert!(o.status.success());
+    let text = String::from_utf8(o.stdout).unwrap();
+    let path = tmp.path().join("bird.toml");
+    std::fs::write(&path, &text).unwrap();
+    let out = tmp.path().join("a");
+    let o = wingbeat(&[
+        "run",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let st: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let builtin = study::run_case(
+        &Scenario::blackbird(),
+        Case::FineRigid,
+        &Loaded::default(),
+        false,
+    )
+    .unwrap();
+    let w = study::weight(&Scenario::blackbird());
+    assert!(
+        (st["cases"][1]["lift_ratio"].as_f64().unwrap() - builtin.analysis.lift_ratio(w)).abs()
+            < 1e-12
+    );
+    // Study off: one analysis, written at the top of the folder.
+    let off = tmp.path().join("off.toml");
+    std::fs::write(
+        &off,
+        text.replace("[study]\nenabled = true", "[study]\nenabled = false"),
+    )
+    .unwrap();
+    let out = tmp.path().join("b");
+    let o = wingbeat(&[
+        "run",
+        off.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("summary.json").exists() && !out.join("study.json").exists());
+}
+
+#[test]
+fn bad_scenarios_name_the_file_and_field() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = String::from_utf8(wingbeat(&["scenario"]).stdout).unwrap();
+    let cases = [
+        (text.replace("frames = 42", "frames = 2"), "wingbeat.frames"),
+        (
+            text.replace("rho_kg_m3 = 1.225", "rho_kg_m3 = 0.0"),
+            "air.rho_kg_m3",
+        ),
+        (
+            text.replace(
+                "[occlusion]\nenabled = true",
+                "[occlusion]\nenabled = maybe",
+            ),
+            "line",
+        ),
+        (
+            text.replace(
+                "coefficients = \"thesis\"",
+                "coefficients = \"missing.csv\"",
+            ),
+            "missing.csv",
+        ),
+    ];
+    for (i, (t, want)) in cases.iter().enumerate() {
+        let p = tmp.path().join(format!("bad{i}.toml"));
+        std::fs::write(&p, t).unwrap();
+        let o = wingbeat(&[
+            "run",
+            p.to_str().unwrap(),
+            "--out",
+            tmp.path().join("o").to_str().unwrap(),
+        ]);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(
+            e.contains(want) && e.contains(&format!("bad{i}.toml"))
+                || e.contains(want) && *want == "missing.csv",
+            "case {i}: {e}"
+        );
+        assert!(!e.contains("panicked"));
+    }
+    let o = wingbeat(&["run", tmp.path().join("none.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("none.toml"));
+}
+
+#[test]
+fn a_feather_can_be_a_scanned_obj() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A flat 70 x 15 mm vane in the feather's frame (rachis +z, outer vane +x,
+    // dorsal +y), 3 x 6 quads.
+    let mut obj = String::new();
+    for k in 0..=6 {
+        for i in 0..=3 {
+            obj += &format!(
+                "v {} 0 {}\n",
+                -0.010 + 0.015 * i as f64 / 3.0,
+                0.070 * k as f64 / 6.0
+            );
+        }
+    }
+    for k in 0..6 {
+        for i in 0..3 {
+            let id = |i: usize, k: usize| k * 4 + i + 1;
+            obj += &format!(
+                "f {} {} {} {}\n",
+                id(i, k),
+                id(i, k + 1),
+                id(i + 1, k + 1),
+                id(i + 1, k)
+            );
+        }
+    }
+    std::fs::write(tmp.path().join("p5.obj"), obj).unwrap();
+    let text = String::from_utf8(wingbeat(&["scenario"]).stdout).unwrap();
+    let text = text
+        .replacen("name = \"P5\"", "name = \"P5\"\nobj = \"p5.obj\"", 1)
+        .replace("[study]\nenabled = true", "[study]\nenabled = false");
+    let p = tmp.path().join("scan.toml");
+    std::fs::write(&p, text).unwrap();
+    let out = tmp.path().join("o");
+    let o = wingbeat(&[
+        "run",
+        p.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--per-face",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = std::fs::read_to_string(out.join("per_face.csv")).unwrap();
+    let p5_faces = rows
+        .lines()
+        .filter(|l| l.starts_with("0,") && l.split(',').nth(2) == Some("P5"))
+        .count();
+    assert_eq!(
+        p5_faces, 18,
+        "the scan's 18 quads replace the outline's grid"
+    );
+    // A missing scan names the file.
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(&p)
+            .unwrap()
+            .replace("p5.obj", "nowhere.obj"),
+    )
+    .unwrap();
+    let o = wingbeat(&["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nowhere.obj"));
+}

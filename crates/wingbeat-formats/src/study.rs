@@ -1,0 +1,240 @@
+//! The study's files: `study.json` and `study.md`, our numbers beside the
+//! thesis's, and the scenario file with what it refers to.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+use wingbeat_bird::study::{weight, Loaded};
+use wingbeat_bird::{Case, CaseResult, Scenario};
+
+use crate::error::FormatError;
+
+/// One case in `study.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseRecord {
+    /// Folder name.
+    pub key: &'static str,
+    /// Title.
+    pub title: &'static str,
+    /// Faces in the mesh.
+    pub faces: usize,
+    /// Vertical impulse of one wing (N s).
+    pub impulse_y_one_wing_n_s: f64,
+    /// Mean vertical force of one wing (N).
+    pub mean_force_y_one_wing_n: f64,
+    /// Lift ratio `2 I_y / (m g T)`.
+    pub lift_ratio: f64,
+    /// Shares of the vertical impulse: lift, drag, added mass, rotational.
+    pub vertical_shares: Option<[f64; 4]>,
+    /// Mean counted area (m^2).
+    pub mean_counted_area_m2: f64,
+    /// The thesis's figures for its blackbird.
+    pub thesis: ThesisRecord,
+}
+
+/// The thesis's figures for a case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ThesisRecord {
+    /// Vertical impulse of one wing (N s), if reported.
+    pub impulse_y_one_wing_n_s: Option<f64>,
+    /// Mean vertical force of one wing (N), if reported.
+    pub mean_force_y_one_wing_n: Option<f64>,
+    /// Lift ratio.
+    pub lift_ratio: f64,
+}
+
+/// `study.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StudyRecord {
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario description.
+    pub description: String,
+    /// Body mass (kg).
+    pub mass_kg: f64,
+    /// Where the mass comes from.
+    pub mass_source: String,
+    /// Flight velocity (m/s).
+    pub flight_velocity_m_s: [f64; 3],
+    /// Period (s).
+    pub period_s: f64,
+    /// `m g T` (N s).
+    pub required_impulse_n_s: f64,
+    /// The cases.
+    pub cases: Vec<CaseRecord>,
+    /// What to keep in mind when comparing with the thesis.
+    pub notes: Vec<String>,
+}
+
+/// The notes every study carries.
+#[must_use]
+pub fn notes(s: &Scenario) -> Vec<String> {
+    let mut n = vec![
+        "The thesis column is Kaplan's result for a scanned Red-winged blackbird driven by Holt's motion capture (Tables 6.1, 6.3; Eqs. 6.1-6.4). That bird and those data are not available: our bird is a reconstruction from the published dimensions and the joint-angle curves the thesis describes, so the numbers are expected to differ, and the wingbeat was not tuned to match them.".to_string(),
+        format!("Mass: {} kg ({}).", s.bird.mass_kg, s.bird.mass_source),
+        "The thesis's required impulse 0.0356 N s implies g = 9.98 m/s^2; we use the scenario's g (9.81 by default), which gives 0.0350 N s for 43 g over 83 ms.".to_string(),
+    ];
+    if s.name != "blackbird" {
+        n.insert(0, format!("This scenario ({}) is not the built-in blackbird; the thesis column still shows the blackbird's figures, for orientation only.", s.name));
+    }
+    n
+}
+
+/// The study record from the analysed cases.
+#[must_use]
+pub fn record(s: &Scenario, results: &[CaseResult]) -> StudyRecord {
+    let w = weight(s);
+    let cases = results
+        .iter()
+        .map(|r| {
+            let a = &r.analysis;
+            let t = r.case.thesis();
+            CaseRecord {
+                key: r.case.key(),
+                title: r.case.title(),
+                faces: a.faces,
+                impulse_y_one_wing_n_s: a.total_impulse().y,
+                mean_force_y_one_wing_n: a.mean_force().total().y,
+                lift_ratio: a.lift_ratio(w),
+                vertical_shares: a.vertical_shares(),
+                mean_counted_area_m2: a.frames.iter().map(|f| f.area).sum::<f64>()
+                    / a.frames.len() as f64,
+                thesis: ThesisRecord {
+                    impulse_y_one_wing_n_s: t.impulse_y_n_s,
+                    mean_force_y_one_wing_n: t.mean_force_y_n,
+                    lift_ratio: t.lift_ratio,
+                },
+            }
+        })
+        .collect();
+    StudyRecord {
+        scenario: s.name.clone(),
+        description: s.description.clone(),
+        mass_kg: s.bird.mass_kg,
+        mass_source: s.bird.mass_source.clone(),
+        flight_velocity_m_s: s.flight.velocity_m_s,
+        period_s: s.wingbeat.period_s,
+        required_impulse_n_s: w.mass * w.g * s.wingbeat.period_s,
+        cases,
+        notes: notes(s),
+    }
+}
+
+fn opt(x: Option<f64>, f: impl Fn(f64) -> String) -> String {
+    x.map_or("—".into(), f)
+}
+
+/// `study.md`: the table a reader compares with the thesis.
+#[must_use]
+pub fn markdown(r: &StudyRecord) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "# wingbeat study: {}\n\n{}\n", r.scenario, r.description);
+    let _ = writeln!(
+        o,
+        "Flight velocity ({}, {}, {}) m/s, period {:.1} ms, mass {} kg, required impulse m g T = {:.4} N s (one wing carries half).\n",
+        r.flight_velocity_m_s[0],
+        r.flight_velocity_m_s[1],
+        r.flight_velocity_m_s[2],
+        r.period_s * 1e3,
+        r.mass_kg,
+        r.required_impulse_n_s
+    );
+    let _ = writeln!(o, "| case | I_y one wing (N s) | thesis | mean F_y one wing (N) | thesis | lift ratio | thesis | lift | drag | added mass | rotational |");
+    let _ = writeln!(
+        o,
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    for c in &r.cases {
+        let sh = c.vertical_shares.map_or(
+            ["—".to_string(), "—".into(), "—".into(), "—".into()],
+            |s| s.map(|x| format!("{:.0} %", x * 100.0)),
+        );
+        let _ = writeln!(
+            o,
+            "| {} | {:.3e} | {} | {:.3} | {} | {:.2} | {:.2} | {} | {} | {} | {} |",
+            c.title,
+            c.impulse_y_one_wing_n_s,
+            opt(c.thesis.impulse_y_one_wing_n_s, |x| format!("{x:.3e}")),
+            c.mean_force_y_one_wing_n,
+            opt(c.thesis.mean_force_y_one_wing_n, |x| format!("{x:.3}")),
+            c.lift_ratio,
+            c.thesis.lift_ratio,
+            sh[0],
+            sh[1],
+            sh[2],
+            sh[3]
+        );
+    }
+    let _ = writeln!(o, "\nShares are of the vertical impulse of the case (thesis, coarse mesh: lift and drag about 90 %, unsteady terms about 10 %).\n");
+    for c in &r.cases {
+        let d = c.lift_ratio / c.thesis.lift_ratio - 1.0;
+        if d.abs() > 0.05 {
+            let _ = writeln!(
+                o,
+                "- {}: our lift ratio {:.2} differs from the thesis's {:.2} by {:+.0} %.",
+                c.title,
+                c.lift_ratio,
+                c.thesis.lift_ratio,
+                d * 100.0
+            );
+        }
+    }
+    let _ = writeln!(o);
+    for n in &r.notes {
+        let _ = writeln!(o, "- {n}");
+    }
+    o
+}
+
+/// Writes `study.json` and `study.md` into `dir`.
+pub fn write_study(dir: &Path, r: &StudyRecord) -> Result<(), FormatError> {
+    std::fs::create_dir_all(dir).map_err(|e| FormatError::io(dir, e))?;
+    let p = dir.join("study.json");
+    std::fs::write(
+        &p,
+        serde_json::to_string_pretty(r).expect("serializes") + "\n",
+    )
+    .map_err(|e| FormatError::io(&p, e))?;
+    let p = dir.join("study.md");
+    std::fs::write(&p, markdown(r)).map_err(|e| FormatError::io(&p, e))?;
+    Ok(())
+}
+
+/// Reads a scenario file and everything it refers to (feather scans and a
+/// coefficient table, relative to the file's folder).
+pub fn read_scenario(path: &Path) -> Result<(Scenario, Loaded), FormatError> {
+    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let s = Scenario::from_toml(&text).map_err(|e| FormatError::content(path, e.to_string()))?;
+    let loaded = load_references(&s, path.parent().unwrap_or(Path::new(".")))?;
+    Ok((s, loaded))
+}
+
+/// Loads the files a scenario names, relative to `base`.
+pub fn load_references(s: &Scenario, base: &Path) -> Result<Loaded, FormatError> {
+    let mut scans = Vec::new();
+    for f in &s.bird.feathers {
+        scans.push(match &f.obj {
+            Some(rel) => {
+                let o = crate::obj::read(&base.join(rel))?;
+                Some((o.vertices, o.faces))
+            }
+            None => None,
+        });
+    }
+    let table = match s.model.coefficients.as_str() {
+        "thesis" | "dickinson-1999" | "stalled-plate" | "attached-plate" => None,
+        rel => Some(crate::coefficients::read_table(&base.join(rel))?),
+    };
+    Ok(Loaded { scans, table })
+}
+
+/// The case list of a run: the four cases, or none when the study is off.
+#[must_use]
+pub fn cases(s: &Scenario) -> Vec<Case> {
+    if s.study.enabled {
+        Case::ALL.to_vec()
+    } else {
+        Vec::new()
+    }
+}
