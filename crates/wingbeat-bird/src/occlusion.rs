@@ -3,57 +3,212 @@
 //! meets the surface of another group (another feather, or the arm) within
 //! `distance`. Only uncovered faces are counted.
 //!
-//! Each group's surface is a triangle mesh with a bounding volume hierarchy
-//! (parry3d); a ray is tested only against groups whose bounding box its
-//! segment's box touches. Frames are independent and run in parallel.
+//! The rays are short (a few millimetres), so a uniform grid over the
+//! frame's triangles, with cells no smaller than the ray, finds the few
+//! triangles a ray can meet; each is tested exactly (Moller-Trumbore).
+//! Written here rather than with a general BVH crate because building a
+//! hierarchy for every frame cost five times more than the whole test
+//! (parry3d's `TriMesh::new`, about 40 us per feather per frame).
+//! Frames are independent and run in parallel.
 
 use glam::DVec3;
-use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
-use parry3d_f64::query::{Ray, RayCast};
-use parry3d_f64::shape::TriMesh;
 use rayon::prelude::*;
 use wingbeat_core::geometry::polygon;
 use wingbeat_core::{FaceMask, FrameSource, Topology};
 
+/// The triangles of one frame, binned in a uniform grid.
+struct Grid {
+    lo: DVec3,
+    cell: f64,
+    dims: [usize; 3],
+    /// `start[c]..start[c+1]` indexes `items` for cell `c`.
+    start: Vec<u32>,
+    items: Vec<u32>,
+    tris: Vec<[DVec3; 3]>,
+    group: Vec<u32>,
+}
+
+impl Grid {
+    fn new(topology: &Topology, p: &[DVec3], distance: f64) -> Grid {
+        let mut tris = Vec::with_capacity(topology.face_count() * 2);
+        let mut group = Vec::with_capacity(topology.face_count() * 2);
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for (f, face) in topology.faces().enumerate() {
+            for j in 1..face.len() - 1 {
+                let t = [
+                    p[face[0] as usize],
+                    p[face[j] as usize],
+                    p[face[j + 1] as usize],
+                ];
+                for v in t {
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+                tris.push(t);
+                group.push(topology.group_of(f) as u32);
+            }
+        }
+        let extent = (hi - lo).max(DVec3::splat(1e-9));
+        // Cells half a ray long (a ray walks through a handful), and
+        // at most about two million of them.
+        let mut cell = distance.max(extent.max_element() / 1024.0);
+        while (extent / cell).ceil().to_array().iter().product::<f64>() > 2.0e6 {
+            cell *= 1.5;
+        }
+        let dims = (extent / cell)
+            .ceil()
+            .to_array()
+            .map(|d| (d as usize).max(1));
+        let ncell = dims[0] * dims[1] * dims[2];
+        let mut grid = Grid {
+            lo,
+            cell,
+            dims,
+            start: vec![0; ncell + 1],
+            items: Vec::new(),
+            tris,
+            group,
+        };
+        // Counting sort of triangles into the cells their boxes touch.
+        for pass in 0..2 {
+            let mut fill = if pass == 1 {
+                grid.start.clone()
+            } else {
+                Vec::new()
+            };
+            if pass == 1 {
+                grid.items = vec![0; grid.start[ncell] as usize];
+            }
+            for (ti, t) in grid.tris.iter().enumerate() {
+                let a = grid.index(t[0].min(t[1]).min(t[2]));
+                let b = grid.index(t[0].max(t[1]).max(t[2]));
+                for x in a[0]..=b[0] {
+                    for y in a[1]..=b[1] {
+                        for z in a[2]..=b[2] {
+                            let c = (x * grid.dims[1] + y) * grid.dims[2] + z;
+                            if pass == 0 {
+                                grid.start[c + 1] += 1;
+                            } else {
+                                grid.items[fill[c] as usize] = ti as u32;
+                                fill[c] += 1;
+                            }
+                        }
+                    }
+                }
+            }
+            if pass == 0 {
+                for c in 0..ncell {
+                    grid.start[c + 1] += grid.start[c];
+                }
+            }
+        }
+        grid
+    }
+
+    fn index(&self, p: DVec3) -> [usize; 3] {
+        let q = (p - self.lo) / self.cell;
+        [0, 1, 2].map(|i| (q[i].floor().max(0.0) as usize).min(self.dims[i] - 1))
+    }
+
+    /// Whether the segment from `o` along unit `d` for `len` meets a
+    /// triangle of a group other than `own`. The cells the segment passes
+    /// through are walked in order (Amanatides & Woo 1987); `seen[t] == ray`
+    /// marks triangles this ray has already tested (they span several cells).
+    fn blocked(&self, o: DVec3, d: DVec3, len: f64, own: u32, ray: u32, seen: &mut [u32]) -> bool {
+        let mut c = self.index(o);
+        let q = (o - self.lo) / self.cell;
+        let mut step = [0isize; 3];
+        let mut t_max = [f64::INFINITY; 3];
+        let mut t_delta = [f64::INFINITY; 3];
+        for i in 0..3 {
+            if d[i] > 0.0 {
+                step[i] = 1;
+                t_max[i] = ((c[i] + 1) as f64 - q[i]) * self.cell / d[i];
+                t_delta[i] = self.cell / d[i];
+            } else if d[i] < 0.0 {
+                step[i] = -1;
+                t_max[i] = (q[i] - c[i] as f64) * self.cell / -d[i];
+                t_delta[i] = self.cell / -d[i];
+            }
+        }
+        loop {
+            let cell = (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2];
+            for &ti in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize] {
+                let t = ti as usize;
+                if seen[t] == ray || self.group[t] == own {
+                    continue;
+                }
+                seen[t] = ray;
+                if hits(&self.tris[t], o, d, len) {
+                    return true;
+                }
+            }
+            let axis = if t_max[0] < t_max[1] {
+                if t_max[0] < t_max[2] {
+                    0
+                } else {
+                    2
+                }
+            } else if t_max[1] < t_max[2] {
+                1
+            } else {
+                2
+            };
+            if t_max[axis] > len {
+                return false;
+            }
+            let next = c[axis] as isize + step[axis];
+            if next < 0 || next as usize >= self.dims[axis] {
+                return false;
+            }
+            c[axis] = next as usize;
+            t_max[axis] += t_delta[axis];
+        }
+    }
+}
+
+/// Moller-Trumbore: does the segment `o + t d`, `0 < t <= len`, cross the triangle?
+fn hits(t: &[DVec3; 3], o: DVec3, d: DVec3, len: f64) -> bool {
+    let e1 = t[1] - t[0];
+    let e2 = t[2] - t[0];
+    let p = d.cross(e2);
+    let det = e1.dot(p);
+    if det.abs() < 1e-300 {
+        return false;
+    }
+    let inv = 1.0 / det;
+    let s = o - t[0];
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return false;
+    }
+    let q = s.cross(e1);
+    let v = d.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return false;
+    }
+    let dist = e2.dot(q) * inv;
+    dist > 0.0 && dist <= len
+}
+
 /// Whether each face is uncovered at one frame, given that frame's positions.
 #[must_use]
 pub fn uncovered(topology: &Topology, positions: &[DVec3], distance: f64) -> Vec<bool> {
-    let groups = topology.groups();
-    let meshes: Vec<Option<(TriMesh, Aabb)>> = groups
-        .iter()
-        .map(|g| {
-            let mut verts = Vec::new();
-            let mut tris = Vec::new();
-            for &f in &g.faces {
-                let face = topology.face(f as usize);
-                let base = verts.len() as u32;
-                verts.extend(face.iter().map(|&i| positions[i as usize]));
-                for j in 1..face.len() as u32 - 1 {
-                    tris.push([base, base + j, base + j + 1]);
-                }
-            }
-            let mesh = TriMesh::new(verts, tris).ok()?;
-            let aabb = mesh.local_aabb();
-            Some((mesh, aabb))
-        })
-        .collect();
+    let grid = Grid::new(topology, positions, distance);
+    let mut seen = vec![u32::MAX; grid.tris.len()];
     (0..topology.face_count())
         .map(|f| {
             let g = polygon(positions, topology.face(f));
             let n = g.normal();
-            if n == DVec3::ZERO {
-                return true;
-            }
-            let own = topology.group_of(f);
-            let end = g.centroid + n * distance;
-            let seg = Aabb::new(g.centroid.min(end), g.centroid.max(end));
-            let ray = Ray::new(g.centroid, n);
-            !meshes.iter().enumerate().any(|(gi, m)| {
-                gi != own
-                    && m.as_ref().is_some_and(|(mesh, aabb)| {
-                        aabb.intersects(&seg) && mesh.cast_local_ray(&ray, distance, true).is_some()
-                    })
-            })
+            n == DVec3::ZERO
+                || !grid.blocked(
+                    g.centroid,
+                    n,
+                    distance,
+                    topology.group_of(f) as u32,
+                    f as u32,
+                    &mut seen,
+                )
         })
         .collect()
 }
