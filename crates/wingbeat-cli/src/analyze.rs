@@ -183,17 +183,33 @@ pub fn flight(f: &FlightArgs, default_velocity: Option<(DVec3, &str)>) -> Result
 pub fn report(
     analysis: &Analysis,
     model: &ForceModel,
-    mut info: RunInfo,
-    topology: &wingbeat_core::Topology,
+    info: RunInfo,
+    mesh: &wingbeat_core::AnimatedMesh,
+    mask: Option<&wingbeat_core::FaceMask>,
     out: &OutputArgs,
+    progress: &crate::progress::Progress,
 ) -> Result<Summary> {
-    if info.dimensionless.frequency.is_none()
-        && (info.dimensionless.amplitude.is_some() || info.dimensionless.chord.is_some())
-    {
-        info.dimensionless.frequency = Some(1.0 / analysis.period());
+    let weight = info.weight;
+    let (summary, mut written) = write_summary(&out.out, analysis, model, info, &mesh.topology)?;
+    if !out.no_plots {
+        let plots = wingbeat_report::analysis_plots(
+            analysis,
+            &mesh.topology,
+            weight,
+            Some(mesh),
+            mask,
+            analysis.flight_velocity,
+        )
+        .map_err(|e| anyhow::anyhow!("drawing the plots: {e}"))?;
+        written.extend(write_report(
+            &out.out,
+            &summary.source.clone(),
+            Some(&summary),
+            None,
+            &plots,
+        )?);
     }
-    let summary = Summary::new(analysis, model, &info);
-    let written = write_results(&out.out, analysis, &summary, topology)?;
+    progress.finish();
     if out.json {
         println!("{}", summary.to_json());
     } else if !out.quiet {
@@ -221,6 +237,26 @@ pub fn write_summary(
     Ok((summary, written))
 }
 
+/// Writes `plots/` and `report.html` into `dir`; returns the report's path.
+pub fn write_report(
+    dir: &Path,
+    title: &str,
+    summary: Option<&Summary>,
+    study: Option<&wingbeat_formats::study::StudyRecord>,
+    plots: &[wingbeat_report::Plot],
+) -> Result<Vec<std::path::PathBuf>> {
+    std::fs::create_dir_all(dir.join("plots"))
+        .with_context(|| format!("creating {}", dir.join("plots").display()))?;
+    for (name, bytes) in wingbeat_report::plot_files(plots) {
+        let p = dir.join(&name);
+        std::fs::write(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
+    }
+    let p = dir.join("report.html");
+    let html = wingbeat_report::html::report(&format!("wingbeat: {title}"), summary, study, plots);
+    std::fs::write(&p, html).with_context(|| format!("writing {}", p.display()))?;
+    Ok(vec![p])
+}
+
 pub fn run(a: AnalyzeArgs) -> Result<()> {
     let dt = match (a.fps, a.dt) {
         (Some(fps), None) => 1.0 / positive(fps, "--fps", "frames per second")?,
@@ -229,6 +265,8 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     };
     let model = force_model(&a.model)?;
     let flight = flight(&a.flight, None)?;
+    let progress = crate::progress::Progress::new(3, a.output.quiet || a.output.json);
+    progress.step("reading frames");
     let mesh = read_obj_sequence(
         &a.mesh,
         &LoadOptions {
@@ -253,6 +291,6 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         dimensionless: flight.dimensionless,
         assumptions: flight.assumptions,
     };
-    report(&analysis, &model, info, &mesh.topology, &a.output)?;
-    Ok(())
+    let printed = report(&analysis, &model, info, &mesh, None, &a.output, &progress);
+    printed.map(|_| ())
 }

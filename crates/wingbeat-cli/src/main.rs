@@ -2,6 +2,7 @@
 
 mod analyze;
 mod args;
+mod progress;
 mod run;
 mod table;
 

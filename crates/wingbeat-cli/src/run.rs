@@ -5,13 +5,13 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use wingbeat_bird::markers::markers;
 use wingbeat_bird::study::{self, Loaded};
-use wingbeat_bird::{CaseResult, Scenario};
+use wingbeat_bird::{Case, CaseResult, Scenario};
 use wingbeat_core::geometry::polygon;
 use wingbeat_core::DimensionlessInputs;
 use wingbeat_formats::results::RunInfo;
 use wingbeat_formats::study::{cases, markdown, read_scenario, record, write_study};
 
-use crate::analyze::write_summary;
+use crate::analyze::{write_report, write_summary};
 use crate::args::RunArgs;
 
 /// What a reader must know about the inputs of a run.
@@ -86,6 +86,22 @@ fn case_info(
     }
 }
 
+fn plots_of(
+    r: &CaseResult,
+    weight: wingbeat_core::Weight,
+    v: glam::DVec3,
+) -> Result<Vec<wingbeat_report::Plot>> {
+    wingbeat_report::analysis_plots(
+        &r.analysis,
+        &r.mesh.topology,
+        Some(weight),
+        Some(&r.mesh),
+        r.counted.as_ref(),
+        v,
+    )
+    .map_err(|e| anyhow::anyhow!("drawing the plots: {e}"))
+}
+
 fn export(r: &CaseResult, dir: &Path) -> Result<()> {
     wingbeat_formats::sequence::write_obj_sequence(&r.mesh, &dir.join("mesh"), "wing")?;
     Ok(())
@@ -111,27 +127,75 @@ pub fn run(a: RunArgs) -> Result<()> {
         let r = study::run_scenario(&s, &loaded, out.per_face)?;
         let model = s.force_model(loaded.table.clone())?;
         let info = case_info(&s, &source, builtin, dims, "feathered wing");
-        crate::analyze::report(&r.analysis, &model, info, &r.mesh.topology, out)?;
+        let progress = crate::progress::Progress::new(1, true);
+        crate::analyze::report(
+            &r.analysis,
+            &model,
+            info,
+            &r.mesh,
+            r.counted.as_ref(),
+            out,
+            &progress,
+        )?;
         if a.export_mesh {
             export(&r, &out.out)?;
         }
         return Ok(());
     }
     let model = s.force_model(loaded.table.clone())?;
+    let weight = study::weight(&s);
     let mut results = Vec::new();
+    let mut summaries = Vec::new();
+    let progress = crate::progress::Progress::new(list.len() as u64 + 1, out.quiet || out.json);
     for case in list {
+        progress.step(case.title());
         let r = study::run_case(&s, case, &loaded, out.per_face)
             .with_context(|| format!("case {}", case.title()))?;
         let dir = out.out.join(case.key());
         let info = case_info(&s, &source, builtin, dims, case.title());
-        write_summary(&dir, &r.analysis, &model, info, &r.mesh.topology)?;
+        let (summary, _) = write_summary(&dir, &r.analysis, &model, info, &r.mesh.topology)?;
+        if !out.no_plots {
+            let plots = plots_of(&r, weight, s.flight_velocity())?;
+            write_report(
+                &dir,
+                &format!("{} — {}", s.name, case.title()),
+                Some(&summary),
+                None,
+                &plots,
+            )?;
+        }
         if a.export_mesh {
             export(&r, &dir)?;
         }
+        summaries.push(summary);
         results.push(r);
+        progress.done_step();
     }
+    progress.step("study report");
     let rec = record(&s, &results);
     write_study(&out.out, &rec)?;
+    if !out.no_plots {
+        let named: Vec<(&str, &wingbeat_core::Analysis)> = results
+            .iter()
+            .map(|r| (r.case.title(), &r.analysis))
+            .collect();
+        let mut plots = wingbeat_report::study_plots(&named, &rec)
+            .map_err(|e| anyhow::anyhow!("drawing the plots: {e}"))?;
+        // The feathered wing's own figures follow the study's.
+        let fine = results
+            .iter()
+            .position(|r| r.case == Case::FineRigid)
+            .unwrap_or(0);
+        plots.extend(plots_of(&results[fine], weight, s.flight_velocity())?);
+        write_report(
+            &out.out,
+            &format!("{} — the thesis's study", s.name),
+            Some(&summaries[fine]),
+            Some(&rec),
+            &plots,
+        )?;
+    }
+    progress.finish();
     if out.json {
         println!("{}", serde_json::to_string_pretty(&rec)?);
     } else if !out.quiet {

@@ -128,6 +128,28 @@ fn analyze_writes_summary_forces_and_per_face_equal_to_the_library() {
     );
     let pf = std::fs::read_to_string(out.join("per_face.csv")).unwrap();
     assert_eq!(pf.lines().count(), 1 + 30 * 18);
+    // The pictures and the report.
+    for stem in [
+        "vertical_force_by_term",
+        "term_shares",
+        "total_force",
+        "vertical_vs_weight",
+        "area_per_group",
+        "total_area",
+        "alpha_per_group",
+        "mean_alpha",
+        "mean_speed",
+        "snapshots",
+    ] {
+        for ext in ["svg", "png"] {
+            assert!(
+                out.join("plots").join(format!("{stem}.{ext}")).exists(),
+                "plots/{stem}.{ext}"
+            );
+        }
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("id=\"vertical_force_by_term\"") && html.contains("<svg"));
 }
 
 #[test]

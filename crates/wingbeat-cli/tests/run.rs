@@ -66,6 +66,20 @@ fn run_without_a_file_is_the_blackbird_study_and_equals_the_library() {
         assert_eq!(back.flat_positions(), lib.mesh.flat_positions());
         assert_eq!(back.topology.face_count(), lib.mesh.topology.face_count());
     }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for id in [
+        "study_vertical_force",
+        "study_lift_ratios",
+        "snapshots",
+        "occlusion",
+        "vertical_force_by_term",
+    ] {
+        assert!(html.contains(&format!("id=\"{id}\"")), "report lacks {id}");
+    }
+    assert!(html.contains("reconstruction") && html.contains("assumed"));
+    for case in Case::ALL {
+        assert!(out.join(case.key()).join("report.html").exists());
+    }
     let md = std::fs::read_to_string(out.join("study.md")).unwrap();
     assert!(md.contains("| fine feathered mesh, rigid |") && md.contains("reconstruction"));
 }

@@ -110,6 +110,33 @@ pub struct FrameTotals {
     pub counted_faces: usize,
 }
 
+/// One face group at one frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct GroupFrame {
+    /// Counted area of the group (m^2).
+    pub area: f64,
+    /// Area-weighted mean angle of attack (rad) of its counted moving faces.
+    pub mean_alpha: f64,
+}
+
+/// Per-group totals over the frames, `frames[k * groups + g]`, in the
+/// order of the topology's groups.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GroupSeries {
+    /// Number of groups.
+    pub groups: usize,
+    /// The values.
+    pub frames: Vec<GroupFrame>,
+}
+
+impl GroupSeries {
+    /// Group `g` at frame `k`.
+    #[must_use]
+    pub fn at(&self, k: usize, g: usize) -> GroupFrame {
+        self.frames[k * self.groups + g]
+    }
+}
+
 /// Things the user should know about the input or the result.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct Warnings {
@@ -226,6 +253,8 @@ pub struct Analysis {
     pub warnings: Warnings,
     /// Per-face fields, if they were asked for.
     pub per_face: Option<PerFaceFields>,
+    /// Per-group area and angle of attack at every frame.
+    pub groups: GroupSeries,
 }
 
 /// The bird's weight, for the required impulse and the lift ratio.
@@ -268,6 +297,7 @@ impl Analysis {
             frames,
             warnings,
             per_face,
+            groups: GroupSeries::default(),
         }
     }
 

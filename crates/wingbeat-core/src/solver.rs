@@ -135,6 +135,8 @@ pub fn analyze_with(
         adjacency: adjacency.as_ref(),
     };
     let mut totals = vec![Accum::default(); n];
+    let ng = topology.groups().len();
+    let mut group_sums = vec![[0.0f64; 3]; n * ng];
     let mut per_face = options.per_face.then(|| PerFaceFields::zeroed(n, nf));
     let chunks = nf.div_ceil(CHUNK);
     for b0 in (0..n).step_by(BLOCK) {
@@ -159,6 +161,12 @@ pub fn analyze_with(
             for (i, a) in r.frames.iter().enumerate() {
                 totals[b0 + i].add(a);
             }
+            for (j, g) in r.groups.iter().enumerate() {
+                let t = &mut group_sums[b0 * ng + j];
+                t[0] += g[0];
+                t[1] += g[1];
+                t[2] += g[2];
+            }
             if let Some(pf) = per_face.as_mut() {
                 let f0 = c * CHUNK;
                 for (j, rec) in r.faces.iter().enumerate() {
@@ -168,7 +176,19 @@ pub fn analyze_with(
             }
         }
     }
-    Ok(build_analysis(totals, timing, nf, v, per_face))
+    let groups = group_sums
+        .iter()
+        .map(|g| crate::analysis::GroupFrame {
+            area: g[0],
+            mean_alpha: if g[2] > 0.0 { g[1] / g[2] } else { 0.0 },
+        })
+        .collect();
+    let mut a = build_analysis(totals, timing, nf, v, per_face);
+    a.groups = crate::analysis::GroupSeries {
+        groups: ng,
+        frames: groups,
+    };
+    Ok(a)
 }
 
 /// The frames a block reads, in unwrapped frame numbers `start..start+len`.
@@ -298,6 +318,9 @@ pub(crate) struct FaceRecord {
 
 struct ChunkResult {
     frames: Vec<Accum>,
+    /// `[frame_in_block * groups + group]`: counted area, area-weighted
+    /// angle of attack, moving area.
+    groups: Vec<[f64; 3]>,
     /// `[face_in_chunk * block_frames + frame_in_block]`, when per-face output is on.
     faces: Vec<FaceRecord>,
 }
@@ -334,6 +357,8 @@ impl Context<'_> {
     ) -> ChunkResult {
         let out_len = w.hi - w.lo;
         let mut acc = vec![Accum::default(); out_len];
+        let ng = self.topology.groups().len();
+        let mut gacc = vec![[0.0; 3]; out_len * ng];
         let mut records = Vec::new();
         if self.options.per_face {
             records.reserve(faces.len() * out_len);
@@ -412,6 +437,12 @@ impl Context<'_> {
                 a.vertical_area += kernel::sum(&out.vertical_area);
                 a.ventral_area += kernel::sum(&out.ventral_area);
                 a.counted += inp.counted.iter().filter(|&&c| c > 0.0).count() as u32;
+                for i in 0..m {
+                    let g = &mut gacc[(l - w.lo) * ng + self.topology.group_of(g0 + i)];
+                    g[0] += out.area[i];
+                    g[1] += out.alpha_area[i];
+                    g[2] += out.moving_area[i];
+                }
                 if self.options.per_face {
                     for i in 0..m {
                         let (area, speed, alpha, _) = kernel::state(&lanes, l, i);
@@ -441,6 +472,7 @@ impl Context<'_> {
         }
         ChunkResult {
             frames: acc,
+            groups: gacc,
             faces: records,
         }
     }

@@ -722,3 +722,34 @@ const PINNED: [f64; 5] = [
     -3.717054923546398e-5,
     3.031986642218575,
 ];
+
+#[test]
+fn group_series_add_up_to_the_frame_totals() {
+    let mesh = flapping(4, 6, 70);
+    // Two groups: the root half and the tip half of the span.
+    let faces: Vec<Vec<u32>> = mesh.topology.faces().map(|f| f.to_vec()).collect();
+    let topo = Topology::with_groups(
+        mesh.topology.vertex_count(),
+        &faces,
+        vec![
+            ("root".into(), (0..12).collect()),
+            ("tip".into(), (12..24).collect()),
+        ],
+    )
+    .unwrap();
+    let mesh = mesh.with_topology(topo).unwrap();
+    let r = analyze(&mesh, &options(Preset::Thesis, ElementRule::Square, V)).unwrap();
+    assert_eq!(r.groups.groups, 2);
+    for (k, f) in r.frames.iter().enumerate() {
+        let (a, b) = (r.groups.at(k, 0), r.groups.at(k, 1));
+        close(a.area + b.area, f.area, 1e-12, "group areas");
+        // The tip moves faster than the root, so their alphas differ.
+        assert!(a.mean_alpha != b.mean_alpha || f.mean_alpha == 0.0);
+        close(
+            (a.mean_alpha * a.area + b.mean_alpha * b.area) / f.area,
+            f.mean_alpha,
+            1e-9,
+            "group alphas",
+        );
+    }
+}

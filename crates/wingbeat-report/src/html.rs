@@ -1,0 +1,219 @@
+//! `report.html`: one self-contained file (inline SVG, no scripts, no
+//! remote resources) with the inputs and assumptions, the summary, the
+//! study table where there is one, and every plot.
+
+use std::fmt::Write as _;
+
+use wingbeat_formats::results::Summary;
+use wingbeat_formats::study::StudyRecord;
+
+use crate::Plot;
+
+/// Escapes text for HTML.
+#[must_use]
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+fn v3(v: [f64; 3]) -> String {
+    format!("({:.4e}, {:.4e}, {:.4e})", v[0], v[1], v[2])
+}
+
+fn summary_table(o: &mut String, s: &Summary) {
+    let _ = writeln!(o, "<table><tbody>");
+    let mut row = |k: &str, v: String| {
+        let _ = writeln!(o, "<tr><th>{}</th><td>{}</td></tr>", esc(k), esc(&v));
+    };
+    row("frames × faces", format!("{} × {}", s.frames, s.faces));
+    row(
+        "period T",
+        format!(
+            "{:.1} ms ({})",
+            s.period_s * 1e3,
+            if s.periodic { "periodic" } else { "open clip" }
+        ),
+    );
+    row(
+        "flight velocity",
+        format!(
+            "({}, {}, {}) m/s",
+            s.flight_velocity_m_s[0], s.flight_velocity_m_s[1], s.flight_velocity_m_s[2]
+        ),
+    );
+    let m = &s.model;
+    row(
+        "model",
+        format!(
+            "{} preset, {} coefficients{}, {} elements, ρ = {} kg/m³",
+            m.preset.name(),
+            m.coefficients,
+            m.thesis_a_b
+                .map_or(String::new(), |[a, b]| format!(" (A = {a}, B = {b})")),
+            m.element.name(),
+            m.rho_kg_m3
+        ),
+    );
+    row(
+        "impulse, one wing (x, y, z)",
+        format!("{} N s", v3(s.impulse_one_wing_n_s)),
+    );
+    row(
+        "impulse, both wings",
+        format!("{} N s", v3(s.impulse_both_wings_n_s)),
+    );
+    row(
+        "mean force, one wing",
+        format!("{} N", v3(s.mean_force_one_wing_n)),
+    );
+    if let (Some(m), Some(req), Some(r)) = (s.mass_kg, s.required_impulse_n_s, s.lift_ratio) {
+        row("mass", format!("{m} kg"));
+        row("required impulse m g T", format!("{req:.4e} N s"));
+        row("lift ratio 2 I_y / I*", format!("{r:.3}"));
+    }
+    row(
+        "mean aerodynamic power",
+        format!(
+            "{:.4} W one wing, {:.4} W both",
+            s.mean_power_w, s.mean_power_both_wings_w
+        ),
+    );
+    if let Some(d) = &s.dimensionless {
+        let mut parts = Vec::new();
+        if let Some(x) = d.reynolds {
+            parts.push(format!("Re = {x:.3e}"));
+        }
+        if let Some(x) = d.strouhal {
+            parts.push(format!("St = {x:.3}"));
+        }
+        if let Some(x) = d.reduced_frequency {
+            parts.push(format!("k = {x:.3}"));
+        }
+        row("dimensionless", parts.join(", "));
+    }
+    let _ = writeln!(o, "</tbody></table>");
+    let _ = writeln!(o, "<h3>Force terms</h3><table><thead><tr><th>term</th><th>impulse, one wing (N s)</th><th>share of vertical impulse</th></tr></thead><tbody>");
+    let t = &s.terms;
+    for (name, r) in [
+        ("translational lift", &t.lift),
+        ("drag", &t.drag),
+        ("added mass", &t.added_mass),
+        ("rotational lift", &t.rotational),
+    ] {
+        let share = r
+            .vertical_share
+            .map_or("—".to_string(), |x| format!("{:.1} %", x * 100.0));
+        let _ = writeln!(
+            o,
+            "<tr><td>{name}</td><td>{}</td><td>{share}</td></tr>",
+            v3(r.impulse_one_wing_n_s)
+        );
+    }
+    let _ = writeln!(o, "</tbody></table>");
+}
+
+fn study_table(o: &mut String, r: &StudyRecord) {
+    let _ = writeln!(o, "<h2>The study, beside the thesis</h2>");
+    let _ = writeln!(o, "<table><thead><tr><th>case</th><th>I<sub>y</sub> one wing (N s)</th><th>thesis</th><th>mean F<sub>y</sub> one wing (N)</th><th>thesis</th><th>lift ratio</th><th>thesis</th><th>lift</th><th>drag</th><th>added mass</th><th>rotational</th></tr></thead><tbody>");
+    for c in &r.cases {
+        let sh = c.vertical_shares.map_or(
+            ["—".to_string(), "—".into(), "—".into(), "—".into()],
+            |s| s.map(|x| format!("{:.0} %", x * 100.0)),
+        );
+        let _ = writeln!(
+            o,
+            "<tr><td>{}</td><td>{:.3e}</td><td>{}</td><td>{:.3}</td><td>{}</td><td><b>{:.2}</b></td><td>{:.2}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(c.title),
+            c.impulse_y_one_wing_n_s,
+            c.thesis.impulse_y_one_wing_n_s.map_or("—".into(), |x| format!("{x:.3e}")),
+            c.mean_force_y_one_wing_n,
+            c.thesis.mean_force_y_one_wing_n.map_or("—".into(), |x| format!("{x:.3}")),
+            c.lift_ratio,
+            c.thesis.lift_ratio,
+            sh[0],
+            sh[1],
+            sh[2],
+            sh[3]
+        );
+    }
+    let _ = writeln!(o, "</tbody></table><ul>");
+    for n in &r.notes {
+        let _ = writeln!(o, "<li>{}</li>", esc(n));
+    }
+    let _ = writeln!(o, "</ul>");
+}
+
+/// The report.
+#[must_use]
+pub fn report(
+    title: &str,
+    summary: Option<&Summary>,
+    study: Option<&StudyRecord>,
+    plots: &[Plot],
+) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\nbody {{ font-family: 'DejaVu Sans', Helvetica, Arial, sans-serif; max-width: 1120px; margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }}\ntable {{ border-collapse: collapse; margin: 0.8em 0 1.4em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }}\nthead th {{ background: #f1f1f1; }}\nfigure {{ margin: 1.5em 0; }}\nfigure svg {{ max-width: 100%; height: auto; border: 1px solid #eee; }}\nfigcaption {{ color: #555; font-size: 0.92em; }}\n.note {{ background: #fff7e0; border-left: 4px solid #e6a700; padding: 0.6em 1em; }}\n</style>\n</head>\n<body>",
+        esc(title)
+    );
+    let _ = writeln!(o, "<h1>{}</h1>", esc(title));
+    if let Some(s) = summary {
+        let _ = writeln!(
+            o,
+            "<p>Source: {}. wingbeat {}.</p>",
+            esc(&s.source),
+            esc(s.wingbeat_version)
+        );
+        if !s.assumptions.is_empty() {
+            let _ = writeln!(o, "<div class=\"note\"><b>Inputs and assumptions</b><ul>");
+            for a in &s.assumptions {
+                let _ = writeln!(o, "<li>{}</li>", esc(a));
+            }
+            let _ = writeln!(o, "</ul></div>");
+        }
+        if !s.warnings.is_empty() {
+            let _ = writeln!(o, "<div class=\"note\"><b>Warnings</b><ul>");
+            for w in &s.warnings {
+                let _ = writeln!(o, "<li>{}</li>", esc(w));
+            }
+            let _ = writeln!(o, "</ul></div>");
+        }
+    }
+    if let Some(r) = study {
+        study_table(&mut o, r);
+    }
+    if let Some(s) = summary {
+        let _ = writeln!(
+            o,
+            "<h2>Summary{}</h2>",
+            if study.is_some() {
+                ": the feathered wing, rigid feathers"
+            } else {
+                ""
+            }
+        );
+        summary_table(&mut o, s);
+    }
+    let _ = writeln!(o, "<h2>Figures</h2><p>Time in milliseconds from the first frame; the downstroke is shaded grey. Forces are of one (the right) wing, x forward, y up, z to the side.</p>");
+    for p in plots {
+        let _ = writeln!(
+            o,
+            "<figure id=\"{}\">\n{}\n<figcaption>{}</figcaption>\n</figure>",
+            esc(&p.key),
+            strip_xml_header(&p.svg),
+            esc(&p.caption)
+        );
+    }
+    let _ = writeln!(o, "</body>\n</html>");
+    o
+}
+
+fn strip_xml_header(svg: &str) -> &str {
+    match svg.find("<svg") {
+        Some(i) => &svg[i..],
+        None => svg,
+    }
+}

@@ -1,0 +1,112 @@
+//! # wingbeat-report
+//!
+//! What wingbeat shows a person: the thesis's Chapter 6 figures as plots
+//! (SVG and PNG), line drawings of the wing through the wingbeat, and a
+//! self-contained HTML report. Figures are built from typed results
+//! ([`figure::Figure`]) and only then drawn; this crate returns bytes and
+//! writes no files.
+#![warn(missing_docs)]
+
+pub mod figure;
+pub mod figures;
+pub mod html;
+pub mod render;
+pub mod snapshots;
+
+use glam::DVec3;
+use wingbeat_core::{Analysis, AnimatedMesh, FaceMask, Topology, Weight};
+use wingbeat_formats::study::StudyRecord;
+
+pub use figure::Figure;
+
+/// A drawn plot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plot {
+    /// File stem under `plots/`.
+    pub key: String,
+    /// Caption for the report.
+    pub caption: String,
+    /// SVG text.
+    pub svg: String,
+    /// PNG bytes.
+    pub png: Vec<u8>,
+    /// The figure's data (none for the wing drawings).
+    pub figure: Option<Figure>,
+}
+
+fn draw(fig: Figure) -> Result<Plot, String> {
+    Ok(Plot {
+        key: fig.key.clone(),
+        caption: fig.caption.clone(),
+        svg: render::svg(&fig)?,
+        png: render::png(&fig)?,
+        figure: Some(fig),
+    })
+}
+
+/// The frame of fastest downward motion (mid-downstroke), or the first.
+#[must_use]
+pub fn mid_downstroke(a: &Analysis) -> usize {
+    a.frames
+        .iter()
+        .enumerate()
+        .min_by(|x, y| x.1.vertical_velocity.total_cmp(&y.1.vertical_velocity))
+        .map_or(0, |(k, _)| k)
+}
+
+/// The plots of one analysis; with the mesh, also the wing drawings, and
+/// with the occlusion mask, the occlusion picture at mid-downstroke.
+pub fn analysis_plots(
+    a: &Analysis,
+    topology: &Topology,
+    weight: Option<Weight>,
+    mesh: Option<&AnimatedMesh>,
+    mask: Option<&FaceMask>,
+    flight_velocity: DVec3,
+) -> Result<Vec<Plot>, String> {
+    let mut plots: Vec<Plot> = figures::analysis_figures(a, topology, weight)
+        .into_iter()
+        .map(draw)
+        .collect::<Result<_, _>>()?;
+    if let Some(m) = mesh {
+        let (svg, png) = snapshots::snapshots(m, flight_velocity, 8)?;
+        plots.push(Plot {
+            key: "snapshots".into(),
+            caption: "Eight frames of the wing, spread along the flight path by V t (top, side, front and perspective views).".into(),
+            svg,
+            png,
+            figure: None,
+        });
+        if let Some(mask) = mask {
+            let k = mid_downstroke(a);
+            let (svg, png) = snapshots::occlusion(m, mask, k)?;
+            plots.push(Plot {
+                key: "occlusion".into(),
+                caption: "Faces counted in the force computation (blue) and faces covered by a neighbouring feather within the occlusion distance (red), at mid-downstroke.".into(),
+                svg,
+                png,
+                figure: None,
+            });
+        }
+    }
+    Ok(plots)
+}
+
+/// The study's plots: every case's vertical force, and the lift ratios beside the thesis's.
+pub fn study_plots(cases: &[(&str, &Analysis)], record: &StudyRecord) -> Result<Vec<Plot>, String> {
+    figures::study(cases, record)
+        .into_iter()
+        .map(draw)
+        .collect()
+}
+
+/// The files of some plots: `plots/<key>.svg` and `plots/<key>.png`.
+#[must_use]
+pub fn plot_files(plots: &[Plot]) -> Vec<(String, Vec<u8>)> {
+    let mut v = Vec::new();
+    for p in plots {
+        v.push((format!("plots/{}.svg", p.key), p.svg.clone().into_bytes()));
+        v.push((format!("plots/{}.png", p.key), p.png.clone()));
+    }
+    v
+}

@@ -1,0 +1,201 @@
+//! Drawing figures with plotters, to SVG text and PNG bytes. The font
+//! (DejaVu Sans, `assets/`) is compiled in, so PNGs render on a machine
+//! without system fonts.
+
+use std::sync::Once;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::figure::{Figure, Kind, Stroke};
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+/// Width and height of a plot (pixels).
+pub const SIZE: (u32, u32) = (900, 520);
+
+pub(crate) fn register_font() {
+    REGISTER.call_once(|| {
+        // The font is ours and valid; registering it cannot fail.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, FONT);
+    });
+}
+
+/// Colours of successive series (colour-blind-safe, after Okabe & Ito).
+pub const PALETTE: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 120, 120),
+    RGBColor(0, 0, 0),
+];
+
+/// Fill of the downstroke bands.
+const BAND: RGBColor = RGBColor(228, 228, 228);
+
+type DrawResult = Result<(), String>;
+
+fn err<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+
+fn draw<DB: DrawingBackend>(fig: &Figure, root: DrawingArea<DB, Shift>) -> DrawResult {
+    root.fill(&WHITE).map_err(err)?;
+    let (y0, y1) = fig.y_range();
+    let mut chart = match &fig.kind {
+        Kind::Lines => {
+            let (x0, x1) = fig.x_range();
+            let mut chart = ChartBuilder::on(&root)
+                .caption(&fig.title, ("sans-serif", 22))
+                .margin(14)
+                .x_label_area_size(48)
+                .y_label_area_size(80)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc(&fig.x_label)
+                .y_desc(&fig.y_label)
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 17))
+                .light_line_style(RGBColor(240, 240, 240))
+                .draw()
+                .map_err(err)?;
+            for &(a, b) in &fig.bands {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(a, y0), (b, y1)],
+                        BAND.filled(),
+                    )))
+                    .map_err(err)?
+                    .label(if a == fig.bands[0].0 {
+                        "downstroke"
+                    } else {
+                        ""
+                    })
+                    .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], BAND.filled()));
+            }
+            chart
+                .draw_series(LineSeries::new(
+                    vec![(x0, 0.0), (x1, 0.0)],
+                    RGBColor(150, 150, 150).stroke_width(1),
+                ))
+                .map_err(err)?;
+            for (i, s) in fig.series.iter().enumerate() {
+                let color = PALETTE[i % PALETTE.len()];
+                let width = if s.stroke == Stroke::Bold { 3 } else { 2 };
+                let style = color.stroke_width(width);
+                let anno = match s.stroke {
+                    Stroke::Dashed => chart
+                        .draw_series(DashedLineSeries::new(
+                            s.points.iter().copied(),
+                            10,
+                            6,
+                            style,
+                        ))
+                        .map_err(err)?,
+                    _ => chart
+                        .draw_series(LineSeries::new(s.points.iter().copied(), style))
+                        .map_err(err)?,
+                };
+                anno.label(&s.name).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(width))
+                });
+            }
+            chart
+        }
+        Kind::Bars { categories } => {
+            let n = categories.len() as f64;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(&fig.title, ("sans-serif", 22))
+                .margin(14)
+                .x_label_area_size(48)
+                .y_label_area_size(80)
+                .build_cartesian_2d(-0.5..n - 0.5, y0..y1)
+                .map_err(err)?;
+            let cats = categories.clone();
+            chart
+                .configure_mesh()
+                .x_desc(&fig.x_label)
+                .y_desc(&fig.y_label)
+                .x_labels(categories.len())
+                .x_label_formatter(&move |x| {
+                    let i = x.round();
+                    if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < cats.len() {
+                        cats[i as usize].clone()
+                    } else {
+                        String::new()
+                    }
+                })
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 17))
+                .light_line_style(RGBColor(240, 240, 240))
+                .disable_x_mesh()
+                .draw()
+                .map_err(err)?;
+            let m = fig.series.len().max(1) as f64;
+            let width = 0.7 / m;
+            for (j, s) in fig.series.iter().enumerate() {
+                let color = PALETTE[j % PALETTE.len()];
+                let bars = s.points.iter().map(|&(i, v)| {
+                    let left = i - 0.35 + j as f64 * width;
+                    Rectangle::new([(left, 0.0), (left + width * 0.92, v)], color.filled())
+                });
+                chart
+                    .draw_series(bars)
+                    .map_err(err)?
+                    .label(&s.name)
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 6), (x + 18, y + 6)], color.filled())
+                    });
+            }
+            chart
+        }
+    };
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(180, 180, 180))
+        .label_font(("sans-serif", 15))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// The figure as SVG text.
+pub fn svg(fig: &Figure) -> Result<String, String> {
+    register_font();
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, SIZE).into_drawing_area();
+        draw(fig, root)?;
+    }
+    Ok(s)
+}
+
+/// An RGB pixel buffer as PNG bytes.
+pub(crate) fn png_bytes(buf: Vec<u8>, (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+    let img = image::RgbImage::from_raw(w, h, buf).ok_or("pixel buffer of the wrong size")?;
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png)
+        .map_err(err)?;
+    Ok(out.into_inner())
+}
+
+/// The figure as PNG bytes.
+pub fn png(fig: &Figure) -> Result<Vec<u8>, String> {
+    register_font();
+    let mut buf = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area();
+        draw(fig, root)?;
+    }
+    png_bytes(buf, SIZE)
+}

@@ -1,0 +1,260 @@
+//! Line drawings of the wing through the wingbeat from the top, the side,
+//! the front and in perspective (thesis Figs. 6.1, 6.16, 6.17), and one
+//! frame with the occluded faces in a different colour (Fig. 6.15).
+//!
+//! Snapshots are spread along the flight direction by `V t`, as a
+//! stroboscopic picture of a bird flying past.
+
+use glam::{DQuat, DVec3};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use wingbeat_core::{AnimatedMesh, FaceMask};
+
+use crate::render::{png_bytes, register_font, PALETTE};
+
+/// A view: how a point of the analysis frame maps to the page (right, up).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum View {
+    /// Looking down: forward to the right, the wing's span (+z) down the page.
+    Top,
+    /// Looking from the wing's side: forward to the right, up is up.
+    Side,
+    /// Looking from ahead: the span (+z) to the left, up is up.
+    Front,
+    /// From above, behind and to the side.
+    Perspective,
+}
+
+impl View {
+    /// All four, in the thesis's order.
+    pub const ALL: [View; 4] = [View::Top, View::Side, View::Front, View::Perspective];
+
+    fn name(self) -> &'static str {
+        match self {
+            View::Top => "top",
+            View::Side => "side",
+            View::Front => "front",
+            View::Perspective => "perspective",
+        }
+    }
+
+    /// Page coordinates (m) of a point.
+    #[must_use]
+    pub fn project(self, p: DVec3) -> (f64, f64) {
+        match self {
+            View::Top => (p.x, -p.z),
+            View::Side => (p.x, p.y),
+            View::Front => (-p.z, p.y),
+            View::Perspective => {
+                let q = DQuat::from_rotation_x(-0.45) * DQuat::from_rotation_y(0.6) * p;
+                (q.x, q.y)
+            }
+        }
+    }
+
+    fn spread(self) -> bool {
+        !matches!(self, View::Front)
+    }
+}
+
+const SIZE: (u32, u32) = (1100, 820);
+
+/// Polygons on the page, their outline colour, and optionally which are counted (filled blue) or not (red).
+type Layer = (Vec<Vec<(f64, f64)>>, RGBColor, Option<Vec<bool>>);
+
+fn polygons(mesh: &AnimatedMesh, k: usize, shift: DVec3, view: View) -> Vec<Vec<(f64, f64)>> {
+    let p = mesh.positions(k);
+    mesh.topology
+        .faces()
+        .map(|f| {
+            let mut v: Vec<(f64, f64)> = f
+                .iter()
+                .map(|&i| view.project(p[i as usize] + shift))
+                .collect();
+            v.push(v[0]);
+            v
+        })
+        .collect()
+}
+
+fn bounds(polys: &[Vec<(f64, f64)>], aspect: f64) -> ((f64, f64), (f64, f64)) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for p in polys.iter().flatten() {
+        x0 = x0.min(p.0);
+        x1 = x1.max(p.0);
+        y0 = y0.min(p.1);
+        y1 = y1.max(p.1);
+    }
+    let (w, h) = ((x1 - x0).max(1e-6) * 1.08, (y1 - y0).max(1e-6) * 1.08);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    // Equal scale on both axes: grow the short side to the panel's aspect.
+    let (w, h) = if w / h > aspect {
+        (w, w / aspect)
+    } else {
+        (h * aspect, h)
+    };
+    ((cx - w / 2.0, cx + w / 2.0), (cy - h / 2.0, cy + h / 2.0))
+}
+
+fn panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    layers: &[Layer],
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("{e:?}");
+    let (w, h) = area.dim_in_pixel();
+    let all: Vec<Vec<(f64, f64)>> = layers.iter().flat_map(|l| l.0.clone()).collect();
+    let (xr, yr) = bounds(&all, w as f64 / (h as f64 - 40.0).max(1.0));
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(6)
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .map_err(err)?;
+    for (polys, color, fill) in layers {
+        for (i, poly) in polys.iter().enumerate() {
+            if let Some(f) = fill {
+                let c = if f[i] {
+                    RGBColor(70, 130, 220)
+                } else {
+                    RGBColor(220, 60, 50)
+                };
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        poly.clone(),
+                        c.mix(0.75).filled(),
+                    )))
+                    .map_err(err)?;
+            }
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    poly.clone(),
+                    color.stroke_width(1),
+                )))
+                .map_err(err)?;
+        }
+    }
+    Ok(())
+}
+
+fn draw_snapshots<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    mesh: &AnimatedMesh,
+    v: DVec3,
+    count: usize,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
+    let root = root
+        .titled(
+            "The wing through the wingbeat (cf. thesis Figs. 6.1, 6.16, 6.17)",
+            ("sans-serif", 22),
+        )
+        .map_err(|e| format!("{e:?}"))?;
+    let n = mesh.frame_count();
+    let frames: Vec<usize> = (0..count).map(|i| i * n / count).collect();
+    for (area, view) in root.split_evenly((2, 2)).iter().zip(View::ALL) {
+        let layers: Vec<_> = frames
+            .iter()
+            .enumerate()
+            .map(|(j, &k)| {
+                let shift = if view.spread() {
+                    v * (k as f64 * mesh.timing.dt)
+                } else {
+                    DVec3::ZERO
+                };
+                (
+                    polygons(mesh, k, shift, view),
+                    PALETTE[j % PALETTE.len()],
+                    None,
+                )
+            })
+            .collect();
+        panel(
+            area,
+            &format!("{} view, {} frames", view.name(), frames.len()),
+            &layers,
+        )?;
+    }
+    Ok(())
+}
+
+fn draw_occlusion<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    mesh: &AnimatedMesh,
+    mask: &FaceMask,
+    k: usize,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
+    let counted: Vec<bool> = (0..mesh.topology.face_count())
+        .map(|f| mask.get(k, f))
+        .collect();
+    let title = format!(
+        "Counted (blue) and occluded (red) faces at frame {k}, {:.1} ms (cf. thesis Fig. 6.15)",
+        k as f64 * mesh.timing.dt * 1e3
+    );
+    let root = root
+        .titled(&title, ("sans-serif", 20))
+        .map_err(|e| format!("{e:?}"))?;
+    let halves = root.split_evenly((1, 2));
+    for (area, view) in halves.iter().zip([View::Top, View::Perspective]) {
+        // Draw the faces from the bottom layer up, so that the top ones show.
+        let mut order: Vec<usize> = (0..counted.len()).collect();
+        order.sort_by_key(|&f| counted[f]);
+        let polys = polygons(mesh, k, DVec3::ZERO, view);
+        let sorted: Vec<_> = order.iter().map(|&f| polys[f].clone()).collect();
+        let fill: Vec<bool> = order.iter().map(|&f| counted[f]).collect();
+        panel(
+            area,
+            &format!("{} view", view.name()),
+            &[(sorted, RGBColor(60, 60, 60), Some(fill))],
+        )?;
+    }
+    Ok(())
+}
+
+/// SVG and PNG of the snapshots.
+pub fn snapshots(
+    mesh: &AnimatedMesh,
+    flight_velocity: DVec3,
+    count: usize,
+) -> Result<(String, Vec<u8>), String> {
+    register_font();
+    let mut svg = String::new();
+    draw_snapshots(
+        SVGBackend::with_string(&mut svg, SIZE).into_drawing_area(),
+        mesh,
+        flight_velocity,
+        count,
+    )?;
+    let mut buf = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    draw_snapshots(
+        BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area(),
+        mesh,
+        flight_velocity,
+        count,
+    )?;
+    Ok((svg, png_bytes(buf, SIZE)?))
+}
+
+/// SVG and PNG of one frame's occlusion.
+pub fn occlusion(
+    mesh: &AnimatedMesh,
+    mask: &FaceMask,
+    frame: usize,
+) -> Result<(String, Vec<u8>), String> {
+    register_font();
+    let mut svg = String::new();
+    draw_occlusion(
+        SVGBackend::with_string(&mut svg, SIZE).into_drawing_area(),
+        mesh,
+        mask,
+        frame,
+    )?;
+    let mut buf = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    draw_occlusion(
+        BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area(),
+        mesh,
+        mask,
+        frame,
+    )?;
+    Ok((svg, png_bytes(buf, SIZE)?))
+}

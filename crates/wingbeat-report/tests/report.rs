@@ -1,0 +1,184 @@
+//! The plots and the report, checked by what they contain.
+
+use wingbeat_core::synthetic::FlappingWing;
+use wingbeat_core::{analyze, DVec3, SolveOptions, Weight};
+use wingbeat_formats::results::forces_csv;
+use wingbeat_report::figure::Kind;
+use wingbeat_report::{analysis_plots, figures, html, render::PALETTE};
+
+fn analysis() -> (wingbeat_core::AnimatedMesh, wingbeat_core::Analysis) {
+    let mesh = FlappingWing::blackbird_like(4, 8, 42)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let a = analyze(
+        &mesh,
+        &SolveOptions {
+            flight_velocity: DVec3::new(4.36, 0.0, 0.0),
+            ..SolveOptions::default()
+        },
+    )
+    .unwrap();
+    (mesh, a)
+}
+
+const WEIGHT: Weight = Weight {
+    mass: 0.043,
+    g: 9.81,
+};
+
+fn hex(c: plotters::style::RGBColor) -> String {
+    format!("#{:02X}{:02X}{:02X}", c.0, c.1, c.2)
+}
+
+#[test]
+fn vertical_force_plot_holds_the_csv_values_and_labels_its_axes() {
+    let (_, a) = analysis();
+    let fig = figures::vertical_by_term(&a);
+    assert_eq!(fig.series.len(), 4);
+    // Every plotted point is the CSV's value at that frame.
+    let csv = forces_csv(&a);
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    let columns = [6, 9, 12, 15]; // lift_y, drag_y, added_mass_y, rotational_y
+    for (s, &col) in fig.series.iter().zip(&columns) {
+        assert_eq!(s.points.len(), rows.len());
+        for (p, r) in s.points.iter().zip(&rows) {
+            assert!((p.0 - r[1] * 1e3).abs() < 1e-9, "time in ms");
+            assert_eq!(p.1, r[col], "{}", s.name);
+        }
+    }
+    let svg = wingbeat_report::render::svg(&fig).unwrap();
+    for label in [
+        "time (ms)",
+        "vertical force (N)",
+        "translational lift",
+        "drag",
+        "added mass",
+        "rotational lift",
+        "downstroke",
+    ] {
+        assert!(svg.contains(label), "SVG lacks `{label}`");
+    }
+    // One line (and one legend mark) per series, each in its own colour.
+    for c in &PALETTE[..4] {
+        let n = svg.matches(&format!("stroke=\"{}\"", hex(*c))).count();
+        assert_eq!(n, 2, "series colour {} appears {n} times", hex(*c));
+    }
+    assert_eq!(
+        svg.matches(&format!("stroke=\"{}\"", hex(PALETTE[4])))
+            .count(),
+        0
+    );
+}
+
+#[test]
+fn downstroke_band_spans_the_downstroke_frames() {
+    let (_, a) = analysis();
+    let bands = figures::downstroke_bands(&a);
+    assert_eq!(bands.len(), 1, "{bands:?}");
+    let down: Vec<f64> = a
+        .frames
+        .iter()
+        .filter(|f| f.downstroke)
+        .map(|f| f.time * 1e3)
+        .collect();
+    assert_eq!(bands[0], (down[0], *down.last().unwrap()));
+    // Contiguous: every frame between the ends is downstroke.
+    assert_eq!(
+        down.len(),
+        a.frames
+            .iter()
+            .filter(|f| f.time * 1e3 >= bands[0].0 && f.time * 1e3 <= bands[0].1)
+            .count()
+    );
+    let fig = figures::total_force(&a);
+    assert_eq!(fig.bands, bands);
+}
+
+#[test]
+fn shares_are_bars_that_sum_to_one_hundred() {
+    let (_, a) = analysis();
+    let fig = figures::term_shares(&a);
+    assert!(matches!(&fig.kind, Kind::Bars { categories } if categories.len() == 4));
+    let total: f64 = fig.series[0].points.iter().map(|p| p.1).sum();
+    assert!((total - 100.0).abs() < 1e-9);
+}
+
+#[test]
+fn pngs_decode_and_are_not_blank() {
+    let (mesh, a) = analysis();
+    let plots = analysis_plots(
+        &a,
+        &mesh.topology,
+        Some(WEIGHT),
+        Some(&mesh),
+        None,
+        a.flight_velocity,
+    )
+    .unwrap();
+    assert!(plots.len() >= 10);
+    for p in &plots {
+        let img = image::load_from_memory(&p.png).unwrap().to_rgb8();
+        let colours: std::collections::HashSet<[u8; 3]> = img.pixels().map(|px| px.0).collect();
+        let non_white = img.pixels().filter(|px| px.0 != [255, 255, 255]).count();
+        assert!(colours.len() > 5, "{}: {} colours", p.key, colours.len());
+        assert!(
+            non_white > 2000,
+            "{}: only {non_white} non-white pixels",
+            p.key
+        );
+    }
+}
+
+#[test]
+fn report_is_self_contained_html_with_every_plot() {
+    let (mesh, a) = analysis();
+    let plots = analysis_plots(
+        &a,
+        &mesh.topology,
+        Some(WEIGHT),
+        Some(&mesh),
+        None,
+        a.flight_velocity,
+    )
+    .unwrap();
+    let summary = wingbeat_formats::results::Summary::new(
+        &a,
+        &wingbeat_core::ForceModel::default(),
+        &wingbeat_formats::results::RunInfo {
+            source: "test wing <synthetic>".into(),
+            weight: Some(WEIGHT),
+            assumptions: vec!["mass assumed".into()],
+            ..Default::default()
+        },
+    );
+    let page = html::report("test", Some(&summary), None, &plots);
+    assert!(page.starts_with("<!DOCTYPE html>") && page.trim_end().ends_with("</html>"));
+    assert_eq!(page.matches("<figure").count(), plots.len());
+    assert_eq!(page.matches("</figure>").count(), plots.len());
+    assert_eq!(page.matches("<svg").count(), plots.len());
+    for p in &plots {
+        assert!(page.contains(&format!("id=\"{}\"", p.key)), "{}", p.key);
+    }
+    // Nothing to fetch: no links, scripts, images by address or CSS urls.
+    for bad in ["src=", "href=", "url(", "<script", "<link", "@import"] {
+        assert!(!page.contains(bad), "report contains `{bad}`");
+    }
+    assert!(
+        page.contains("test wing &lt;synthetic&gt;"),
+        "text is escaped"
+    );
+    assert!(page.contains("mass assumed"));
+    // Tags balance for the elements we write.
+    for tag in ["table", "tr", "ul", "li", "h1", "h2", "div"] {
+        assert_eq!(
+            page.matches(&format!("<{tag}>")).count() + page.matches(&format!("<{tag} ")).count(),
+            page.matches(&format!("</{tag}>")).count(),
+            "<{tag}>"
+        );
+    }
+}
