@@ -129,16 +129,25 @@ impl FeatherGrid {
     pub fn bent(&self, angle: f64, length: f64, out: &mut Vec<DVec3>) {
         out.clear();
         let kappa = angle / length;
-        for &(s, x) in &self.stations {
-            let ks = kappa * s;
-            let (y, z) = if ks.abs() < 1e-6 {
-                (0.5 * kappa * s * s, s - kappa * kappa * s * s * s / 6.0)
-            } else {
-                ((1.0 - ks.cos()) / kappa, ks.sin() / kappa)
-            };
-            out.push(DVec3::new(x, y, z));
-        }
+        out.extend(
+            self.stations
+                .iter()
+                .map(|&(s, x)| bend_station(s, x, kappa)),
+        );
     }
+}
+
+/// The local position of the grid point at rachis station `s` (m) and
+/// chordwise offset `x` (m) with the rachis bent to curvature `kappa` (1/m).
+#[must_use]
+pub fn bend_station(s: f64, x: f64, kappa: f64) -> DVec3 {
+    let ks = kappa * s;
+    let (y, z) = if ks.abs() < 1e-6 {
+        (0.5 * kappa * s * s, s - kappa * kappa * s * s * s / 6.0)
+    } else {
+        ((1.0 - ks.cos()) / kappa, ks.sin() / kappa)
+    };
+    DVec3::new(x, y, z)
 }
 
 #[cfg(test)]

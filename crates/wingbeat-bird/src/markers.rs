@@ -62,6 +62,53 @@ fn tip_vertex(wing: &BirdWing, j: usize, rest: &[DVec3]) -> usize {
         .unwrap_or(r.start)
 }
 
+/// The rig's markers for given joint angles, bend and twist (at P9): the
+/// same points as [`markers`], computed without posing the whole wing.
+pub struct MarkerModel {
+    tips: Vec<(usize, usize)>,
+}
+
+impl MarkerModel {
+    /// The model of `wing`'s nine markers.
+    pub fn new(wing: &BirdWing) -> Result<MarkerModel, BirdError> {
+        let idx = marker_feathers(wing)?;
+        let rest = wing.extended();
+        Ok(MarkerModel {
+            tips: idx
+                .iter()
+                .map(|&j| (j, tip_vertex(wing, j, &rest)))
+                .collect(),
+        })
+    }
+
+    /// Marker positions (m, body frame).
+    #[must_use]
+    pub fn at(
+        &self,
+        wing: &BirdWing,
+        angles: &crate::rig::JointAngles,
+        bend: f64,
+        twist: f64,
+    ) -> [DVec3; 9] {
+        let arm = crate::rig::ArmPose::new(wing.model.shoulder, &wing.model.bones, angles);
+        let tip = |i: usize| {
+            let (j, v) = self.tips[i];
+            wing.feather_vertex(&arm, j, v, bend, twist)
+        };
+        [
+            arm.humerus.origin,
+            arm.ulna.origin,
+            arm.manus.origin,
+            tip(0),
+            tip(1),
+            tip(2),
+            tip(3),
+            tip(4),
+            tip(5),
+        ]
+    }
+}
+
 /// Marker positions (m, body frame) at `phase`.
 pub fn markers(wing: &BirdWing, phase: f64) -> Result<[DVec3; 9], BirdError> {
     let idx = marker_feathers(wing)?;

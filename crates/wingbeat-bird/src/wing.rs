@@ -232,16 +232,7 @@ impl BirdWing {
         self.pose_arm(&arm, &mut out[..self.arm_vertices]);
         let mut local = Vec::new();
         for (j, f) in m.feathers.iter().enumerate() {
-            let w = self.feather_weight(j);
-            let bone = match f.bone {
-                Bone::Ulna => &arm.ulna,
-                Bone::Manus => &arm.manus,
-            };
-            let root_axis = bone.point(DVec3::new(0.0, 0.0, f.position * bone.length));
-            let blend = arm.ulna.rotation.slerp(arm.manus.rotation, w);
-            let root = root_axis + blend * DVec3::new(0.0, f.layer_m, 0.0);
-            let rot = blend * DQuat::from_rotation_y(-f.fan) * DQuat::from_rotation_z(w * twist);
-            let angle = f.shape.rachis_curvature_deg.to_radians() + w * bend;
+            let (root, rot, angle) = self.feather_frame(&arm, j, bend, twist);
             match &self.surfaces[j] {
                 Surface::Grid(g) => g.bent(angle, f.shape.length_m, &mut local),
                 Surface::Scan(v) => {
@@ -255,6 +246,57 @@ impl BirdWing {
             }
         }
         out
+    }
+
+    /// Feather `j`'s calamus (m, body frame), the rotation from its local
+    /// frame to the body frame, and its total rachis bend (rad).
+    #[must_use]
+    pub fn feather_frame(
+        &self,
+        arm: &ArmPose,
+        j: usize,
+        bend: f64,
+        twist: f64,
+    ) -> (DVec3, DQuat, f64) {
+        let f = &self.model.feathers[j];
+        let w = self.feather_weight(j);
+        let bone = match f.bone {
+            Bone::Ulna => &arm.ulna,
+            Bone::Manus => &arm.manus,
+        };
+        let root_axis = bone.point(DVec3::new(0.0, 0.0, f.position * bone.length));
+        let blend = arm.ulna.rotation.slerp(arm.manus.rotation, w);
+        let root = root_axis + blend * DVec3::new(0.0, f.layer_m, 0.0);
+        let rot = blend * DQuat::from_rotation_y(-f.fan) * DQuat::from_rotation_z(w * twist);
+        (
+            root,
+            rot,
+            f.shape.rachis_curvature_deg.to_radians() + w * bend,
+        )
+    }
+
+    /// Position (m, body frame) of vertex `v` (global index) of feather `j`
+    /// for the given arm pose, bend and twist, without posing the rest.
+    #[must_use]
+    pub fn feather_vertex(
+        &self,
+        arm: &ArmPose,
+        j: usize,
+        v: usize,
+        bend: f64,
+        twist: f64,
+    ) -> DVec3 {
+        let (root, rot, angle) = self.feather_frame(arm, j, bend, twist);
+        let f = &self.model.feathers[j];
+        let i = v - self.offsets[j];
+        let local = match &self.surfaces[j] {
+            Surface::Grid(g) => {
+                let (st, x) = g.stations[i];
+                crate::feather::bend_station(st, x, angle / f.shape.length_m)
+            }
+            Surface::Scan(p) => bend_point(p[i], angle / f.shape.length_m),
+        };
+        root + rot * local
     }
 
     fn pose_arm(&self, a: &ArmPose, out: &mut [DVec3]) {

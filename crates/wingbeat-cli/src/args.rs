@@ -27,6 +27,114 @@ pub enum Command {
     Run(RunArgs),
     /// Print the built-in blackbird scenario (TOML) to edit and run.
     Scenario,
+    /// Motion capture to forces: marker trajectories (CSV, DLTdv, C3D) to a
+    /// panel mesh per wingbeat, optionally to the bird's rig by inverse kinematics.
+    Markers(MarkersArgs),
+}
+
+/// Marker file layouts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MarkerFormatArg {
+    /// From the extension and header.
+    Auto,
+    /// `<name>_x, <name>_y, <name>_z` columns with a time or frame column.
+    Csv,
+    /// DLTdv / Argus `pt1_X, pt1_Y, pt1_Z, ...`.
+    Dltdv,
+    /// C3D.
+    C3d,
+}
+
+/// What to do with frames whose markers are still missing after gap filling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum GapPolicyArg {
+    /// Leave out the wingbeats that contain them (and say so).
+    Drop,
+    /// Refuse to run.
+    Refuse,
+}
+
+/// Presets for published data sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MarkerPresetArg {
+    /// The pigeon trial in shared/data/pigeon (mm; x right, y forward, z up;
+    /// Hedrick's two-panel right wing; assumed 6 m/s and 0.45 kg).
+    Pigeon,
+}
+
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct MarkersArgs {
+    /// The marker file.
+    pub file: PathBuf,
+    /// Defaults for a known data set; options given explicitly win.
+    #[arg(long, value_enum)]
+    pub preset: Option<MarkerPresetArg>,
+    /// File layout.
+    #[arg(long, value_enum, default_value_t = MarkerFormatArg::Auto)]
+    pub format: MarkerFormatArg,
+    /// Names of DLTdv points pt1, pt2, ..., comma-separated.
+    #[arg(long, value_delimiter = ',')]
+    pub names: Vec<String>,
+    /// Panels of marker names: `A,B,C,D;B,E,C` (triangles or quads).
+    #[arg(long)]
+    pub panels: Option<String>,
+    /// Split every panel n x n.
+    #[arg(long, default_value_t = 1)]
+    pub subdivide: usize,
+    /// Keep the panels' winding as given (by default each panel is turned so
+    /// its normal points up where the wing is most spread).
+    #[arg(long)]
+    pub no_orient: bool,
+    /// Length unit of the file.
+    #[arg(long, value_enum)]
+    pub units: Option<UnitsArg>,
+    /// Data axes that become x (forward), y (up), z (right): e.g. `y,z,x`.
+    #[arg(long)]
+    pub axes: Option<String>,
+    /// Mirror a left wing to a right wing (z -> -z after the axis map).
+    #[arg(long)]
+    pub mirror: bool,
+    /// Frame rate (needed when the file has no time).
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Zero-phase low-pass cutoff (Hz) applied before differentiation.
+    #[arg(long, value_name = "HZ")]
+    pub filter_hz: Option<f64>,
+    /// Longest gap (frames) to fill by interpolation.
+    #[arg(long)]
+    pub max_gap: Option<usize>,
+    /// Frames still missing a marker after filling.
+    #[arg(long, value_enum, default_value_t = GapPolicyArg::Drop)]
+    pub gaps: GapPolicyArg,
+    /// `auto` (top of upstroke to top of upstroke, from the tip marker's
+    /// height) or a frame range `A..B` analysed as one periodic wingbeat.
+    #[arg(long, default_value = "auto")]
+    pub wingbeats: String,
+    /// The wingtip marker for finding wingbeats (default: the panel marker
+    /// farthest from the first panel marker).
+    #[arg(long)]
+    pub tip: Option<String>,
+    /// Fit the bird's rig to the markers and drive the feathered wing:
+    /// `shoulder=NAME,elbow=NAME,wrist=NAME,wingtip=NAME,...` (rig markers:
+    /// shoulder, elbow, wrist, wingtip, p5_tip, p1_tip, s1_tip, s5_tip, s9_tip).
+    #[arg(long)]
+    pub ik: Option<String>,
+    /// Marker noise (mm, standard deviation) for an uncertainty study.
+    #[arg(long)]
+    pub noise_mm: Option<f64>,
+    /// Samples of the uncertainty study.
+    #[arg(long, default_value_t = 20)]
+    pub samples: usize,
+    /// Seed of the uncertainty study.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub flight: FlightArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 #[derive(Debug, Args)]

@@ -2,6 +2,7 @@
 
 mod analyze;
 mod args;
+mod markers;
 mod progress;
 mod run;
 mod table;
@@ -18,6 +19,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         args::Command::Analyze(a) => analyze::run(a),
         args::Command::Run(a) => run::run(a),
+        args::Command::Markers(a) => markers::run(a),
         args::Command::Scenario => {
             print!("{}", wingbeat_bird::Scenario::blackbird().to_toml());
             Ok(())

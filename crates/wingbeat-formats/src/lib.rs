@@ -6,9 +6,12 @@
 //!
 //! Every error names the file, and where it can the line and the field.
 #![warn(missing_docs)]
+// `!(x > limit)` is deliberate: it is true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod coefficients;
 mod error;
+pub mod markers;
 pub mod obj;
 pub mod results;
 pub mod sequence;

@@ -1,0 +1,251 @@
+//! `wingbeat markers` end to end: the real pigeon trial, and bad input.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn wingbeat(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
+        .args(args)
+        .output()
+        .expect("run wingbeat")
+}
+
+fn pigeon() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/pigeon/pigeon_M15Deg_43424-43636.csv")
+}
+
+#[test]
+fn the_real_pigeon_gives_sensible_forces_and_a_pigeon_wingbeat() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let p = pigeon();
+    let o = wingbeat(&[
+        "markers",
+        p.to_str().unwrap(),
+        "--preset",
+        "pigeon",
+        "--noise-mm",
+        "1",
+        "--samples",
+        "4",
+        "--seed",
+        "9",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("markers_summary.json")).unwrap())
+            .unwrap();
+    let f = s["frequency_hz"].as_f64().unwrap();
+    assert!((5.0..=10.0).contains(&f), "wingbeat frequency {f} Hz");
+    let beats = s["wingbeats"].as_array().unwrap();
+    assert!(beats.len() >= 2);
+    for b in beats {
+        let fy = b["mean_force_y_one_wing_n"].as_f64().unwrap();
+        assert!(
+            fy.is_finite() && fy > 0.0,
+            "mean vertical force {fy} N over wingbeat {}",
+            b["wingbeat"]
+        );
+        let dir = PathBuf::from(b["folder"].as_str().unwrap());
+        let csv = std::fs::read_to_string(dir.join("forces.csv")).unwrap();
+        assert!(!csv.contains("NaN") && !csv.contains("inf"));
+        assert!(dir.join("report.html").exists());
+    }
+    assert!(
+        s["cleaning"]["gaps_filled"].as_array().unwrap().len() > 0,
+        "the trial has gaps to fill"
+    );
+    let text = s["assumptions"].to_string();
+    assert!(
+        text.contains("ASSUMED") && text.contains("flight speed") && text.contains("Mass"),
+        "{text}"
+    );
+    // The uncertainty study is reproducible with its seed.
+    let u1 = s["uncertainty"].clone();
+    assert!(u1["impulse_y_one_wing_n_s"]["sd"].as_f64().unwrap() > 0.0);
+    let out2 = tmp.path().join("out2");
+    let o = wingbeat(&[
+        "markers",
+        p.to_str().unwrap(),
+        "--preset",
+        "pigeon",
+        "--noise-mm",
+        "1",
+        "--samples",
+        "4",
+        "--seed",
+        "9",
+        "--no-plots",
+        "--out",
+        out2.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success());
+    let s2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out2.join("markers_summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(u1, s2["uncertainty"]);
+}
+
+#[test]
+fn the_feathered_pigeon_by_inverse_kinematics_reports_its_fit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let p = pigeon();
+    let o = wingbeat(&[
+        "markers",
+        p.to_str().unwrap(),
+        "--preset",
+        "pigeon",
+        "--wingbeats",
+        "153..179",
+        "--ik",
+        "shoulder=Right_Shoulder_Start,elbow=Right_Shoulder_End,wrist=Right_Wrist_Leading_Edge,wingtip=Right_Tip,s1_tip=Right_Wrist_Trailing_Edge,s9_tip=Right_Shoulder_Trailing_Edge",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ik: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("wingbeat_01/feathered/ik.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(ik["angles_deg"].as_array().unwrap().len(), 26);
+    assert_eq!(ik["residual_rms_m"].as_array().unwrap().len(), 6);
+    let summary = std::fs::read_to_string(out.join("wingbeat_01/feathered/summary.json")).unwrap();
+    assert!(summary.contains("reconstruction scaled"), "{summary}");
+}
+
+fn write(dir: &std::path::Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn bad(args: &[&str], want: &str) {
+    let o = wingbeat(args);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+    assert!(e.contains(want), "{args:?}: expected `{want}` in\n{e}");
+    assert!(!e.contains("panicked"));
+}
+
+#[test]
+fn bad_marker_input_names_file_line_and_marker() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = tmp.path();
+    let o = t.join("o");
+    let o = o.to_str().unwrap();
+    let good = write(t, "m.csv", "Time,A_x,A_y,A_z,B_x,B_y,B_z,C_x,C_y,C_z\n0,0,0,0,0,0,1,1,0,1\n0.01,0,0,0,0,0,1,1,0,1\n0.02,0,0,0,0,0,1,1,0,1\n0.03,0,0,0,0,0,1,1,0,1\n");
+    let g = good.to_str().unwrap();
+    bad(
+        &[
+            "markers",
+            g,
+            "--panels",
+            "A,B,Q",
+            "--wingbeats",
+            "0..4",
+            "--out",
+            o,
+        ],
+        "marker `Q` is not in the file",
+    );
+    bad(&["markers", g, "--out", o], "--panels");
+    bad(
+        &["markers", g, "--panels", "A,B", "--out", o],
+        "triangles or quads",
+    );
+    bad(
+        &[
+            "markers",
+            g,
+            "--panels",
+            "A,B,C",
+            "--wingbeats",
+            "2..1",
+            "--out",
+            o,
+        ],
+        "--wingbeats",
+    );
+    bad(
+        &[
+            "markers", g, "--panels", "A,B,C", "--axes", "x,x,y", "--out", o,
+        ],
+        "--axes",
+    );
+    let p = write(t, "cell.csv", "Time,A_x,A_y,A_z\n0,0,0,0\n0.01,0,oops,0\n");
+    bad(
+        &[
+            "markers",
+            p.to_str().unwrap(),
+            "--panels",
+            "A,A,A",
+            "--out",
+            o,
+        ],
+        "cell.csv:3: column `A_y`: `oops` is not a number",
+    );
+    let p = write(
+        t,
+        "time.csv",
+        "Time,A_x,A_y,A_z\n0,0,0,0\n0.01,0,0,0\n0.05,0,0,0\n",
+    );
+    bad(
+        &[
+            "markers",
+            p.to_str().unwrap(),
+            "--panels",
+            "A,A,A",
+            "--out",
+            o,
+        ],
+        "time.csv:4: the time column is not uniform",
+    );
+    let p = write(t, "col.csv", "Time,A_x,A_y\n0,0,0\n");
+    bad(
+        &[
+            "markers",
+            p.to_str().unwrap(),
+            "--panels",
+            "A,A,A",
+            "--out",
+            o,
+        ],
+        "lacks its _y or _z",
+    );
+    // A long gap with --gaps refuse.
+    let mut text = String::from("Time,A_x,A_y,A_z,B_x,B_y,B_z,C_x,C_y,C_z\n");
+    for k in 0..40 {
+        let b = if (10..30).contains(&k) {
+            "NaN,NaN,NaN".to_string()
+        } else {
+            "0,0,1".to_string()
+        };
+        text += &format!("{},{},0,0,{b},1,0,1\n", k as f64 * 0.01, 0.01 * k as f64);
+    }
+    let p = write(t, "gap.csv", &text);
+    bad(
+        &[
+            "markers",
+            p.to_str().unwrap(),
+            "--panels",
+            "A,B,C",
+            "--wingbeats",
+            "0..40",
+            "--gaps",
+            "refuse",
+            "--max-gap",
+            "5",
+            "--out",
+            o,
+        ],
+        "marker `B` is still missing at frame 10",
+    );
+}
