@@ -219,7 +219,10 @@ mod tests {
         // At the cutoff the amplitude is 1/sqrt(2) (-3 dB), thanks to the correction.
         let at = lowpass(&sine(20.0, fs, n), 20.0, fs);
         let amp = mid.map(|i| at[i].abs()).fold(0.0, f64::max);
-        assert!((amp - std::f64::consts::FRAC_1_SQRT_2).abs() < 0.03, "gain at the cutoff {amp}");
+        assert!(
+            (amp - std::f64::consts::FRAC_1_SQRT_2).abs() < 0.03,
+            "gain at the cutoff {amp}"
+        );
     }
 
     #[test]

@@ -118,7 +118,7 @@ fn noise_is_reproducible_with_a_seed() {
         .data
         .iter()
         .zip(&set.data)
-        .map(|(a, b)| (a.x - b.x))
+        .map(|(a, b)| a.x - b.x)
         .collect();
     let (m, sd) = noise::mean_sd(&diffs);
     assert!(m.abs() < 3e-4 && (sd - 0.001).abs() < 2e-4, "{m} {sd}");
