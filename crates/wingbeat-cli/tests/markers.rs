@@ -56,7 +56,7 @@ fn the_real_pigeon_gives_sensible_forces_and_a_pigeon_wingbeat() {
         assert!(dir.join("report.html").exists());
     }
     assert!(
-        s["cleaning"]["gaps_filled"].as_array().unwrap().len() > 0,
+        !s["cleaning"]["gaps_filled"].as_array().unwrap().is_empty(),
         "the trial has gaps to fill"
     );
     let text = s["assumptions"].to_string();
