@@ -1,0 +1,234 @@
+"""wingbeat: aerodynamic forces on flapping wings.
+
+A quasi-steady blade-element model (after D. M. Kaplan, *The Aerodynamics
+of Bird Flight*) applied to every polygon of an animated wing mesh.
+
+Units are SI throughout: metres, seconds, newtons, radians. Axes are
+x forward, y up, z to the side (the analysed wing is the right wing, +z);
+each polygon's right-hand normal points to the dorsal side. Forces are of
+one wing unless a name says ``both_wings``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _wingbeat
+from ._wingbeat import load_markers, load_mesh
+
+__all__ = ["analyze", "load_mesh", "load_markers", "Scenario", "Result"]
+
+_TERMS = ("lift", "drag", "added_mass", "rotational")
+
+
+@dataclass
+class Result:
+    """The result of an analysis.
+
+    Per-frame arrays have shape ``(frames,)`` or ``(frames, 3)``; per-face
+    arrays (when asked for) ``(frames, faces)`` or ``(frames, faces, 3)``.
+    """
+
+    time_s: np.ndarray
+    """Time of each frame from the first (s)."""
+    area_m2: np.ndarray
+    """Counted wing area (m^2)."""
+    mean_alpha_rad: np.ndarray
+    """Area-weighted mean angle of attack (rad)."""
+    mean_speed_m_s: np.ndarray
+    """Area-weighted mean speed relative to the air (m/s)."""
+    power_w: np.ndarray
+    """Aerodynamic power -F.U of the wing (W)."""
+    downstroke: np.ndarray
+    """True while the wing moves down."""
+    lift_n: np.ndarray
+    """Translational lift (N), (frames, 3)."""
+    drag_n: np.ndarray
+    """Translational drag (N), (frames, 3)."""
+    added_mass_n: np.ndarray
+    """Added mass (N), (frames, 3)."""
+    rotational_n: np.ndarray
+    """Rotational lift (N), (frames, 3)."""
+    total_n: np.ndarray
+    """Sum of the four terms (N), (frames, 3)."""
+    impulse_one_wing_n_s: np.ndarray
+    """Impulse over the clip (N s), (3,)."""
+    impulse_both_wings_n_s: np.ndarray
+    """Impulse of both wings (N s): x and y doubled, z cancelled."""
+    mean_force_one_wing_n: np.ndarray
+    """Mean force (N), (3,)."""
+    term_impulse_one_wing_n_s: Dict[str, np.ndarray]
+    """Impulse of each term (N s)."""
+    vertical_shares: Optional[List[float]]
+    """Each term's share of the vertical impulse (lift, drag, added mass, rotational)."""
+    period_s: float
+    """Duration of the clip T (s)."""
+    mean_power_w: float
+    """Mean aerodynamic power of one wing (W)."""
+    required_impulse_n_s: Optional[float]
+    """m g T (N s), when a mass was given."""
+    lift_ratio: Optional[float]
+    """2 I_y / (m g T), when a mass was given."""
+    warnings: List[str]
+    """Warnings about the input or the result."""
+    per_face: Dict[str, np.ndarray] = field(default_factory=dict)
+    """Per-face fields (`face_area_m2`, `face_alpha_rad`, `face_speed_m_s`, `face_counted`, `face_lift_n`, ...)."""
+
+    @classmethod
+    def _from(cls, d: Dict[str, Any]) -> "Result":
+        per_face = {k: v for k, v in d.items() if k.startswith("face_")}
+        base = {k: v for k, v in d.items() if not k.startswith("face_")}
+        for k in ("impulse_one_wing_n_s", "impulse_both_wings_n_s", "mean_force_one_wing_n"):
+            base[k] = np.asarray(base[k], dtype=np.float64)
+        base["term_impulse_one_wing_n_s"] = {k: np.asarray(v, dtype=np.float64) for k, v in base["term_impulse_one_wing_n_s"].items()}
+        return cls(per_face=per_face, **base)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """Plain Python values (lists and numbers), for JSON."""
+        out: Dict[str, Any] = {}
+        for k, v in self.__dict__.items():
+            if isinstance(v, np.ndarray):
+                out[k] = v.tolist()
+            elif isinstance(v, dict):
+                out[k] = {kk: (vv.tolist() if isinstance(vv, np.ndarray) else vv) for kk, vv in v.items()}
+            else:
+                out[k] = v
+        return out
+
+
+def _faces(faces: Union[Sequence[Sequence[int]], np.ndarray]) -> List[List[int]]:
+    if isinstance(faces, np.ndarray):
+        if faces.ndim != 2 or faces.shape[1] < 3 or not np.issubdtype(faces.dtype, np.integer):
+            raise ValueError(f"faces must be an integer array of shape (n, 3) or (n, 4), got {faces.dtype} {faces.shape}")
+        return faces.tolist()
+    out = []
+    for i, f in enumerate(faces):
+        f = list(f)
+        if len(f) < 3:
+            raise ValueError(f"face {i} has {len(f)} vertices; a polygon needs at least 3")
+        out.append([int(v) for v in f])
+    return out
+
+
+def analyze(
+    positions: np.ndarray,
+    faces: Union[Sequence[Sequence[int]], np.ndarray],
+    dt: float,
+    *,
+    periodic: bool = True,
+    flight_velocity: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+    mass: Optional[float] = None,
+    g: float = 9.81,
+    model: str = "thesis",
+    coefficients: Optional[Union[str, Dict[str, float]]] = None,
+    element: str = "square",
+    pitch_axis: float = 0.25,
+    rho: float = 1.225,
+    mu: float = 1.53e-5,
+    terms: Optional[Sequence[str]] = None,
+    per_face: bool = False,
+    groups: Optional[Dict[str, Sequence[int]]] = None,
+) -> Result:
+    """Blade-element forces on an animated wing mesh.
+
+    positions: float64 array (frames, vertices, 3), metres, x forward, y up,
+        z side. A C-contiguous float64 array is read without a copy.
+    faces: polygons as vertex-index lists, or an (n, 3|4) integer array;
+        right-hand normals point dorsally.
+    dt: frame interval (s).
+    periodic: the frames are one period (differences wrap), else an open clip.
+    flight_velocity: m/s added to every face's velocity (a body-frame mesh).
+    mass, g: kg and m/s^2, for the required impulse and the lift ratio.
+    model: "thesis" (Eqs. 5.28-5.31) or "thin-plate" unsteady terms.
+    coefficients: "thesis", "dickinson-1999", "stalled-plate",
+        "attached-plate", a CSV path, or {"A": ..., "B": ...} for the thesis curves.
+    element: "square" (c = l = sqrt(A)) or "strip" (local chord along the flow).
+    pitch_axis: x0 in chords from the leading edge; C_rot = pi (3/4 - x0).
+    rho, mu: air density (kg/m^3) and viscosity (kg/(m s)).
+    terms: which terms to sum (default all four).
+    per_face: also return per-face, per-frame fields.
+    groups: named face groups {name: [face indices]}.
+    """
+    pos = np.asarray(positions, dtype=np.float64)
+    if pos.ndim != 3 or pos.shape[2] != 3:
+        raise ValueError(f"positions must have shape (frames, vertices, 3), got {pos.shape}")
+    a, b = 1.64, 1.5
+    coef = "thesis"
+    if isinstance(coefficients, dict):
+        a = float(coefficients.get("A", a))
+        b = float(coefficients.get("B", b))
+    elif coefficients is not None:
+        coef = str(coefficients)
+    fv = tuple(float(x) for x in flight_velocity)
+    if len(fv) != 3:
+        raise ValueError(f"flight_velocity must be three numbers (m/s), got {flight_velocity!r}")
+    d = _wingbeat.analyze(
+        pos,
+        _faces(faces),
+        float(dt),
+        bool(periodic),
+        fv,
+        None if mass is None else float(mass),
+        float(g),
+        model,
+        coef,
+        a,
+        b,
+        element,
+        float(pitch_axis),
+        float(rho),
+        float(mu),
+        None if terms is None else [str(t) for t in terms],
+        bool(per_face),
+        None if groups is None else [(str(k), [int(i) for i in v]) for k, v in groups.items()],
+    )
+    return Result._from(d)
+
+
+class Scenario:
+    """A scenario: the digital bird (rig, feathers, wingbeat), the flight, the
+    air and the model. ``Scenario.default()`` is the built-in Red-winged
+    blackbird, a reconstruction from the thesis's published dimensions,
+    not its scanned bird."""
+
+    def __init__(self, native: "_wingbeat.Scenario") -> None:
+        self._native = native
+
+    @staticmethod
+    def default() -> "Scenario":
+        """The built-in blackbird."""
+        return Scenario(_wingbeat.Scenario.default())
+
+    @staticmethod
+    def from_toml(text: str) -> "Scenario":
+        """A scenario from TOML text (``wingbeat scenario`` prints one)."""
+        return Scenario(_wingbeat.Scenario.from_toml(text))
+
+    @staticmethod
+    def load(path: str) -> "Scenario":
+        """A scenario file and the files it names."""
+        return Scenario(_wingbeat.Scenario.load(str(path)))
+
+    @property
+    def name(self) -> str:
+        return self._native.name
+
+    @property
+    def mass_kg(self) -> float:
+        """Body mass (kg)."""
+        return self._native.mass_kg
+
+    def to_toml(self) -> str:
+        return self._native.to_toml()
+
+    def run(self, case: Optional[str] = None, per_face: bool = False) -> Result:
+        """One case of the study (``coarse_markers``, ``fine_rigid``,
+        ``fine_bend``, ``fine_twist``) or, with none, the scenario as written."""
+        return Result._from(self._native.run(case, per_face))
+
+    def study(self) -> List[Dict[str, Any]]:
+        """The thesis's four cases, each with the thesis's lift ratio beside ours."""
+        return self._native.study()

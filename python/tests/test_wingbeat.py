@@ -1,0 +1,181 @@
+"""The Python package against the CLI, its shapes, its errors, no copies, no leaks."""
+
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import wingbeat
+from wingbeat import _wingbeat
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+EXAMPLE = ROOT / "examples" / "flapping_wing"
+
+
+def cli():
+    exe = os.environ.get("WINGBEAT_BIN")
+    candidates = [exe] if exe else [str(ROOT / "target" / d / "wingbeat") for d in ("release", "debug")]
+    for c in candidates:
+        if c and pathlib.Path(c).exists():
+            return c
+    pytest.fail("the wingbeat binary was not found: build it (cargo build) or set WINGBEAT_BIN")
+
+
+def plate(frames=30, nc=3, ns=5, period=0.083):
+    """A flapping, pitching rectangular plate (body frame), dorsal normals up."""
+    x = np.linspace(-0.045, 0.015, nc + 1)
+    z = np.linspace(0.02, 0.16, ns + 1)
+    X, Z = np.meshgrid(x, z)
+    rest = np.stack([X.ravel(), np.zeros(X.size), Z.ravel()], axis=1)
+    faces = []
+    for j in range(ns):
+        for i in range(nc):
+            a = j * (nc + 1) + i
+            faces.append([a, a + (nc + 1), a + (nc + 1) + 1, a + 1])
+    t = np.arange(frames) * period / frames
+    pos = np.empty((frames, rest.shape[0], 3))
+    for k, tk in enumerate(t):
+        w = 2 * np.pi * tk / period
+        phi, eta = np.radians(60) * np.cos(w), np.radians(10) - np.radians(20) * np.sin(w)
+        px = rest[:, 0] * np.cos(eta) - rest[:, 1] * np.sin(eta)
+        py = rest[:, 0] * np.sin(eta) + rest[:, 1] * np.cos(eta)
+        pos[k, :, 0] = px
+        pos[k, :, 1] = py * np.cos(phi) + rest[:, 2] * np.sin(phi)
+        pos[k, :, 2] = -py * np.sin(phi) + rest[:, 2] * np.cos(phi)
+    return pos, faces, period / frames
+
+
+def test_results_equal_the_cli_for_the_same_input(tmp_path):
+    out = subprocess.run(
+        [cli(), "analyze", str(EXAMPLE), "--fps", "500", "--flight-velocity", "4.36,0,0", "--mass", "0.043", "--json", "--no-plots", "--out", str(tmp_path)],
+        check=True, capture_output=True, text=True,
+    )
+    s = json.loads(out.stdout)
+    pos, faces, dt = wingbeat.load_mesh(str(EXAMPLE), fps=500)
+    r = wingbeat.analyze(pos, faces, dt, flight_velocity=(4.36, 0, 0), mass=0.043)
+    np.testing.assert_allclose(r.impulse_one_wing_n_s, s["impulse_one_wing_n_s"], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(r.impulse_both_wings_n_s, s["impulse_both_wings_n_s"], rtol=1e-12, atol=1e-15)
+    assert abs(r.lift_ratio - s["lift_ratio"]) <= 1e-12 * abs(s["lift_ratio"])
+    assert abs(r.mean_power_w - s["mean_power_w"]) <= 1e-12 * abs(s["mean_power_w"])
+    for t in ("lift", "drag", "added_mass", "rotational"):
+        np.testing.assert_allclose(r.term_impulse_one_wing_n_s[t], s["terms"][t]["impulse_one_wing_n_s"], rtol=1e-12, atol=1e-15)
+    csv = np.loadtxt(tmp_path / "forces.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(r.total_n, csv[:, 17:20], rtol=1e-12, atol=1e-15)
+
+
+def test_scenario_study_equals_the_cli_run(tmp_path):
+    out = subprocess.run([cli(), "run", "--json", "--no-plots", "--out", str(tmp_path)], check=True, capture_output=True, text=True)
+    st = json.loads(out.stdout)
+    s = wingbeat.Scenario.default()
+    assert s.name == "blackbird" and s.mass_kg == 0.043
+    study = s.study()
+    for ours, theirs in zip(study, st["cases"]):
+        assert ours["key"] == theirs["key"]
+        assert abs(ours["lift_ratio"] - theirs["lift_ratio"]) <= 1e-12
+    r = s.run("fine_rigid")
+    assert abs(r.lift_ratio - st["cases"][1]["lift_ratio"]) <= 1e-12
+    again = wingbeat.Scenario.from_toml(s.to_toml()).run("fine_rigid")
+    assert again.lift_ratio == r.lift_ratio
+
+
+def test_shapes_and_dtypes():
+    pos, faces, dt = plate()
+    r = wingbeat.analyze(pos, faces, dt, flight_velocity=(4.36, 0, 0), per_face=True, mass=0.043)
+    n, f = pos.shape[0], len(faces)
+    assert r.time_s.shape == (n,) and r.time_s.dtype == np.float64
+    for a in (r.lift_n, r.drag_n, r.added_mass_n, r.rotational_n, r.total_n):
+        assert a.shape == (n, 3) and a.dtype == np.float64
+    assert r.downstroke.dtype == np.bool_
+    assert r.impulse_one_wing_n_s.shape == (3,)
+    np.testing.assert_allclose(r.total_n, r.lift_n + r.drag_n + r.added_mass_n + r.rotational_n, rtol=1e-12, atol=1e-15)
+    assert r.per_face["face_alpha_rad"].shape == (n, f)
+    assert r.per_face["face_lift_n"].shape == (n, f, 3)
+    assert r.per_face["face_counted"].dtype == np.bool_
+    np.testing.assert_allclose(r.per_face["face_lift_n"].sum(axis=1), r.lift_n, rtol=1e-9, atol=1e-12)
+    d = r.to_dict()
+    json.dumps(d)
+    assert d["lift_ratio"] == r.lift_ratio
+    # An (n, 4) integer array of faces works as well as lists.
+    r2 = wingbeat.analyze(pos, np.array(faces), dt, flight_velocity=(4.36, 0, 0))
+    np.testing.assert_array_equal(r2.total_n, r.total_n)
+
+
+def test_no_copy_for_c_contiguous_float64_and_the_same_result_otherwise():
+    pos, faces, dt = plate()
+    assert _wingbeat._reads_in_place(pos)
+    fortran = np.asfortranarray(pos)
+    assert not _wingbeat._reads_in_place(fortran)
+    a = wingbeat.analyze(pos, faces, dt, flight_velocity=(4.36, 0, 0))
+    b = wingbeat.analyze(fortran, faces, dt, flight_velocity=(4.36, 0, 0))
+    c = wingbeat.analyze(pos.astype(np.float32).astype(np.float64), faces, dt, flight_velocity=(4.36, 0, 0))
+    np.testing.assert_array_equal(a.total_n, b.total_n)
+    assert np.allclose(a.total_n, c.total_n, rtol=1e-4, atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    "change, exc, text",
+    [
+        (lambda p, f, d: (p[:, :, :2], f, d, {}), ValueError, "shape (frames, vertices, 3)"),
+        (lambda p, f, d: (p[:2], f, d, {}), ValueError, "at least 3"),
+        (lambda p, f, d: (p, f, 0.0, {}), ValueError, "frame interval"),
+        (lambda p, f, d: (p, [[0, 1, 999]], d, {}), ValueError, "vertex 999"),
+        (lambda p, f, d: (p, [[0, 1, -1]], d, {}), ValueError, "vertex -1"),
+        (lambda p, f, d: (p, [[0, 1]], d, {}), ValueError, "at least 3"),
+        (lambda p, f, d: (p, f, d, {"model": "magic"}), ValueError, "not a model"),
+        (lambda p, f, d: (p, f, d, {"element": "round"}), ValueError, "element"),
+        (lambda p, f, d: (p, f, d, {"mass": -1.0}), ValueError, "mass must be positive"),
+        (lambda p, f, d: (p, f, d, {"rho": 0.0}), ValueError, "rho"),
+        (lambda p, f, d: (p, f, d, {"terms": ["lift", "magic"]}), ValueError, "unknown term"),
+        (lambda p, f, d: (p, f, d, {"coefficients": "/no/such/table.csv"}), OSError, "table.csv"),
+    ],
+)
+def test_every_error_path(change, exc, text):
+    pos, faces, dt = plate()
+    p, f, d, kw = change(pos, faces, dt)
+    with pytest.raises(exc, match=None) as e:
+        wingbeat.analyze(p, f, d, **kw)
+    assert text in str(e.value), str(e.value)
+
+
+def test_non_finite_positions_and_file_errors():
+    pos, faces, dt = plate()
+    bad = pos.copy()
+    bad[3, 2, 1] = np.nan
+    with pytest.raises(ValueError, match="frame 3, vertex 2"):
+        wingbeat.analyze(bad, faces, dt)
+    with pytest.raises(ValueError, match="no such directory"):
+        wingbeat.load_mesh("/no/such/dir", fps=500)
+    with pytest.raises(ValueError, match="exactly one of fps"):
+        wingbeat.load_mesh(str(EXAMPLE))
+    with pytest.raises(OSError):
+        wingbeat.Scenario.load("/no/such/bird.toml")
+    with pytest.raises(ValueError, match="wingbeat.frames"):
+        wingbeat.Scenario.from_toml(wingbeat.Scenario.default().to_toml().replace("frames = 42", "frames = 1"))
+    with pytest.raises(ValueError, match="not one of"):
+        wingbeat.Scenario.default().run("nope")
+
+
+def test_markers_load_from_the_pigeon_file():
+    names, dt, data = wingbeat.load_markers(str(ROOT.parent / "shared" / "data" / "pigeon" / "pigeon_M15Deg_43424-43636.csv"))
+    assert "Right_Tip" in names and abs(dt - 0.005) < 1e-12
+    assert data.shape == (213, len(names), 3)
+    assert np.isnan(data).any() and np.isfinite(data).any()
+
+
+def _rss_bytes():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+def test_a_thousand_calls_do_not_leak():
+    pos, faces, dt = plate(frames=20, nc=2, ns=3)
+    for _ in range(50):
+        wingbeat.analyze(pos, faces, dt, per_face=True)
+    before = _rss_bytes()
+    for _ in range(1000):
+        wingbeat.analyze(pos, faces, dt, per_face=True)
+    grown = _rss_bytes() - before
+    assert grown < 20 * 1024 * 1024, f"RSS grew by {grown / 1e6:.1f} MB over 1000 calls"
