@@ -126,30 +126,31 @@ fn model(
             )))
         }
     };
-    let terms =
-        match terms {
-            None => Terms::default(),
-            Some(list) => {
-                let mut t = Terms {
-                    lift: false,
-                    drag: false,
-                    added_mass: false,
-                    rotational: false,
-                };
-                for name in list {
-                    match name.as_str() {
-                        "lift" => t.lift = true,
-                        "drag" => t.drag = true,
-                        "added_mass" | "added-mass" => t.added_mass = true,
-                        "rotational" => t.rotational = true,
-                        other => return Err(value_error(format!(
+    let terms = match terms {
+        None => Terms::default(),
+        Some(list) => {
+            let mut t = Terms {
+                lift: false,
+                drag: false,
+                added_mass: false,
+                rotational: false,
+            };
+            for name in list {
+                match name.as_str() {
+                    "lift" => t.lift = true,
+                    "drag" => t.drag = true,
+                    "added_mass" | "added-mass" => t.added_mass = true,
+                    "rotational" => t.rotational = true,
+                    other => {
+                        return Err(value_error(format!(
                             "terms: unknown term `{other}` (lift, drag, added_mass, rotational)"
-                        ))),
+                        )))
                     }
                 }
-                t
             }
-        };
+            t
+        }
+    };
     let m = ForceModel {
         preset,
         coefficients,
@@ -409,6 +410,118 @@ fn load_markers<'py>(
     ))
 }
 
+/// The marker pipeline (see `wingbeat.markers`): returns the cleaning record
+/// and one result dict per wingbeat.
+#[pyfunction]
+#[pyo3(signature = (path, panels, names, fps, units, axes, mirror, max_gap, filter_hz, gaps, wingbeats, tip, subdivide, orient, flight_velocity, mass, g, preset, element))]
+#[allow(clippy::too_many_arguments)]
+fn markers<'py>(
+    py: Python<'py>,
+    path: &str,
+    panels: &str,
+    names: Option<Vec<String>>,
+    fps: Option<f64>,
+    units: f64,
+    axes: &str,
+    mirror: bool,
+    max_gap: usize,
+    filter_hz: Option<f64>,
+    gaps: &str,
+    wingbeats: &str,
+    tip: Option<String>,
+    subdivide: usize,
+    orient: bool,
+    flight_velocity: [f64; 3],
+    mass: Option<f64>,
+    g: f64,
+    preset: &str,
+    element: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    use wingbeat_mocap::pipeline::{self, Cleaning, GapPolicy, Selection};
+    let raw = wingbeat_formats::markers::read(
+        std::path::Path::new(path),
+        None,
+        &names.unwrap_or_default(),
+        fps,
+    )
+    .map_err(format_error)?;
+    let axes = wingbeat_mocap::AxisMap::parse(axes).map_err(value_error)?;
+    let set = raw.to_analysis(units, axes);
+    let set = if mirror { set.mirrored() } else { set };
+    let panels = wingbeat_mocap::panels::parse(panels).map_err(value_error)?;
+    let mut used = Vec::new();
+    for n in panels.iter().flatten().chain(tip.iter()) {
+        let i = set.index(n).map_err(value_error)?;
+        if !used.contains(&i) {
+            used.push(i);
+        }
+    }
+    let tip = match &tip {
+        Some(t) => set.index(t).map_err(value_error)?,
+        None => pipeline::default_tip(&set, &panels).map_err(value_error)?,
+    };
+    let policy = match gaps {
+        "drop" => GapPolicy::Drop,
+        "refuse" => GapPolicy::Refuse,
+        other => {
+            return Err(value_error(format!(
+                "gaps: `{other}` is not \"drop\" or \"refuse\""
+            )))
+        }
+    };
+    let cleaning = Cleaning {
+        max_gap,
+        filter_hz,
+        policy,
+    };
+    let selection = Selection::parse(wingbeats).map_err(value_error)?;
+    let weight = mass.map(|m| Weight { mass: m, g });
+    let options = SolveOptions {
+        model: model(
+            preset, "thesis", 1.64, 1.5, element, 0.25, 1.225, 1.53e-5, None,
+        )?,
+        flight_velocity: DVec3::from_array(flight_velocity),
+        per_face: false,
+    };
+    let prepared = py
+        .detach(|| pipeline::prepare(&set, &used, tip, cleaning, selection))
+        .map_err(value_error)?;
+    let out = PyDict::new(py);
+    out.set_item("frame_rate_hz", 1.0 / prepared.set.dt)?;
+    out.set_item(
+        "gaps",
+        prepared
+            .gaps
+            .iter()
+            .map(|g| (g.marker.clone(), g.start, g.len, g.filled))
+            .collect::<Vec<_>>(),
+    )?;
+    out.set_item(
+        "left_out",
+        prepared
+            .dropped
+            .iter()
+            .map(|(b, m, k)| (b.start, b.end, m.clone(), *k))
+            .collect::<Vec<_>>(),
+    )?;
+    let list = PyList::empty(py);
+    for b in &prepared.kept {
+        let (mesh, turned) = pipeline::wingbeat_mesh(&prepared.set, b, &panels, subdivide, orient)
+            .map_err(value_error)?;
+        let analysis = py
+            .detach(|| wingbeat_core::analyze(&mesh, &options))
+            .map_err(value_error)?;
+        let d = PyDict::new(py);
+        d.set_item("frames", (b.start, b.end))?;
+        d.set_item("period_s", b.frames() as f64 * prepared.set.dt)?;
+        d.set_item("turned_panels", turned)?;
+        d.set_item("result", result_dict(py, &analysis, weight)?)?;
+        list.append(d)?;
+    }
+    out.set_item("wingbeats", list)?;
+    Ok(out)
+}
+
 /// A scenario: the digital bird, its wingbeat, the flight and the model.
 #[pyclass(module = "wingbeat._wingbeat")]
 struct Scenario {
@@ -517,6 +630,7 @@ fn _wingbeat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(load_markers, m)?)?;
+    m.add_function(wrap_pyfunction!(markers, m)?)?;
     m.add_function(wrap_pyfunction!(_reads_in_place, m)?)?;
     m.add_class::<Scenario>()?;
     Ok(())

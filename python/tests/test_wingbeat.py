@@ -179,3 +179,20 @@ def test_a_thousand_calls_do_not_leak():
         wingbeat.analyze(pos, faces, dt, per_face=True)
     grown = _rss_bytes() - before
     assert grown < 20 * 1024 * 1024, f"RSS grew by {grown / 1e6:.1f} MB over 1000 calls"
+
+
+def test_the_marker_pipeline_equals_the_cli_on_the_pigeon(tmp_path):
+    pig = ROOT.parent / "shared" / "data" / "pigeon" / "pigeon_M15Deg_43424-43636.csv"
+    subprocess.run([cli(), "markers", str(pig), "--preset", "pigeon", "--no-plots", "--quiet", "--out", str(tmp_path)], check=True)
+    s = json.loads((tmp_path / "markers_summary.json").read_text())
+    panels = "Right_Shoulder_Start,Right_Shoulder_Trailing_Edge,Right_Wrist_Trailing_Edge,Right_Wrist_Leading_Edge;Right_Wrist_Leading_Edge,Right_Wrist_Trailing_Edge,Right_Tip"
+    d = wingbeat.markers(str(pig), panels, units="mm", axes="y,z,x", filter_hz=20.0, tip="Right_Tip", flight_velocity=(6.0, 0, 0), mass=0.45)
+    assert len(d["wingbeats"]) == len(s["wingbeats"])
+    for ours, cli_w in zip(d["wingbeats"], s["wingbeats"]):
+        assert list(ours["frames"]) == cli_w["frames"]
+        r = ours["result"]
+        assert abs(r.impulse_one_wing_n_s[1] - cli_w["impulse_y_one_wing_n_s"]) <= 1e-12 * abs(cli_w["impulse_y_one_wing_n_s"])
+        assert abs(r.lift_ratio - cli_w["lift_ratio"]) <= 1e-12 * abs(cli_w["lift_ratio"])
+    assert any(g[3] for g in d["gaps"]) and d["left_out"]
+    with pytest.raises(ValueError, match="is not in the file"):
+        wingbeat.markers(str(pig), "A,B,C")

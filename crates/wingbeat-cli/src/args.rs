@@ -65,8 +65,15 @@ pub enum MarkerPresetArg {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct MarkersArgs {
-    /// The marker file.
-    pub file: PathBuf,
+    /// The marker file (or give it as `file` in --config).
+    pub file: Option<PathBuf>,
+    /// A TOML file with the same settings as these options (`file`,
+    /// `panels`, `units`, `axes`, `fps`, `flight_velocity`, `mass_kg`,
+    /// `filter_hz`, `max_gap`, `gaps`, `wingbeats`, `tip`, `subdivide`,
+    /// `mirror`, `ik`, `noise_mm`, `samples`, `seed`, `preset`); options
+    /// given on the command line win. Paths are relative to the file.
+    #[arg(long, value_name = "FILE.toml")]
+    pub config: Option<PathBuf>,
     /// Defaults for a known data set; options given explicitly win.
     #[arg(long, value_enum)]
     pub preset: Option<MarkerPresetArg>,

@@ -3,6 +3,7 @@
 mod analyze;
 mod args;
 mod markers;
+mod markers_config;
 mod progress;
 mod run;
 mod table;

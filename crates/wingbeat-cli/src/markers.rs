@@ -7,11 +7,11 @@ use glam::DVec3;
 use serde_json::json;
 use wingbeat_bird::markers::MARKER_NAMES;
 use wingbeat_bird::Scenario;
-use wingbeat_core::{analyze, analyze_with, AnimatedMesh, SolveOptions, Timing, Weight};
+use wingbeat_core::{analyze, analyze_with, AnimatedMesh, SolveOptions, Weight};
 use wingbeat_formats::markers::{read, MarkerFormat};
 use wingbeat_formats::results::RunInfo;
-use wingbeat_mocap::clean::{fill_gaps, filter_markers, Gap};
-use wingbeat_mocap::wingbeats::{self, Wingbeat};
+use wingbeat_mocap::pipeline::{self, Cleaning, GapPolicy, Selection};
+use wingbeat_mocap::wingbeats::Wingbeat;
 use wingbeat_mocap::{ik, noise, panels, AxisMap, MarkerSet};
 
 use crate::analyze::{flight, force_model, write_report, write_summary};
@@ -96,6 +96,13 @@ fn settings(a: &MarkersArgs) -> Result<Settings> {
     })
 }
 
+fn file_name(a: &MarkersArgs) -> String {
+    a.file
+        .as_deref()
+        .map(|p| p.display().to_string())
+        .unwrap_or_default()
+}
+
 fn load(a: &MarkersArgs, st: &Settings) -> Result<MarkerSet> {
     let format = match a.format {
         MarkerFormatArg::Auto => None,
@@ -103,7 +110,11 @@ fn load(a: &MarkersArgs, st: &Settings) -> Result<MarkerSet> {
         MarkerFormatArg::Dltdv => Some(MarkerFormat::Dltdv),
         MarkerFormatArg::C3d => Some(MarkerFormat::C3d),
     };
-    let raw = read(&a.file, format, &a.names, a.fps)?;
+    let file = a
+        .file
+        .as_deref()
+        .expect("markers_config::apply sets the file");
+    let raw = read(file, format, &a.names, a.fps)?;
     let set = raw.to_analysis(st.scale, st.axes);
     Ok(if a.mirror { set.mirrored() } else { set })
 }
@@ -126,91 +137,15 @@ fn needed(set: &MarkerSet, st: &Settings, ik_names: &[String]) -> Result<Vec<usi
     Ok(v)
 }
 
-/// Fill, then filter.
-fn clean(set: &mut MarkerSet, st: &Settings, used: &[usize]) -> Vec<Gap> {
-    let gaps = fill_gaps(set, used, st.max_gap);
-    if let Some(hz) = st.filter_hz {
-        filter_markers(set, used, hz);
+fn cleaning(a: &MarkersArgs, st: &Settings) -> Cleaning {
+    Cleaning {
+        max_gap: st.max_gap,
+        filter_hz: st.filter_hz,
+        policy: match a.gaps {
+            GapPolicyArg::Drop => GapPolicy::Drop,
+            GapPolicyArg::Refuse => GapPolicy::Refuse,
+        },
     }
-    gaps
-}
-
-fn tip_index(set: &MarkerSet, st: &Settings) -> Result<usize> {
-    if let Some(t) = &st.tip {
-        return Ok(set.index(t)?);
-    }
-    let first = set.index(&st.panels[0][0])?;
-    let mut best = (first, -1.0);
-    for name in st.panels.iter().flatten() {
-        let m = set.index(name)?;
-        let d: Vec<f64> = (0..set.frames())
-            .filter_map(|k| Some((set.get(k, m)? - set.get(k, first)?).length()))
-            .collect();
-        let mean = d.iter().sum::<f64>() / d.len().max(1) as f64;
-        if mean > best.1 {
-            best = (m, mean);
-        }
-    }
-    Ok(best.0)
-}
-
-fn choose_wingbeats(a: &MarkersArgs, set: &MarkerSet, tip: usize) -> Result<Vec<Wingbeat>> {
-    if a.wingbeats != "auto" {
-        let Some((s, e)) = a.wingbeats.split_once("..") else {
-            bail!(
-                "--wingbeats: `{}` is neither `auto` nor a frame range A..B",
-                a.wingbeats
-            );
-        };
-        let (s, e): (usize, usize) = (
-            s.trim()
-                .parse()
-                .with_context(|| format!("--wingbeats: `{s}` is not a frame number"))?,
-            e.trim()
-                .parse()
-                .with_context(|| format!("--wingbeats: `{e}` is not a frame number"))?,
-        );
-        if e <= s + 2 || e > set.frames() {
-            bail!(
-                "--wingbeats: {s}..{e} must hold at least 3 frames within the file's {} frames",
-                set.frames()
-            );
-        }
-        return Ok(vec![Wingbeat { start: s, end: e }]);
-    }
-    // Height of the tip, holding the last tracked value over untracked frames.
-    let mut y = Vec::with_capacity(set.frames());
-    let mut last = f64::NAN;
-    for k in 0..set.frames() {
-        if let Some(p) = set.get(k, tip) {
-            last = p.y;
-        }
-        y.push(last);
-    }
-    let first = y.iter().position(|v| v.is_finite()).unwrap_or(0);
-    let head = y.get(first).copied().unwrap_or(0.0);
-    for v in &mut y[..first] {
-        *v = head;
-    }
-    let beats = wingbeats::find(&y, 1.0 / set.dt, 0.04);
-    if beats.is_empty() {
-        bail!(
-            "no whole wingbeat found from the tip marker `{}`'s height; give --wingbeats A..B",
-            set.names[tip]
-        );
-    }
-    Ok(beats)
-}
-
-fn complete(set: &MarkerSet, used: &[usize], b: &Wingbeat) -> Option<(String, usize)> {
-    for k in b.start..b.end {
-        for &m in used {
-            if set.get(k, m).is_none() {
-                return Some((set.names[m].clone(), k));
-            }
-        }
-    }
-    None
 }
 
 /// The blackbird scaled to the markers: lengths by `scale`, then the
@@ -286,7 +221,8 @@ fn angle_curve(name: &str, v: &[f64]) -> Result<wingbeat_bird::curves::Curve> {
     Ok(wingbeat_bird::curves::Curve::new(name, &keys)?)
 }
 
-pub fn run(a: MarkersArgs) -> Result<()> {
+pub fn run(mut a: MarkersArgs) -> Result<()> {
+    crate::markers_config::apply(&mut a)?;
     let st = settings(&a)?;
     let model = force_model(&a.model)?;
     let raw = load(&a, &st)?;
@@ -299,33 +235,22 @@ pub fn run(a: MarkersArgs) -> Result<()> {
             })
             .unwrap_or_default();
     let used = needed(&raw, &st, &ik_names)?;
-    let mut set = raw.clone();
-    let gaps = clean(&mut set, &st, &used);
-    let tip = tip_index(&set, &st)?;
-    let beats = choose_wingbeats(&a, &set, tip)?;
-    let mut kept = Vec::new();
-    let mut dropped = Vec::new();
-    for b in beats {
-        match complete(&set, &used, &b) {
-            None => kept.push(b),
-            Some((m, k)) if a.gaps == GapPolicyArg::Drop => dropped.push((b, m, k)),
-            Some((m, k)) => bail!(
-                "{}: marker `{m}` is still missing at frame {k} after filling gaps of up to {} frames (--gaps refuse)",
-                a.file.display(),
-                st.max_gap
-            ),
-        }
-    }
-    if kept.is_empty() {
-        bail!(
-            "{}: every wingbeat has a marker missing after gap filling (up to {} frames); try a larger --max-gap",
-            a.file.display(),
-            st.max_gap
-        );
-    }
+    let tip = match &st.tip {
+        Some(t) => raw.index(t)?,
+        None => pipeline::default_tip(&raw, &st.panels)?,
+    };
+    let cleaning = cleaning(&a, &st);
+    let prepared = pipeline::prepare(&raw, &used, tip, cleaning, Selection::parse(&a.wingbeats)?)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", file_name(&a)))?;
+    let pipeline::Prepared {
+        set,
+        gaps,
+        kept,
+        dropped,
+    } = prepared;
     let out = &a.output;
     let progress = crate::progress::Progress::new(kept.len() as u64, out.quiet || out.json);
-    let source = a.file.display().to_string();
+    let source = file_name(&a);
     let options = SolveOptions {
         model: model.clone(),
         flight_velocity: st.velocity,
@@ -340,11 +265,8 @@ pub fn run(a: MarkersArgs) -> Result<()> {
     for (i, b) in kept.iter().enumerate() {
         progress.step(format!("wingbeat {} of {}", i + 1, kept.len()));
         let slice = set.slice(b.start, b.end);
-        let timing = Timing {
-            dt: set.dt,
-            periodic: true,
-        };
-        let (mesh, turned) = panels::mesh(&slice, &st.panels, a.subdivide, timing, !a.no_orient)?;
+        let (mesh, turned) =
+            pipeline::wingbeat_mesh(&set, b, &st.panels, a.subdivide, !a.no_orient)?;
         let analysis = analyze(&mesh, &options).with_context(|| format!("wingbeat {}", i + 1))?;
         let dir = out.out.join(format!("wingbeat_{:02}", i + 1));
         let mut assumptions = st.assumptions.clone();
@@ -549,22 +471,13 @@ fn uncertainty(
     let mut iy = Vec::new();
     let mut ratio = Vec::new();
     for s in 0..a.samples {
-        let mut set = noise::perturbed(raw, mm * 1e-3, a.seed.wrapping_add(s as u64));
-        clean(&mut set, st, used);
+        let noisy = noise::perturbed(raw, mm * 1e-3, a.seed.wrapping_add(s as u64));
+        let (set, _) = pipeline::clean(&noisy, used, cleaning(a, st));
         let mut total = 0.0;
         let mut r = 0.0;
         for b in kept {
-            let slice = set.slice(b.start, b.end);
-            let (mesh, _) = panels::mesh(
-                &slice,
-                &st.panels,
-                a.subdivide,
-                Timing {
-                    dt: set.dt,
-                    periodic: true,
-                },
-                !a.no_orient,
-            )?;
+            let (mesh, _) =
+                pipeline::wingbeat_mesh(&set, b, &st.panels, a.subdivide, !a.no_orient)?;
             let an = analyze(&mesh, options)?;
             total += an.total_impulse().y;
             r += st.weight.map_or(0.0, |w| an.lift_ratio(w));

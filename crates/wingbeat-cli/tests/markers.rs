@@ -249,3 +249,75 @@ fn bad_marker_input_names_file_line_and_marker() {
         "marker `B` is still missing at frame 10",
     );
 }
+
+#[test]
+fn a_config_file_runs_the_same_as_the_flags() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = pigeon();
+    let flags = tmp.path().join("flags");
+    let o = wingbeat(&[
+        "markers",
+        p.to_str().unwrap(),
+        "--preset",
+        "pigeon",
+        "--filter-hz",
+        "15",
+        "--max-gap",
+        "12",
+        "--no-plots",
+        "--quiet",
+        "--out",
+        flags.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cfg = tmp.path().join("pigeon.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "file = \"{}\"\npreset = \"pigeon\"\nfilter_hz = 15.0\nmax_gap = 12\n",
+            p.display()
+        ),
+    )
+    .unwrap();
+    let from_file = tmp.path().join("file");
+    let o = wingbeat(&[
+        "markers",
+        "--config",
+        cfg.to_str().unwrap(),
+        "--no-plots",
+        "--quiet",
+        "--out",
+        from_file.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |d: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("markers_summary.json")).unwrap())
+            .unwrap()
+    };
+    let (a, b) = (read(&flags), read(&from_file));
+    assert_eq!(
+        a["wingbeats"].as_array().unwrap().len(),
+        b["wingbeats"].as_array().unwrap().len()
+    );
+    for (x, y) in a["wingbeats"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(b["wingbeats"].as_array().unwrap())
+    {
+        assert_eq!(x["impulse_y_one_wing_n_s"], y["impulse_y_one_wing_n_s"]);
+    }
+    assert_eq!(b["cleaning"]["lowpass_hz"], 15.0);
+    // A key that is not a setting is named.
+    std::fs::write(&cfg, "file = \"x.csv\"\nfiltre_hz = 3\n").unwrap();
+    bad(
+        &[
+            "markers",
+            "--config",
+            cfg.to_str().unwrap(),
+            "--out",
+            from_file.to_str().unwrap(),
+        ],
+        "unknown field `filtre_hz`",
+    );
+}

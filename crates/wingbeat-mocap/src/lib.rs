@@ -15,6 +15,7 @@ pub mod ik;
 pub mod markers;
 pub mod noise;
 pub mod panels;
+pub mod pipeline;
 pub mod wingbeats;
 
 pub use markers::{AxisMap, MarkerSet};

@@ -19,7 +19,7 @@ import numpy as np
 from . import _wingbeat
 from ._wingbeat import load_markers, load_mesh
 
-__all__ = ["analyze", "load_mesh", "load_markers", "Scenario", "Result"]
+__all__ = ["analyze", "load_mesh", "load_markers", "markers", "Scenario", "Result"]
 
 _TERMS = ("lift", "drag", "added_mass", "rotational")
 
@@ -232,3 +232,51 @@ class Scenario:
     def study(self) -> List[Dict[str, Any]]:
         """The thesis's four cases, each with the thesis's lift ratio beside ours."""
         return self._native.study()
+
+
+_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+
+
+def markers(
+    path: str,
+    panels: str,
+    *,
+    names: Optional[Sequence[str]] = None,
+    fps: Optional[float] = None,
+    units: str = "m",
+    axes: str = "x,y,z",
+    mirror: bool = False,
+    max_gap: int = 10,
+    filter_hz: Optional[float] = None,
+    gaps: str = "drop",
+    wingbeats: str = "auto",
+    tip: Optional[str] = None,
+    subdivide: int = 1,
+    orient: bool = True,
+    flight_velocity: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+    mass: Optional[float] = None,
+    g: float = 9.81,
+    model: str = "thesis",
+    element: str = "square",
+) -> Dict[str, Any]:
+    """Motion capture to forces, as ``wingbeat markers``: read the markers
+    (CSV, DLTdv, C3D), map units and axes (``axes`` names the data axes that
+    become x forward, y up, z right), fill gaps of up to ``max_gap`` frames,
+    low-pass filter at ``filter_hz`` (zero phase), find the wingbeats (``auto``
+    or ``"A..B"``), build the panel mesh (``panels`` as ``"A,B,C,D;B,E,C"``)
+    and analyse each wingbeat.
+
+    Returns ``{"frame_rate_hz", "gaps": [(marker, start, frames, filled)],
+    "left_out": [(start, end, marker, frame)], "wingbeats": [{"frames",
+    "period_s", "turned_panels", "result": Result}]}``.
+    """
+    if units not in _UNITS:
+        raise ValueError(f"units: `{units}` is not m, cm or mm")
+    d = _wingbeat.markers(
+        str(path), panels, None if names is None else list(names), fps, _UNITS[units], axes, bool(mirror), int(max_gap),
+        filter_hz, gaps, wingbeats, tip, int(subdivide), bool(orient), tuple(float(x) for x in flight_velocity),
+        None if mass is None else float(mass), float(g), model, element,
+    )
+    for w in d["wingbeats"]:
+        w["result"] = Result._from(w["result"])
+    return d

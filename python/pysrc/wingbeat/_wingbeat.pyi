@@ -35,6 +35,11 @@ def load_mesh(
 def load_markers(path: str, names: Optional[Sequence[str]] = ..., fps: Optional[float] = ...) -> Tuple[List[str], float, np.ndarray]:
     """Reads markers (CSV, DLTdv, C3D): (names, dt in s, data (frames, markers, 3), NaN where untracked; file units and axes)."""
 
+def markers(
+    path: str, panels: str, names: Optional[List[str]], fps: Optional[float], units: float, axes: str, mirror: bool,
+    max_gap: int, filter_hz: Optional[float], gaps: str, wingbeats: str, tip: Optional[str], subdivide: int, orient: bool,
+    flight_velocity: Tuple[float, float, float], mass: Optional[float], g: float, preset: str, element: str,
+) -> Dict[str, Any]: ...
 def _reads_in_place(positions: np.ndarray) -> bool: ...
 
 class Scenario:

@@ -1,0 +1,122 @@
+//! `wingbeat markers --config FILE.toml`: the markers run's settings in a
+//! file, so that a study can be rerun and shared. Options on the command
+//! line win over the file.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use serde::Deserialize;
+
+use crate::args::{GapPolicyArg, MarkerPresetArg, MarkersArgs, UnitsArg};
+
+/// The file's content; every key is optional.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Config {
+    file: Option<PathBuf>,
+    preset: Option<String>,
+    names: Option<Vec<String>>,
+    panels: Option<String>,
+    subdivide: Option<usize>,
+    units: Option<String>,
+    axes: Option<String>,
+    mirror: Option<bool>,
+    fps: Option<f64>,
+    filter_hz: Option<f64>,
+    max_gap: Option<usize>,
+    gaps: Option<String>,
+    wingbeats: Option<String>,
+    tip: Option<String>,
+    ik: Option<String>,
+    noise_mm: Option<f64>,
+    samples: Option<usize>,
+    seed: Option<u64>,
+    flight_velocity: Option<[f64; 3]>,
+    mass_kg: Option<f64>,
+}
+
+fn bad(path: &Path, field: &str, value: &str, allowed: &str) -> anyhow::Error {
+    anyhow::anyhow!(
+        "{}: `{field}`: `{value}` is not one of {allowed}",
+        path.display()
+    )
+}
+
+/// Fills `a` from the config file where the command line left a setting at its default.
+pub fn apply(a: &mut MarkersArgs) -> Result<()> {
+    let Some(path) = a.config.clone() else {
+        if a.file.is_none() {
+            anyhow::bail!("give the marker file, or --config FILE.toml naming it");
+        }
+        return Ok(());
+    };
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let c: Config =
+        toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    if a.file.is_none() {
+        a.file = Some(base.join(c.file.ok_or_else(|| {
+            anyhow::anyhow!(
+                "{}: no `file` key, and no marker file on the command line",
+                path.display()
+            )
+        })?));
+    }
+    if a.preset.is_none() {
+        a.preset = match c.preset.as_deref() {
+            None => None,
+            Some("pigeon") => Some(MarkerPresetArg::Pigeon),
+            Some(v) => return Err(bad(&path, "preset", v, "pigeon")),
+        };
+    }
+    if a.names.is_empty() {
+        a.names = c.names.unwrap_or_default();
+    }
+    a.panels = a.panels.take().or(c.panels);
+    if a.subdivide == 1 {
+        a.subdivide = c.subdivide.unwrap_or(1);
+    }
+    if a.units.is_none() {
+        a.units = match c.units.as_deref() {
+            None => None,
+            Some("m") => Some(UnitsArg::M),
+            Some("cm") => Some(UnitsArg::Cm),
+            Some("mm") => Some(UnitsArg::Mm),
+            Some(v) => return Err(bad(&path, "units", v, "m, cm, mm")),
+        };
+    }
+    a.axes = a.axes.take().or(c.axes);
+    a.mirror |= c.mirror.unwrap_or(false);
+    a.fps = a.fps.or(c.fps);
+    a.filter_hz = a.filter_hz.or(c.filter_hz);
+    a.max_gap = a.max_gap.or(c.max_gap);
+    if a.gaps == GapPolicyArg::Drop {
+        a.gaps = match c.gaps.as_deref() {
+            None | Some("drop") => GapPolicyArg::Drop,
+            Some("refuse") => GapPolicyArg::Refuse,
+            Some(v) => return Err(bad(&path, "gaps", v, "drop, refuse")),
+        };
+    }
+    if a.wingbeats == "auto" {
+        if let Some(w) = c.wingbeats {
+            a.wingbeats = w;
+        }
+    }
+    a.tip = a.tip.take().or(c.tip);
+    a.ik = a.ik.take().or(c.ik);
+    a.noise_mm = a.noise_mm.or(c.noise_mm);
+    if a.samples == 20 {
+        a.samples = c.samples.unwrap_or(20);
+    }
+    if a.seed == 1 {
+        a.seed = c.seed.unwrap_or(1);
+    }
+    if a.flight.flight_velocity.is_none() {
+        a.flight.flight_velocity = c
+            .flight_velocity
+            .map(|v| format!("{},{},{}", v[0], v[1], v[2]));
+    }
+    a.flight.mass = a.flight.mass.or(c.mass_kg);
+    Ok(())
+}
