@@ -30,6 +30,30 @@ pub enum Command {
     /// Motion capture to forces: marker trajectories (CSV, DLTdv, C3D) to a
     /// panel mesh per wingbeat, optionally to the bird's rig by inverse kinematics.
     Markers(MarkersArgs),
+    /// The wing in 3-D in the browser, with its forces and controls that
+    /// recompute on the server: a scenario (the built-in blackbird when no
+    /// file is given) or an OBJ sequence.
+    Serve(ServeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ServeArgs {
+    /// A scenario (.toml), or a directory/pattern of OBJ frames; none for the built-in blackbird.
+    pub source: Option<PathBuf>,
+    /// Port (0 picks a free one).
+    #[arg(long, default_value_t = 8000)]
+    pub port: u16,
+    /// Address to listen on; 127.0.0.1 keeps the viewer on this machine.
+    #[arg(long, default_value = "127.0.0.1")]
+    pub host: String,
+    /// Frames per second of an OBJ sequence.
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Length units of an OBJ sequence.
+    #[arg(long, value_enum, default_value_t = UnitsArg::M)]
+    pub units: UnitsArg,
+    #[command(flatten)]
+    pub flight: FlightArgs,
 }
 
 /// Marker file layouts.

@@ -6,6 +6,7 @@ mod markers;
 mod markers_config;
 mod progress;
 mod run;
+mod serve;
 mod table;
 
 use std::process::ExitCode;
@@ -21,6 +22,7 @@ fn main() -> ExitCode {
         args::Command::Analyze(a) => analyze::run(a),
         args::Command::Run(a) => run::run(a),
         args::Command::Markers(a) => markers::run(a),
+        args::Command::Serve(a) => serve::run(a),
         args::Command::Scenario => {
             print!("{}", wingbeat_bird::Scenario::blackbird().to_toml());
             Ok(())

@@ -1,0 +1,307 @@
+// wingbeat viewer: the wing through the wingbeat with its forces. The
+// server computes; this page draws. Axes: x forward, y up, z to the right wing.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/addons/OrbitControls.js';
+
+const $ = (id) => document.getElementById(id);
+let model = null;
+let data = null;
+let frame = 0;
+let phase = 0;
+let playing = true;
+let last = performance.now();
+
+// --- scene ---------------------------------------------------------------
+const view = $('view');
+const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+renderer.setPixelRatio(1);
+view.appendChild(renderer.domElement);
+const scene = new THREE.Scene();
+scene.background = new THREE.Color(0xf4f6f8);
+const camera = new THREE.PerspectiveCamera(40, 1, 0.005, 10);
+camera.position.set(-0.25, 0.28, 0.42);
+const controls = new OrbitControls(camera, renderer.domElement);
+controls.target.set(0.0, 0.0, 0.0);
+scene.add(new THREE.HemisphereLight(0xffffff, 0x8899aa, 2.2));
+const sun = new THREE.DirectionalLight(0xffffff, 1.5);
+sun.position.set(0.3, 1, 0.4);
+scene.add(sun);
+const grid = new THREE.GridHelper(0.6, 12, 0xbbbbbb, 0xdddddd);
+grid.position.y = -0.2;
+scene.add(grid);
+
+const geometry = new THREE.BufferGeometry();
+const material = new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide });
+const wing = new THREE.Mesh(geometry, material);
+const mirror = new THREE.Mesh(geometry, material);
+mirror.scale.z = -1;
+scene.add(wing, mirror);
+const body = new THREE.Mesh(new THREE.SphereGeometry(1, 24, 16), new THREE.MeshLambertMaterial({ color: 0x6b5b4b }));
+body.scale.set(0.06, 0.022, 0.016);
+scene.add(body);
+const arrow = new THREE.ArrowHelper(new THREE.Vector3(0, 1, 0), new THREE.Vector3(), 0.1, 0xd62728, 0.02, 0.012);
+scene.add(arrow);
+const faceLines = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0x222222 }));
+scene.add(faceLines);
+
+let triOf = [];      // for every triangle corner: the mesh vertex
+let faceOfTri = [];  // for every triangle: its face
+
+function buildGeometry() {
+  triOf = [];
+  faceOfTri = [];
+  model.faces.forEach((f, fi) => {
+    for (let j = 1; j + 1 < f.length; j++) {
+      triOf.push(f[0], f[j], f[j + 1]);
+      faceOfTri.push(fi);
+    }
+  });
+  geometry.setAttribute('position', new THREE.Float32BufferAttribute(new Float32Array(triOf.length * 3), 3));
+  geometry.setAttribute('color', new THREE.Float32BufferAttribute(new Float32Array(triOf.length * 3), 3));
+}
+
+// --- colours ---------------------------------------------------------------
+function colormap(t) {
+  // Blue (0) through white (0.5) to red (1).
+  const c = Math.max(0, Math.min(1, t));
+  if (c < 0.5) {
+    const u = 2 * c;
+    return [0.23 + 0.77 * u, 0.35 + 0.65 * u, 0.75 + 0.25 * u];
+  }
+  const u = 2 * (c - 0.5);
+  return [1.0, 1.0 - 0.65 * u, 1.0 - 0.8 * u];
+}
+
+function field() {
+  const kind = $('color').value;
+  const f = data.faces;
+  const base = frame * f;
+  if (kind === 'alpha') return { title: 'angle of attack (deg)', lo: -60, hi: 60, v: (i) => data.alpha_deg[base + i] };
+  if (kind === 'speed') {
+    const hi = Math.max(...data.speed_m_s) || 1;
+    return { title: 'speed (m/s)', lo: 0, hi, v: (i) => data.speed_m_s[base + i] };
+  }
+  if (kind === 'force') {
+    const hi = Math.max(...data.force_per_area_n_m2) || 1;
+    return { title: 'force per area (N/m²)', lo: 0, hi, v: (i) => data.force_per_area_n_m2[base + i] };
+  }
+  return { title: 'counted (blue) / occluded (red)', lo: 0, hi: 1, v: (i) => (data.counted[base + i] ? 0 : 1) };
+}
+
+function drawColorbar(fd) {
+  const cb = $('cb');
+  const ctx = cb.getContext('2d');
+  for (let x = 0; x < cb.width; x++) {
+    const [r, g, b] = colormap(x / (cb.width - 1));
+    ctx.fillStyle = `rgb(${r * 255},${g * 255},${b * 255})`;
+    ctx.fillRect(x, 0, 1, cb.height);
+  }
+  $('cb-title').textContent = fd.title;
+  $('cb-lo').textContent = fd.lo.toFixed(0);
+  $('cb-hi').textContent = fd.hi.toFixed(fd.hi < 10 ? 1 : 0);
+}
+
+// --- per frame ---------------------------------------------------------------
+function showFrame() {
+  if (!data) return;
+  const v = model.vertices;
+  const pos = geometry.attributes.position.array;
+  const col = geometry.attributes.color.array;
+  const fd = field();
+  for (let c = 0; c < triOf.length; c++) {
+    const p = (frame * v + triOf[c]) * 3;
+    pos[3 * c] = data.positions[p];
+    pos[3 * c + 1] = data.positions[p + 1];
+    pos[3 * c + 2] = data.positions[p + 2];
+    const [r, g, b] = colormap((fd.v(faceOfTri[Math.floor(c / 3)]) - fd.lo) / (fd.hi - fd.lo));
+    col[3 * c] = r;
+    col[3 * c + 1] = g;
+    col[3 * c + 2] = b;
+  }
+  geometry.attributes.position.needsUpdate = true;
+  geometry.attributes.color.needsUpdate = true;
+  geometry.computeVertexNormals();
+  geometry.computeBoundingSphere();
+  drawColorbar(fd);
+  // Total force at the centre of pressure, 0.25 m per newton.
+  const c = data.centre_of_pressure_m.slice(3 * frame, 3 * frame + 3);
+  const F = new THREE.Vector3(...data.total_force_n.slice(3 * frame, 3 * frame + 3));
+  arrow.position.set(...c);
+  arrow.visible = $('arrow').checked && F.length() > 0;
+  if (F.length() > 0) {
+    arrow.setDirection(F.clone().normalize());
+    arrow.setLength(Math.max(0.02, 0.25 * F.length()), 0.02, 0.012);
+  }
+  // Per-face forces, decimated to at most 300 arrows.
+  if ($('facearrows').checked) {
+    const step = Math.max(1, Math.ceil(data.faces / 300));
+    const seg = [];
+    model.faces.forEach((f, fi) => {
+      if (fi % step) return;
+      const ctr = [0, 0, 0];
+      f.forEach((vi) => { for (let k = 0; k < 3; k++) ctr[k] += data.positions[(frame * v + vi) * 3 + k] / f.length; });
+      const ff = data.face_force_n.slice((frame * data.faces + fi) * 3, (frame * data.faces + fi) * 3 + 3);
+      seg.push(...ctr, ctr[0] + 2 * ff[0], ctr[1] + 2 * ff[1], ctr[2] + 2 * ff[2]);
+    });
+    faceLines.geometry.setAttribute('position', new THREE.Float32BufferAttribute(seg, 3));
+    faceLines.visible = true;
+  } else {
+    faceLines.visible = false;
+  }
+  mirror.visible = $('both').checked;
+  body.visible = $('body').checked;
+  $('scrub').value = frame;
+  $('time-val').textContent = `${data.series.time_ms[frame].toFixed(1)} ms`;
+  drawPlot();
+}
+
+// --- the time-series plot ------------------------------------------------------
+const TERMS = [['lift_y', 'lift', '#0072b2'], ['drag_y', 'drag', '#d55e00'], ['added_mass_y', 'added mass', '#009e73'], ['rotational_y', 'rotational', '#cc79a7'], ['total_y', 'total', '#000000']];
+
+function drawPlot() {
+  const cv = $('plot');
+  const box = $('plotbox');
+  cv.width = box.clientWidth;
+  cv.height = box.clientHeight;
+  const ctx = cv.getContext('2d');
+  const s = data.series;
+  const W = cv.width, H = cv.height, L = 60, R = 150, T = 16, B = 30;
+  const all = TERMS.flatMap(([k]) => s[k]).concat(s.weight_per_wing_n != null ? [s.weight_per_wing_n] : []).concat([0]);
+  let lo = Math.min(...all), hi = Math.max(...all);
+  const pad = 0.08 * (hi - lo || 1); lo -= pad; hi += pad;
+  const t0 = s.time_ms[0], t1 = s.time_ms[s.time_ms.length - 1] || 1;
+  const X = (t) => L + (W - L - R) * (t - t0) / (t1 - t0);
+  const Y = (y) => T + (H - T - B) * (hi - y) / (hi - lo);
+  ctx.clearRect(0, 0, W, H);
+  ctx.fillStyle = '#e9e9e9';
+  s.downstroke.forEach((d, k) => { if (d && k + 1 < s.time_ms.length) ctx.fillRect(X(s.time_ms[k]), T, X(s.time_ms[k + 1]) - X(s.time_ms[k]), H - T - B); });
+  ctx.strokeStyle = '#999'; ctx.lineWidth = 1;
+  ctx.beginPath(); ctx.moveTo(L, Y(0)); ctx.lineTo(W - R, Y(0)); ctx.stroke();
+  ctx.fillStyle = '#333'; ctx.font = '12px sans-serif';
+  for (let i = 0; i <= 4; i++) { const y = lo + (hi - lo) * i / 4; ctx.fillText(y.toFixed(2), 8, Y(y) + 4); }
+  ctx.fillText('vertical force, one wing (N)', L, 12);
+  ctx.fillText('time (ms)', (W - R) / 2, H - 6);
+  TERMS.forEach(([k, name, color], i) => {
+    ctx.strokeStyle = color; ctx.lineWidth = k === 'total_y' ? 2.5 : 1.5;
+    ctx.beginPath();
+    s[k].forEach((y, j) => (j ? ctx.lineTo(X(s.time_ms[j]), Y(y)) : ctx.moveTo(X(s.time_ms[j]), Y(y))));
+    ctx.stroke();
+    ctx.fillStyle = color; ctx.fillRect(W - R + 12, T + 16 * i, 14, 3); ctx.fillStyle = '#333'; ctx.fillText(name, W - R + 32, T + 16 * i + 5);
+  });
+  if (s.weight_per_wing_n != null) {
+    ctx.setLineDash([6, 4]); ctx.strokeStyle = '#d62728'; ctx.lineWidth = 1.5;
+    ctx.beginPath(); ctx.moveTo(L, Y(s.weight_per_wing_n)); ctx.lineTo(W - R, Y(s.weight_per_wing_n)); ctx.stroke(); ctx.setLineDash([]);
+    ctx.fillStyle = '#d62728'; ctx.fillText('weight / 2', W - R + 12, T + 16 * TERMS.length + 5);
+  }
+  const cx = X(s.time_ms[frame]);
+  ctx.strokeStyle = '#d62728'; ctx.lineWidth = 1.5;
+  ctx.beginPath(); ctx.moveTo(cx, T); ctx.lineTo(cx, H - B); ctx.stroke();
+  cv.dataset.cursorX = cx.toFixed(1);
+  cv.dataset.frame = String(frame);
+}
+
+// --- summary -----------------------------------------------------------------
+function showSummary() {
+  const s = data.summary;
+  $('lift-ratio').textContent = s.lift_ratio == null ? '–' : s.lift_ratio.toFixed(4);
+  $('impulse').textContent = `${s.impulse_one_wing_n_s[1].toExponential(3)} N s`;
+  $('meanforce').textContent = `${s.mean_force_one_wing_n[1].toFixed(3)} N`;
+  $('shares').textContent = s.vertical_shares ? s.vertical_shares.map((x) => `${(100 * x).toFixed(0)}%`).join(' / ') : '–';
+  $('power').textContent = `${s.mean_power_w.toFixed(3)} W`;
+}
+
+// --- talking to the server ----------------------------------------------------------
+function params() {
+  const p = {
+    thesis_a: Number($('a').value),
+    thesis_b: Number($('b').value),
+    preset: $('preset').value,
+    element: $('element').value,
+    speed_m_s: Number($('speed').value),
+  };
+  if (model.mode === 'bird') {
+    p.twist_deg = Number($('twist').value);
+    p.bend_deg = Number($('bend').value);
+    p.occlusion = $('occlusion').checked;
+  }
+  return p;
+}
+
+let pending = null;
+let inflight = false;
+async function recompute() {
+  if (inflight) { pending = true; return; }
+  inflight = true;
+  const t = performance.now();
+  $('status').textContent = 'computing…';
+  try {
+    const r = await fetch('/api/compute', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(params()) });
+    const j = await r.json();
+    if (!r.ok) throw new Error(j.error || r.statusText);
+    data = j;
+    $('error').textContent = '';
+    $('status').textContent = `computed in ${(performance.now() - t).toFixed(0)} ms`;
+    showSummary();
+    showFrame();
+  } catch (e) {
+    $('error').textContent = String(e.message || e);
+  }
+  inflight = false;
+  if (pending) { pending = null; recompute(); }
+}
+
+function bindSlider(id, fmt) {
+  const el = $(id);
+  const out = $(`${id}-val`);
+  const show = () => { if (out) out.textContent = fmt(Number(el.value)); };
+  show();
+  el.addEventListener('input', () => { show(); recompute(); });
+}
+
+// --- start ---------------------------------------------------------------
+function resize() {
+  const w = view.clientWidth, h = view.clientHeight;
+  renderer.setSize(w, h);
+  camera.aspect = w / h;
+  camera.updateProjectionMatrix();
+  if (data) drawPlot();
+}
+
+function loop(now) {
+  const dtw = (now - last) / 1000;
+  last = now;
+  if (playing && data) {
+    phase = (phase + dtw * Number($('rate').value) / (data.frames * data.dt_s)) % 1;
+    const k = Math.floor(phase * data.frames) % data.frames;
+    if (k !== frame) { frame = k; showFrame(); }
+  }
+  controls.update();
+  renderer.render(scene, camera);
+  requestAnimationFrame(loop);
+}
+
+async function start() {
+  model = await (await fetch('/api/model')).json();
+  buildGeometry();
+  $('mode-note').textContent = model.mode === 'bird' ? 'Bird scenario: all controls recompute on the server.' : 'Mesh: twist, bend and occlusion apply to a bird scenario only.';
+  if (model.mode !== 'bird') ['twist', 'bend', 'occlusion'].forEach((id) => { $(id).disabled = true; });
+  $('speed').value = model.params.speed_m_s.default;
+  $('scrub').max = String(model.frames - 1);
+  bindSlider('twist', (x) => `${x}°`);
+  bindSlider('bend', (x) => `${x}°`);
+  bindSlider('a', (x) => x.toFixed(2));
+  bindSlider('b', (x) => x.toFixed(2));
+  bindSlider('speed', (x) => `${x.toFixed(2)} m/s`);
+  ['preset', 'element', 'occlusion'].forEach((id) => $(id).addEventListener('change', recompute));
+  ['color', 'both', 'body', 'arrow', 'facearrows'].forEach((id) => $(id).addEventListener('change', showFrame));
+  $('scrub').addEventListener('input', () => { playing = false; $('play').textContent = 'play'; frame = Number($('scrub').value); phase = frame / model.frames; showFrame(); });
+  $('play').addEventListener('click', () => { playing = !playing; $('play').textContent = playing ? 'pause' : 'play'; });
+  $('rate').addEventListener('input', () => { $('rate-val').textContent = `${Number($('rate').value).toFixed(2)}×`; });
+  window.addEventListener('resize', resize);
+  resize();
+  await recompute();
+  window.wingbeatReady = true;
+  requestAnimationFrame(loop);
+}
+
+start().catch((e) => { $('error').textContent = String(e); console.error(e); });

@@ -1,0 +1,209 @@
+//! The viewer's API against its router: recomputes equal the library's
+//! runs, bad requests get 400s, oversized bodies 413, and concurrent
+//! requests agree.
+
+use axum::body::Body;
+use axum::http::{Request, StatusCode};
+use http_body_util::BodyExt;
+use serde_json::Value;
+use tower::ServiceExt;
+use wingbeat_bird::study::{self, Loaded};
+use wingbeat_bird::Scenario;
+use wingbeat_viewer::{apply, router, Params, Source, Viewer};
+
+fn bird() -> axum::Router {
+    router(Viewer::new(Source::Bird(
+        Box::new(Scenario::blackbird()),
+        Loaded::default(),
+    )))
+}
+
+async fn call(app: axum::Router, method: &str, uri: &str, body: &str) -> (StatusCode, Value) {
+    let req = Request::builder()
+        .method(method)
+        .uri(uri)
+        .header("content-type", "application/json")
+        .body(Body::from(body.to_string()))
+        .unwrap();
+    let res = app.oneshot(req).await.unwrap();
+    let status = res.status();
+    let bytes = res.into_body().collect().await.unwrap().to_bytes();
+    (
+        status,
+        serde_json::from_slice(&bytes).unwrap_or(Value::Null),
+    )
+}
+
+#[tokio::test]
+async fn a_recompute_with_twist_changes_the_lift_ratio_to_what_the_library_run_gives() {
+    let (s0, base) = call(bird(), "POST", "/api/compute", "{}").await;
+    let (s1, twisted) = call(bird(), "POST", "/api/compute", r#"{"twist_deg": 12}"#).await;
+    assert_eq!((s0, s1), (StatusCode::OK, StatusCode::OK));
+    let r0 = base["summary"]["lift_ratio"].as_f64().unwrap();
+    let r1 = twisted["summary"]["lift_ratio"].as_f64().unwrap();
+    assert!(
+        (r0 - r1).abs() > 1e-4,
+        "twist changes the lift ratio: {r0} vs {r1}"
+    );
+    // Exactly what `wingbeat run` computes for a scenario with that twist (study off).
+    let s = apply(
+        &Scenario::blackbird(),
+        &Params {
+            twist_deg: Some(12.0),
+            ..Params::default()
+        },
+    );
+    let lib = study::run_scenario(&s, &Loaded::default(), false).unwrap();
+    assert_eq!(r1, lib.analysis.lift_ratio(study::weight(&s)));
+    // And with no change, the blackbird's feathered wing of the study.
+    let fine = study::run_case(
+        &Scenario::blackbird(),
+        wingbeat_bird::Case::FineRigid,
+        &Loaded::default(),
+        false,
+    )
+    .unwrap();
+    assert_eq!(
+        r0,
+        fine.analysis
+            .lift_ratio(study::weight(&Scenario::blackbird()))
+    );
+    // The answer has what the page draws.
+    let frames = twisted["frames"].as_u64().unwrap() as usize;
+    let faces = twisted["faces"].as_u64().unwrap() as usize;
+    assert_eq!(
+        twisted["alpha_deg"].as_array().unwrap().len(),
+        frames * faces
+    );
+    assert_eq!(
+        twisted["centre_of_pressure_m"].as_array().unwrap().len(),
+        frames * 3
+    );
+    assert_eq!(
+        twisted["series"]["total_y"].as_array().unwrap().len(),
+        frames
+    );
+}
+
+#[tokio::test]
+async fn every_model_control_is_applied() {
+    let (_, base) = call(bird(), "POST", "/api/compute", "{}").await;
+    let r = |v: &Value| v["summary"]["lift_ratio"].as_f64().unwrap();
+    for body in [
+        r#"{"bend_deg": 15}"#,
+        r#"{"thesis_a": 2.0}"#,
+        r#"{"thesis_b": 1.0}"#,
+        r#"{"preset": "thin-plate"}"#,
+        r#"{"speed_m_s": 6.0}"#,
+        r#"{"occlusion": false}"#,
+        r#"{"element": "strip"}"#,
+    ] {
+        let (s, v) = call(bird(), "POST", "/api/compute", body).await;
+        assert_eq!(s, StatusCode::OK, "{body}: {v}");
+        assert!((r(&v) - r(&base)).abs() > 1e-6, "{body} changed nothing");
+    }
+}
+
+#[tokio::test]
+async fn bad_requests_get_400_with_a_message_and_big_ones_413() {
+    for (body, want) in [
+        ("{not json", "parse"),
+        (r#"{"twist": 3}"#, "unknown field `twist`"),
+        (
+            r#"{"twist_deg": 300}"#,
+            "twist_deg must be a number in -90..90",
+        ),
+        (r#"{"thesis_a": -1}"#, "thesis_a"),
+        (r#"{"speed_m_s": "fast"}"#, "invalid type"),
+        (r#"{"preset": "magic"}"#, "preset must be"),
+        (r#"{"element": "round"}"#, "element must be"),
+    ] {
+        let (s, v) = call(bird(), "POST", "/api/compute", body).await;
+        assert_eq!(s, StatusCode::BAD_REQUEST, "{body}: {v}");
+        assert!(v["error"].as_str().unwrap().contains(want), "{body}: {v}");
+    }
+    let big = format!(r#"{{"preset": "{}"}}"#, "x".repeat(64 * 1024));
+    let (s, _) = call(bird(), "POST", "/api/compute", &big).await;
+    assert_eq!(s, StatusCode::PAYLOAD_TOO_LARGE);
+    // Nothing outside the page and the API is served; no path reaches a file.
+    for uri in [
+        "/../../etc/passwd",
+        "/vendor/../../Cargo.toml",
+        "/api/../../README.md",
+        "/static/x",
+    ] {
+        let (s, _) = call(bird(), "GET", uri, "").await;
+        assert_eq!(s, StatusCode::NOT_FOUND, "{uri}");
+    }
+}
+
+#[tokio::test]
+async fn the_page_and_its_scripts_are_served_from_the_binary() {
+    for (uri, needle) in [
+        ("/", "importmap"),
+        ("/app.js", "wingbeatReady"),
+        ("/vendor/three.module.js", "three.core.js"),
+        ("/vendor/OrbitControls.js", "OrbitControls"),
+    ] {
+        let res = bird()
+            .oneshot(Request::builder().uri(uri).body(Body::empty()).unwrap())
+            .await
+            .unwrap();
+        assert_eq!(res.status(), StatusCode::OK, "{uri}");
+        let text = String::from_utf8(res.into_body().collect().await.unwrap().to_bytes().to_vec())
+            .unwrap();
+        assert!(text.contains(needle), "{uri}");
+    }
+    let (s, m) = call(bird(), "GET", "/api/model", "").await;
+    assert_eq!(s, StatusCode::OK);
+    assert_eq!(m["mode"], "bird");
+    assert_eq!(m["groups"].as_array().unwrap().len(), 19);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn concurrent_requests_agree() {
+    let app = bird();
+    let tasks: Vec<_> = (0..4)
+        .map(|i| {
+            let app = app.clone();
+            tokio::spawn(async move {
+                call(
+                    app,
+                    "POST",
+                    "/api/compute",
+                    if i % 2 == 0 {
+                        r#"{"twist_deg": 5}"#
+                    } else {
+                        r#"{"bend_deg": 5}"#
+                    },
+                )
+                .await
+            })
+        })
+        .collect();
+    let mut out = Vec::new();
+    for t in tasks {
+        out.push(t.await.unwrap());
+    }
+    assert!(out.iter().all(|(s, _)| *s == StatusCode::OK));
+    assert_eq!(out[0].1["summary"], out[2].1["summary"]);
+    assert_eq!(out[1].1["summary"], out[3].1["summary"]);
+}
+
+#[tokio::test]
+async fn a_mesh_source_refuses_bird_only_controls() {
+    let mesh = wingbeat_core::synthetic::FlappingWing::blackbird_like(3, 4, 30)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let app = router(Viewer::new(Source::Mesh(
+        Box::new(mesh),
+        glam::DVec3::new(4.36, 0.0, 0.0),
+        None,
+    )));
+    let (s, v) = call(app.clone(), "POST", "/api/compute", r#"{"thesis_a": 2.0}"#).await;
+    assert_eq!(s, StatusCode::OK, "{v}");
+    let (s, v) = call(app, "POST", "/api/compute", r#"{"twist_deg": 2.0}"#).await;
+    assert_eq!(s, StatusCode::BAD_REQUEST);
+    assert!(v["error"].as_str().unwrap().contains("bird scenario"));
+}

@@ -1,0 +1,86 @@
+// Browser test of `wingbeat serve`: node viewer.test.mjs path/to/wingbeat [screenshot.png]
+import { spawn } from 'node:child_process';
+import { mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { chromium } from 'playwright-core';
+
+const exe = process.argv[2];
+const shot = process.argv[3] || 'viewer-screenshot.png';
+let passed = 0;
+let failed = 0;
+const check = (name, ok, detail = '') => {
+  if (ok) { passed++; console.log(`ok - ${name}`); } else { failed++; console.log(`FAIL - ${name} ${detail}`); }
+};
+
+const server = spawn(exe, ['serve', '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+const url = await new Promise((resolve, reject) => {
+  let out = '';
+  const timer = setTimeout(() => reject(new Error('the server did not start')), 30000);
+  server.stdout.on('data', (b) => {
+    out += b;
+    const m = out.match(/http:\/\/[0-9.:]+\//);
+    if (m) { clearTimeout(timer); resolve(m[0]); }
+  });
+  server.on('exit', (c) => reject(new Error(`server exited ${c}`)));
+});
+
+const context = await chromium.launchPersistentContext(mkdtempSync(join(tmpdir(), 'wingbeat-chromium-')), {
+  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
+  headless: true,
+  viewport: { width: 1400, height: 900 },
+  args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-gpu'],
+});
+try {
+  const page = await context.newPage();
+  const errors = [];
+  page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+  page.on('pageerror', (e) => errors.push(String(e)));
+  await page.goto(url);
+  await page.waitForFunction(() => window.wingbeatReady === true, null, { timeout: 60000 });
+  await page.waitForTimeout(500);
+
+  const lit = await page.evaluate(() => {
+    const gl = document.querySelector('#view canvas');
+    const c = document.createElement('canvas');
+    c.width = gl.width; c.height = gl.height;
+    const ctx = c.getContext('2d');
+    ctx.drawImage(gl, 0, 0);
+    const px = ctx.getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      if (Math.abs(px[i] - 0xf4) + Math.abs(px[i + 1] - 0xf6) + Math.abs(px[i + 2] - 0xf8) > 30) n++;
+    }
+    return n / (px.length / 4);
+  });
+  check('the 3-D canvas is not blank', lit > 0.01, `(${(100 * lit).toFixed(2)} % of pixels drawn)`);
+
+  const before = await page.textContent('#lift-ratio');
+  await page.evaluate(() => { const s = document.getElementById('twist'); s.value = '15'; s.dispatchEvent(new Event('input')); });
+  await page.waitForFunction((b) => document.getElementById('lift-ratio').textContent !== b && document.getElementById('status').textContent.startsWith('computed'), before, { timeout: 30000 });
+  const after = await page.textContent('#lift-ratio');
+  const api = await page.evaluate(async () => {
+    const body = { thesis_a: 1.64, thesis_b: 1.5, preset: 'thesis', element: 'square', speed_m_s: Number(document.getElementById('speed').value), twist_deg: 15, bend_deg: 0, occlusion: true };
+    const r = await fetch('/api/compute', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(body) });
+    return (await r.json()).summary.lift_ratio;
+  });
+  check('moving the twist slider changes the lift ratio', after !== before, `(${before} -> ${after})`);
+  check('the displayed lift ratio is the API\'s', after === api.toFixed(4), `(page ${after}, API ${api})`);
+
+  const cursor = async (v) => page.evaluate((val) => {
+    const s = document.getElementById('scrub'); s.value = String(val); s.dispatchEvent(new Event('input'));
+    const p = document.getElementById('plot');
+    return [Number(p.dataset.cursorX), Number(p.dataset.frame)];
+  }, v);
+  const [x1, f1] = await cursor(3);
+  const [x2, f2] = await cursor(30);
+  check('the scrubber moves the plot cursor', x2 > x1 && f1 === 3 && f2 === 30, `(x ${x1} -> ${x2}, frames ${f1} -> ${f2})`);
+
+  await page.screenshot({ path: shot });
+  check('no console errors', errors.length === 0, JSON.stringify(errors));
+} finally {
+  await context.close();
+  server.kill();
+}
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);
