@@ -1,30 +1,18 @@
 //! Prints the built-in blackbird's extended-wing dimensions and the study's
 //! lift ratios (a quick look; the tests check the ranges).
-use wingbeat_bird::{occlusion, study, Case, Loaded, Scenario};
+use wingbeat_bird::{study, Case, Loaded, Scenario};
 use wingbeat_core::geometry::polygon;
 
 fn main() {
     let s = Scenario::blackbird();
     let wing = s.wing(&[]).unwrap();
     let rest = wing.extended();
-    let shoulder = wing.model.shoulder;
-    let reach = rest
-        .iter()
-        .map(|p| (*p - shoulder).length())
-        .fold(0.0, f64::max);
     let total: f64 = wing
         .topology
         .faces()
         .map(|f| polygon(&rest, f).area())
         .sum();
-    let unc = occlusion::uncovered(&wing.topology, &rest, s.occlusion.distance_m);
-    let counted: f64 = wing
-        .topology
-        .faces()
-        .zip(&unc)
-        .filter(|(_, &u)| u)
-        .map(|(f, _)| polygon(&rest, f).area())
-        .sum();
+    let (reach, counted) = wing.extended_size(s.occlusion.distance_m);
     println!(
         "faces {} reach {:.1} mm, area all {:.1} cm2, counted {:.1} cm2, mean chord {:.1} mm",
         wing.topology.face_count(),

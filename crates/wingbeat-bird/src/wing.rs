@@ -355,6 +355,26 @@ impl BirdWing {
         self.pose(&JointAngles::straight(), 0.0, 0.0)
     }
 
+    /// The fully extended wing's shoulder-to-tip length (m) and its counted
+    /// area (m^2): the faces left uncovered with the occlusion `distance` (m).
+    #[must_use]
+    pub fn extended_size(&self, distance: f64) -> (f64, f64) {
+        let rest = self.extended();
+        let reach = rest
+            .iter()
+            .map(|p| (*p - self.model.shoulder).length())
+            .fold(0.0, f64::max);
+        let uncovered = crate::occlusion::uncovered(&self.topology, &rest, distance);
+        let area = self
+            .topology
+            .faces()
+            .zip(&uncovered)
+            .filter(|(_, &u)| u)
+            .map(|(f, _)| wingbeat_core::geometry::polygon(&rest, f).area())
+            .sum();
+        (reach, area)
+    }
+
     /// The arm at `phase`.
     #[must_use]
     pub fn arm_at(&self, phase: f64) -> ArmPose {

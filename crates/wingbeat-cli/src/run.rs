@@ -6,7 +6,6 @@ use anyhow::{Context, Result};
 use wingbeat_bird::markers::markers;
 use wingbeat_bird::study::{self, Loaded};
 use wingbeat_bird::{Case, CaseResult, Scenario};
-use wingbeat_core::geometry::polygon;
 use wingbeat_core::DimensionlessInputs;
 use wingbeat_formats::results::RunInfo;
 use wingbeat_formats::study::{cases, markdown, read_scenario, record, write_study};
@@ -42,19 +41,7 @@ fn assumptions(s: &Scenario, builtin: bool) -> Vec<String> {
 /// Chord, tip amplitude and frequency of the wing, for the dimensionless numbers.
 fn dimensionless(s: &Scenario, loaded: &Loaded) -> Result<DimensionlessInputs> {
     let wing = s.wing(&loaded.scans)?;
-    let rest = wing.extended();
-    let reach = rest
-        .iter()
-        .map(|p| (*p - wing.model.shoulder).length())
-        .fold(0.0, f64::max);
-    let unc = wingbeat_bird::occlusion::uncovered(&wing.topology, &rest, s.occlusion.distance_m);
-    let area: f64 = wing
-        .topology
-        .faces()
-        .zip(&unc)
-        .filter(|(_, &u)| u)
-        .map(|(f, _)| polygon(&rest, f).area())
-        .sum();
+    let (reach, area) = wing.extended_size(s.occlusion.distance_m);
     let mut lo = f64::MAX;
     let mut hi = f64::MIN;
     for k in 0..wing.wingbeat.frames {

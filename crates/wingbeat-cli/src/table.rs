@@ -87,17 +87,7 @@ pub fn render(s: &Summary, written: &[PathBuf]) -> String {
         s.mean_power_w, s.mean_power_both_wings_w
     );
     if let Some(d) = &s.dimensionless {
-        let mut parts = Vec::new();
-        if let Some(re) = d.reynolds {
-            parts.push(format!("Re = {re:.3e}"));
-        }
-        if let Some(st) = d.strouhal {
-            parts.push(format!("St = {st:.3}"));
-        }
-        if let Some(k) = d.reduced_frequency {
-            parts.push(format!("k = {k:.3}"));
-        }
-        let _ = writeln!(o, "dimensionless: {}", parts.join(", "));
+        let _ = writeln!(o, "dimensionless: {}", d.describe());
     }
     for a in &s.assumptions {
         let _ = writeln!(o, "assumed: {a}");

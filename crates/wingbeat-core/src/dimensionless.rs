@@ -48,6 +48,22 @@ impl Dimensionless {
         }
     }
 
+    /// `Re = ..., St = ..., k = ...` for the numbers that could be computed.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        let mut parts = Vec::new();
+        if let Some(re) = self.reynolds {
+            parts.push(format!("Re = {re:.3e}"));
+        }
+        if let Some(st) = self.strouhal {
+            parts.push(format!("St = {st:.3}"));
+        }
+        if let Some(k) = self.reduced_frequency {
+            parts.push(format!("k = {k:.3}"));
+        }
+        parts.join(", ")
+    }
+
     /// True if nothing could be computed.
     #[must_use]
     pub fn is_empty(&self) -> bool {

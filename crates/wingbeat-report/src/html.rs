@@ -81,17 +81,7 @@ fn summary_table(o: &mut String, s: &Summary) {
         ),
     );
     if let Some(d) = &s.dimensionless {
-        let mut parts = Vec::new();
-        if let Some(x) = d.reynolds {
-            parts.push(format!("Re = {x:.3e}"));
-        }
-        if let Some(x) = d.strouhal {
-            parts.push(format!("St = {x:.3}"));
-        }
-        if let Some(x) = d.reduced_frequency {
-            parts.push(format!("k = {x:.3}"));
-        }
-        row("dimensionless", parts.join(", "));
+        row("dimensionless", d.describe());
     }
     let _ = writeln!(o, "</tbody></table>");
     let _ = writeln!(o, "<h3>Force terms</h3><table><thead><tr><th>term</th><th>impulse, one wing (N s)</th><th>share of vertical impulse</th></tr></thead><tbody>");
