@@ -361,6 +361,7 @@ fn load_mesh<'py>(
         &wingbeat_formats::sequence::LoadOptions {
             scale,
             flip_normals,
+            axes: wingbeat_core::AxisMap::IDENTITY,
             timing: Timing { dt, periodic },
         },
     )

@@ -272,6 +272,13 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         &LoadOptions {
             scale: a.units.scale(),
             flip_normals: a.flip_normals,
+            axes: match (&a.up, &a.forward, &a.axes) {
+                (Some(u), Some(f), _) => {
+                    wingbeat_core::AxisMap::from_up_forward(u, f).map_err(flag_error)?
+                }
+                (_, _, Some(m)) => wingbeat_core::AxisMap::parse(m).map_err(flag_error)?,
+                _ => wingbeat_core::AxisMap::IDENTITY,
+            },
             timing: Timing {
                 dt,
                 periodic: !a.clip,

@@ -321,6 +321,21 @@ pub struct AnalyzeArgs {
     /// Reverse every polygon's winding (normals must point dorsally).
     #[arg(long)]
     pub flip_normals: bool,
+    /// The mesh's up axis (x, y, z, -x, -y, -z), with --forward: `--up y
+    /// --forward z` for glTF, `--up z --forward x` for many capture systems.
+    #[arg(
+        long,
+        requires = "forward",
+        conflicts_with = "axes",
+        allow_hyphen_values = true
+    )]
+    pub up: Option<String>,
+    /// The mesh's forward axis (with --up).
+    #[arg(long, requires = "up", allow_hyphen_values = true)]
+    pub forward: Option<String>,
+    /// Explicit map: the file axes that become x (forward), y (up), z (side), e.g. `z,y,-x`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub axes: Option<String>,
     #[command(flatten)]
     pub model: ModelArgs,
     #[command(flatten)]

@@ -55,7 +55,8 @@ fn settings(a: &MarkersArgs) -> Result<Settings> {
         a.axes
             .as_deref()
             .unwrap_or(if pigeon { "y,z,x" } else { "x,y,z" }),
-    )?;
+    )
+    .map_err(crate::analyze::flag_error)?;
     let mut fl = a.flight.clone();
     if pigeon {
         if fl.flight_velocity.is_none() {

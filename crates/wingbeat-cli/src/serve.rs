@@ -32,6 +32,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
                 &LoadOptions {
                     scale: a.units.scale(),
                     flip_normals: false,
+                    axes: wingbeat_core::AxisMap::IDENTITY,
                     timing: Timing {
                         dt: 1.0 / fps,
                         periodic: true,

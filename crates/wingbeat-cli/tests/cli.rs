@@ -395,3 +395,99 @@ fn zero_area_polygons_are_warned_about_not_fatal() {
     );
     assert!(!String::from_utf8_lossy(&o.stdout).contains("NaN"));
 }
+
+#[test]
+fn a_y_up_z_forward_mesh_gives_the_same_forces_with_up_and_forward() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The fixture in glTF's axes: analysis (x, y, z) = file (z, y, -x), so file = (-z, y, x).
+    let mesh = FlappingWing::blackbird_like(3, 6, 30)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let gl = mesh.map_positions(|p| DVec3::new(-p.z, p.y, p.x));
+    let frames = tmp.path().join("gl");
+    wingbeat_formats::sequence::write_obj_sequence(&gl, &frames, "wing").unwrap();
+    let native = tmp.path().join("native");
+    wingbeat_formats::sequence::write_obj_sequence(&mesh, &native, "wing").unwrap();
+    let dt = mesh.timing.dt.to_string();
+    let run = |dir: &Path, extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
+            "analyze",
+            dir.to_str().unwrap(),
+            "--dt",
+            &dt,
+            "--flight-velocity",
+            "4.36,0,0",
+            "--json",
+            "--no-plots",
+            "--out",
+        ];
+        let out = tmp.path().join("o");
+        args.push(out.to_str().unwrap());
+        args.extend_from_slice(extra);
+        let o = wingbeat(&args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let a = run(&native, &[]);
+    let b = run(&frames, &["--up", "y", "--forward", "z"]);
+    let c = run(&frames, &["--axes", "z,y,-x"]);
+    for i in 0..3 {
+        let x = a["impulse_one_wing_n_s"][i].as_f64().unwrap();
+        for other in [&b, &c] {
+            let y = other["impulse_one_wing_n_s"][i].as_f64().unwrap();
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(1e-9),
+                "component {i}: {x} vs {y}"
+            );
+        }
+    }
+    // A file stored with y and z swapped (a reflection) maps back exactly and
+    // keeps its winding, so its normals stay dorsal: no ventral warning.
+    let swapped = tmp.path().join("swapped");
+    wingbeat_formats::sequence::write_obj_sequence(
+        &mesh.map_positions(|p| DVec3::new(p.x, p.z, p.y)),
+        &swapped,
+        "wing",
+    )
+    .unwrap();
+    let d = run(&swapped, &["--axes", "x,z,y"]);
+    assert!(
+        (d["impulse_one_wing_n_s"][1].as_f64().unwrap()
+            - a["impulse_one_wing_n_s"][1].as_f64().unwrap())
+        .abs()
+            < 1e-12
+    );
+    assert!(
+        !d["warnings"].to_string().contains("normal pointing down"),
+        "{}",
+        d["warnings"]
+    );
+    // Read without the map, the same file is a wing standing on its side.
+    let e = run(&swapped, &[]);
+    assert!(e["impulse_one_wing_n_s"] != a["impulse_one_wing_n_s"]);
+    bad(
+        &[
+            "analyze",
+            frames.to_str().unwrap(),
+            "--dt",
+            &dt,
+            "--up",
+            "y",
+            "--forward",
+            "y",
+        ],
+        "--forward",
+    );
+    bad(
+        &[
+            "analyze",
+            frames.to_str().unwrap(),
+            "--dt",
+            &dt,
+            "--axes",
+            "q,y,z",
+        ],
+        "--axes",
+    );
+}

@@ -56,6 +56,7 @@ fn run_without_a_file_is_the_blackbird_study_and_equals_the_library() {
             &LoadOptions {
                 scale: 1.0,
                 flip_normals: false,
+                axes: wingbeat_core::AxisMap::IDENTITY,
                 timing: Timing {
                     dt: lib.mesh.timing.dt,
                     periodic: true,

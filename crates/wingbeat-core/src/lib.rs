@@ -28,6 +28,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod analysis;
+pub mod axes;
 pub mod coefficients;
 pub mod dimensionless;
 mod error;
@@ -43,6 +44,7 @@ pub mod synthetic;
 pub use analysis::{
     both_wings, Analysis, FrameTotals, PerFaceFields, Term, TermVectors, Warnings, Weight,
 };
+pub use axes::AxisMap;
 pub use coefficients::{CoefficientModel, CoefficientTable, FitCoefficients};
 pub use dimensionless::{Dimensionless, DimensionlessInputs};
 pub use error::CoreError;

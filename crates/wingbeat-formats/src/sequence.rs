@@ -19,6 +19,10 @@ pub struct LoadOptions {
     pub scale: f64,
     /// Reverse every polygon's winding (when the file's normals point ventrally).
     pub flip_normals: bool,
+    /// Which file axes become x forward, y up, z side. The winding is kept
+    /// as it is; if the normals end up ventral the analysis warns, and
+    /// `flip_normals` mends it.
+    pub axes: wingbeat_core::AxisMap,
     /// The time base.
     pub timing: Timing,
 }
@@ -158,10 +162,10 @@ pub fn read_obj_sequence(input: &Path, options: &LoadOptions) -> Result<Animated
     } else {
         topology
     };
-    let s = options.scale;
+    let (s, axes) = (options.scale, options.axes);
     let positions: Vec<Vec<DVec3>> = frames
         .into_iter()
-        .map(|f| f.vertices.into_iter().map(|p| p * s).collect())
+        .map(|f| f.vertices.into_iter().map(|p| axes.apply(p * s)).collect())
         .collect();
     AnimatedMesh::new(topology, positions, options.timing).map_err(|e| FormatError::core(input, e))
 }

@@ -4,80 +4,7 @@
 use glam::DVec3;
 
 use crate::MocapError;
-
-/// Which data axis (and sign) becomes each analysis axis.
-///
-/// Written `X,Y,Z` where each entry names the data axis that becomes the
-/// analysis x (forward), y (up) and z (right wing): `y,z,x` for data with x to
-/// the right, y forward and z up; a leading `-` flips it (`-x,z,y`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct AxisMap {
-    /// `(data axis index, sign)` for analysis x, y, z.
-    pub from: [(usize, i8); 3],
-}
-
-impl AxisMap {
-    /// Data axes as they are.
-    pub const IDENTITY: AxisMap = AxisMap {
-        from: [(0, 1), (1, 1), (2, 1)],
-    };
-
-    /// Parses `X,Y,Z` (e.g. `y,z,x` or `-x,z,y`).
-    pub fn parse(s: &str) -> Result<AxisMap, MocapError> {
-        let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-        let bad = || {
-            MocapError::Parameter {
-            name: "axes",
-            message: format!("`{s}`: give three data axes for analysis x (forward), y (up), z (right), e.g. `y,z,x` or `-x,z,y`, each of x, y, z once"),
-        }
-        };
-        if parts.len() != 3 {
-            return Err(bad());
-        }
-        let mut from = [(0usize, 1i8); 3];
-        let mut used = [false; 3];
-        for (slot, p) in from.iter_mut().zip(&parts) {
-            let (sign, name) = match p.strip_prefix('-') {
-                Some(n) => (-1, n),
-                None => (1, p.strip_prefix('+').unwrap_or(p)),
-            };
-            let i = match name {
-                "x" | "X" => 0,
-                "y" | "Y" => 1,
-                "z" | "Z" => 2,
-                _ => return Err(bad()),
-            };
-            if used[i] {
-                return Err(bad());
-            }
-            used[i] = true;
-            *slot = (i, sign);
-        }
-        Ok(AxisMap { from })
-    }
-
-    /// Maps a data point to the analysis frame.
-    #[must_use]
-    pub fn apply(&self, p: DVec3) -> DVec3 {
-        let a = p.to_array();
-        DVec3::new(
-            a[self.from[0].0] * f64::from(self.from[0].1),
-            a[self.from[1].0] * f64::from(self.from[1].1),
-            a[self.from[2].0] * f64::from(self.from[2].1),
-        )
-    }
-
-    /// Whether the map keeps handedness (a reflection would flip every normal).
-    #[must_use]
-    pub fn is_proper(&self) -> bool {
-        let m = glam::DMat3::from_cols(
-            self.apply(DVec3::X),
-            self.apply(DVec3::Y),
-            self.apply(DVec3::Z),
-        );
-        m.determinant() > 0.0
-    }
-}
+pub use wingbeat_core::AxisMap;
 
 /// Marker trajectories. Positions are in metres in the analysis frame once
 /// [`MarkerSet::to_analysis`] has been applied; a missing sample is NaN
@@ -185,29 +112,5 @@ impl MarkerSet {
         for (k, p) in t.iter().enumerate() {
             self.set(k, m, *p);
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn axis_maps_parse_apply_and_know_their_handedness() {
-        let m = AxisMap::parse("y,z,x").unwrap();
-        assert_eq!(
-            m.apply(DVec3::new(1.0, 2.0, 3.0)),
-            DVec3::new(2.0, 3.0, 1.0)
-        );
-        assert!(m.is_proper());
-        let r = AxisMap::parse("-x,z,y").unwrap();
-        assert_eq!(
-            r.apply(DVec3::new(1.0, 2.0, 3.0)),
-            DVec3::new(-1.0, 3.0, 2.0)
-        );
-        assert!(r.is_proper());
-        assert!(!AxisMap::parse("x,z,y").unwrap().is_proper());
-        assert!(AxisMap::parse("x,x,y").is_err());
-        assert!(AxisMap::parse("x,y").is_err());
     }
 }
