@@ -196,3 +196,14 @@ def test_the_marker_pipeline_equals_the_cli_on_the_pigeon(tmp_path):
     assert any(g[3] for g in d["gaps"]) and d["left_out"]
     with pytest.raises(ValueError, match="is not in the file"):
         wingbeat.markers(str(pig), "A,B,C")
+
+
+def test_per_face_npz_from_the_cli_loads_in_numpy_and_equals_the_api(tmp_path):
+    subprocess.run([cli(), "analyze", str(EXAMPLE), "--fps", "500", "--flight-velocity", "4.36,0,0", "--per-face", "npz", "--no-plots", "--quiet", "--out", str(tmp_path)], check=True)
+    z = np.load(tmp_path / "per_face.npz")
+    pos, faces, dt = wingbeat.load_mesh(str(EXAMPLE), fps=500)
+    r = wingbeat.analyze(pos, faces, dt, flight_velocity=(4.36, 0, 0), per_face=True)
+    np.testing.assert_array_equal(z["alpha_rad"], r.per_face["face_alpha_rad"])
+    np.testing.assert_array_equal(z["force_lift_n"], r.per_face["face_lift_n"])
+    np.testing.assert_array_equal(z["counted"], r.per_face["face_counted"])
+    assert z["time_s"].shape == (42,) and z["area_m2"].dtype == np.float64

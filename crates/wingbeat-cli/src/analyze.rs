@@ -8,7 +8,7 @@ use wingbeat_core::{
     analyze, Air, Analysis, CoefficientModel, DimensionlessInputs, ElementRule, FitCoefficients,
     ForceModel, Preset, SolveOptions, Terms, Timing, Weight,
 };
-use wingbeat_formats::results::{write_results, RunInfo, Summary};
+use wingbeat_formats::results::{RunInfo, Summary};
 use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
 
 use crate::args::{AnalyzeArgs, ElementArg, FlightArgs, ModelArg, ModelArgs, OutputArgs};
@@ -190,7 +190,14 @@ pub fn report(
     progress: &crate::progress::Progress,
 ) -> Result<Summary> {
     let weight = info.weight;
-    let (summary, mut written) = write_summary(&out.out, analysis, model, info, &mesh.topology)?;
+    let (summary, mut written) = write_summary(
+        &out.out,
+        analysis,
+        model,
+        info,
+        &mesh.topology,
+        out.per_face_format(),
+    )?;
     if !out.no_plots {
         let plots = wingbeat_report::analysis_plots(
             analysis,
@@ -226,6 +233,7 @@ pub fn write_summary(
     model: &ForceModel,
     mut info: RunInfo,
     topology: &wingbeat_core::Topology,
+    per_face: wingbeat_formats::results::PerFaceFormat,
 ) -> Result<(Summary, Vec<std::path::PathBuf>)> {
     if info.dimensionless.frequency.is_none()
         && (info.dimensionless.amplitude.is_some() || info.dimensionless.chord.is_some())
@@ -233,7 +241,8 @@ pub fn write_summary(
         info.dimensionless.frequency = Some(1.0 / analysis.period());
     }
     let summary = Summary::new(analysis, model, &info);
-    let written = write_results(dir, analysis, &summary, topology)?;
+    let written =
+        wingbeat_formats::results::write_results_as(dir, analysis, &summary, topology, per_face)?;
     Ok((summary, written))
 }
 
@@ -288,7 +297,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     let options = SolveOptions {
         model: model.clone(),
         flight_velocity: flight.velocity,
-        per_face: a.output.per_face,
+        per_face: a.output.wants_per_face(),
     };
     let analysis =
         analyze(&mesh, &options).with_context(|| format!("analysing {}", a.mesh.display()))?;

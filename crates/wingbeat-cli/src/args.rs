@@ -219,6 +219,30 @@ impl UnitsArg {
     }
 }
 
+/// Per-face file formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PerFaceArg {
+    /// CSV, one row per face per frame.
+    Csv,
+    /// NumPy .npz arrays.
+    Npz,
+}
+
+impl OutputArgs {
+    /// Whether per-face fields are wanted.
+    pub fn wants_per_face(&self) -> bool {
+        self.per_face.is_some()
+    }
+
+    /// The per-face file format.
+    pub fn per_face_format(&self) -> wingbeat_formats::results::PerFaceFormat {
+        match self.per_face {
+            Some(PerFaceArg::Npz) => wingbeat_formats::results::PerFaceFormat::Npz,
+            _ => wingbeat_formats::results::PerFaceFormat::Csv,
+        }
+    }
+}
+
 /// Model options shared by every command that computes forces.
 #[derive(Debug, Clone, Args)]
 pub struct ModelArgs {
@@ -283,9 +307,10 @@ pub struct OutputArgs {
     /// Directory for summary.json, forces.csv and per-face output.
     #[arg(long, value_name = "DIR", default_value = "wingbeat-results")]
     pub out: PathBuf,
-    /// Also write per_face.csv: every face at every frame.
-    #[arg(long)]
-    pub per_face: bool,
+    /// Also write every face at every frame: per_face.csv (the default) or
+    /// per_face.npz (NumPy arrays; `--per-face npz`).
+    #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "csv", value_name = "csv|npz")]
+    pub per_face: Option<PerFaceArg>,
     /// Print the summary as JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,

@@ -255,7 +255,7 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
     let options = SolveOptions {
         model: model.clone(),
         flight_velocity: st.velocity,
-        per_face: out.per_face,
+        per_face: out.wants_per_face(),
     };
     let ik_map =
         a.ik.as_deref()
@@ -283,7 +283,14 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
             dimensionless: Default::default(),
             assumptions: assumptions.clone(),
         };
-        let (summary, _) = write_summary(&dir, &analysis, &model, info, &mesh.topology)?;
+        let (summary, _) = write_summary(
+            &dir,
+            &analysis,
+            &model,
+            info,
+            &mesh.topology,
+            out.per_face_format(),
+        )?;
         if !out.no_plots {
             let plots = wingbeat_report::analysis_plots(
                 &analysis,
@@ -367,7 +374,14 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
                 dimensionless: Default::default(),
                 assumptions: fassume,
             };
-            let (fsummary, _) = write_summary(&fdir, &fa, &model, finfo, &fine.topology)?;
+            let (fsummary, _) = write_summary(
+                &fdir,
+                &fa,
+                &model,
+                finfo,
+                &fine.topology,
+                out.per_face_format(),
+            )?;
             if !out.no_plots {
                 let plots = wingbeat_report::analysis_plots(
                     &fa,

@@ -111,7 +111,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     let out = &a.output;
     let list = cases(&s);
     if list.is_empty() {
-        let r = study::run_scenario(&s, &loaded, out.per_face)?;
+        let r = study::run_scenario(&s, &loaded, out.wants_per_face())?;
         let model = s.force_model(loaded.table.clone())?;
         let info = case_info(&s, &source, builtin, dims, "feathered wing");
         let progress = crate::progress::Progress::new(1, true);
@@ -136,11 +136,18 @@ pub fn run(a: RunArgs) -> Result<()> {
     let progress = crate::progress::Progress::new(list.len() as u64 + 1, out.quiet || out.json);
     for case in list {
         progress.step(case.title());
-        let r = study::run_case(&s, case, &loaded, out.per_face)
+        let r = study::run_case(&s, case, &loaded, out.wants_per_face())
             .with_context(|| format!("case {}", case.title()))?;
         let dir = out.out.join(case.key());
         let info = case_info(&s, &source, builtin, dims, case.title());
-        let (summary, _) = write_summary(&dir, &r.analysis, &model, info, &r.mesh.topology)?;
+        let (summary, _) = write_summary(
+            &dir,
+            &r.analysis,
+            &model,
+            info,
+            &r.mesh.topology,
+            out.per_face_format(),
+        )?;
         if !out.no_plots {
             let plots = plots_of(&r, weight, s.flight_velocity())?;
             write_report(

@@ -491,3 +491,54 @@ fn a_y_up_z_forward_mesh_gives_the_same_forces_with_up_and_forward() {
         "--axes",
     );
 }
+
+#[test]
+fn per_face_npz_holds_named_arrays() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (frames, mesh) = fixture(tmp.path());
+    let out = tmp.path().join("npz");
+    let dt = mesh.timing.dt.to_string();
+    let o = wingbeat(&[
+        "analyze",
+        frames.to_str().unwrap(),
+        "--dt",
+        &dt,
+        "--per-face",
+        "npz",
+        "--no-plots",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!out.join("per_face.csv").exists());
+    let mut z =
+        zip::ZipArchive::new(std::fs::File::open(out.join("per_face.npz")).unwrap()).unwrap();
+    let mut names: Vec<String> = (0..z.len())
+        .map(|i| z.by_index(i).unwrap().name().unwrap().to_string())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "alpha_rad.npy",
+            "area_m2.npy",
+            "counted.npy",
+            "force_added_mass_n.npy",
+            "force_drag_n.npy",
+            "force_lift_n.npy",
+            "force_rotational_n.npy",
+            "speed_m_s.npy",
+            "time_s.npy"
+        ]
+    );
+    let mut lift = Vec::new();
+    std::io::Read::read_to_end(&mut z.by_name("force_lift_n.npy").unwrap(), &mut lift).unwrap();
+    let hl = u16::from_le_bytes([lift[8], lift[9]]) as usize;
+    let header = String::from_utf8_lossy(&lift[10..10 + hl]).to_string();
+    assert!(
+        header.contains("'shape': (30, 18, 3)") && header.contains("'<f8'"),
+        "{header}"
+    );
+    assert_eq!(lift.len(), 10 + hl + 30 * 18 * 3 * 8);
+}

@@ -12,6 +12,7 @@
 pub mod coefficients;
 mod error;
 pub mod markers;
+pub mod npz;
 pub mod obj;
 pub mod results;
 pub mod sequence;

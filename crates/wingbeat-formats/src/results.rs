@@ -273,12 +273,33 @@ pub fn write_per_face_csv(
     Ok(true)
 }
 
+/// Per-face output format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PerFaceFormat {
+    /// `per_face.csv`, one row per face per frame.
+    #[default]
+    Csv,
+    /// `per_face.npz`, NumPy arrays (see [`crate::npz`]).
+    Npz,
+}
+
 /// Writes `summary.json`, `forces.csv` and (if kept) `per_face.csv` into `dir`.
 pub fn write_results(
     dir: &Path,
     a: &Analysis,
     summary: &Summary,
     topology: &Topology,
+) -> Result<Vec<std::path::PathBuf>, FormatError> {
+    write_results_as(dir, a, summary, topology, PerFaceFormat::Csv)
+}
+
+/// Writes `summary.json`, `forces.csv` and (if kept) the per-face file in `format`.
+pub fn write_results_as(
+    dir: &Path,
+    a: &Analysis,
+    summary: &Summary,
+    topology: &Topology,
+    format: PerFaceFormat,
 ) -> Result<Vec<std::path::PathBuf>, FormatError> {
     std::fs::create_dir_all(dir).map_err(|e| FormatError::io(dir, e))?;
     let mut written = Vec::new();
@@ -288,9 +309,16 @@ pub fn write_results(
     let p = dir.join("forces.csv");
     std::fs::write(&p, forces_csv(a)).map_err(|e| FormatError::io(&p, e))?;
     written.push(p);
-    let p = dir.join("per_face.csv");
-    if write_per_face_csv(a, topology, &p)? {
-        written.push(p);
-    }
+    let wrote = match format {
+        PerFaceFormat::Csv => {
+            let p = dir.join("per_face.csv");
+            write_per_face_csv(a, topology, &p)?.then_some(p)
+        }
+        PerFaceFormat::Npz => {
+            let p = dir.join("per_face.npz");
+            crate::npz::write_per_face_npz(a, &p)?.then_some(p)
+        }
+    };
+    written.extend(wrote);
     Ok(written)
 }
