@@ -276,24 +276,36 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     let flight = flight(&a.flight, None)?;
     let progress = crate::progress::Progress::new(3, a.output.quiet || a.output.json);
     progress.step("reading frames");
-    let mesh = read_obj_sequence(
-        &a.mesh,
-        &LoadOptions {
-            scale: a.units.scale(),
-            flip_normals: a.flip_normals,
-            axes: match (&a.up, &a.forward, &a.axes) {
-                (Some(u), Some(f), _) => {
-                    wingbeat_core::AxisMap::from_up_forward(u, f).map_err(flag_error)?
-                }
-                (_, _, Some(m)) => wingbeat_core::AxisMap::parse(m).map_err(flag_error)?,
-                _ => wingbeat_core::AxisMap::IDENTITY,
-            },
-            timing: Timing {
-                dt,
-                periodic: !a.clip,
-            },
+    let load = LoadOptions {
+        scale: a.units.scale(),
+        flip_normals: a.flip_normals,
+        axes: match (&a.up, &a.forward, &a.axes) {
+            (Some(u), Some(f), _) => {
+                wingbeat_core::AxisMap::from_up_forward(u, f).map_err(flag_error)?
+            }
+            (_, _, Some(m)) => wingbeat_core::AxisMap::parse(m).map_err(flag_error)?,
+            _ => wingbeat_core::AxisMap::IDENTITY,
         },
-    )?;
+        timing: Timing {
+            dt,
+            periodic: !a.clip,
+        },
+    };
+    let mesh = if a
+        .mesh
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("pc2"))
+    {
+        let Some(base) = &a.base else {
+            bail!(
+                "{}: a point cache needs the OBJ that gives its polygons: --base wing.obj",
+                a.mesh.display()
+            );
+        };
+        wingbeat_formats::pc2::read(&a.mesh, base, &load)?
+    } else {
+        read_obj_sequence(&a.mesh, &load)?
+    };
     let options = SolveOptions {
         model: model.clone(),
         flight_velocity: flight.velocity,

@@ -325,9 +325,12 @@ pub struct OutputArgs {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct AnalyzeArgs {
-    /// A directory of OBJ frames, or a pattern such as 'frames/wing_*.obj'
-    /// (quote it), in natural order.
+    /// A directory of OBJ frames, a pattern such as 'frames/wing_*.obj'
+    /// (quote it), in natural order, or a .pc2 point cache (with --base).
     pub mesh: PathBuf,
+    /// The OBJ that gives a .pc2 point cache its polygons.
+    #[arg(long, value_name = "OBJ")]
+    pub base: Option<PathBuf>,
     /// Frames per second of the animation.
     #[arg(long, conflicts_with = "dt")]
     pub fps: Option<f64>,

@@ -542,3 +542,76 @@ fn per_face_npz_holds_named_arrays() {
     );
     assert_eq!(lift.len(), 10 + hl + 30 * 18 * 3 * 8);
 }
+
+#[test]
+fn a_pc2_point_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (frames, mesh) = fixture(tmp.path());
+    let pc2 = tmp.path().join("wing.pc2");
+    std::fs::write(&pc2, wingbeat_formats::pc2::to_bytes(&mesh)).unwrap();
+    let base = frames.join("wing_0000.obj");
+    let dt = mesh.timing.dt.to_string();
+    let run = |args: &[&str]| -> serde_json::Value {
+        let out = tmp.path().join("o");
+        let mut v = vec![
+            "analyze",
+            "--dt",
+            &dt,
+            "--flight-velocity",
+            "4.36,0,0",
+            "--json",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        v.extend_from_slice(args);
+        let o = wingbeat(&v);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let a = run(&[frames.to_str().unwrap()]);
+    let b = run(&[pc2.to_str().unwrap(), "--base", base.to_str().unwrap()]);
+    for i in 0..2 {
+        let (x, y) = (
+            a["impulse_one_wing_n_s"][i].as_f64().unwrap(),
+            b["impulse_one_wing_n_s"][i].as_f64().unwrap(),
+        );
+        // The cache stores f32 positions.
+        assert!((x - y).abs() < 1e-4 * x.abs(), "component {i}: {x} vs {y}");
+    }
+    let p = pc2.to_str().unwrap();
+    bad(&["analyze", p, "--dt", &dt], "--base");
+    let bytes = std::fs::read(&pc2).unwrap();
+    let short = tmp.path().join("short.pc2");
+    std::fs::write(&short, &bytes[..bytes.len() - 5]).unwrap();
+    bad(
+        &[
+            "analyze",
+            short.to_str().unwrap(),
+            "--base",
+            base.to_str().unwrap(),
+            "--dt",
+            &dt,
+        ],
+        "short.pc2: is",
+    );
+    let junk = tmp.path().join("junk.pc2");
+    std::fs::write(&junk, b"NOTACACHE...................................").unwrap();
+    bad(
+        &[
+            "analyze",
+            junk.to_str().unwrap(),
+            "--base",
+            base.to_str().unwrap(),
+            "--dt",
+            &dt,
+        ],
+        "is not a PC2 point cache",
+    );
+    let other = tmp.path().join("tri.obj");
+    std::fs::write(&other, TRI).unwrap();
+    bad(
+        &["analyze", p, "--base", other.to_str().unwrap(), "--dt", &dt],
+        "but the base mesh",
+    );
+}

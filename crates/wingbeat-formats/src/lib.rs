@@ -14,6 +14,7 @@ mod error;
 pub mod markers;
 pub mod npz;
 pub mod obj;
+pub mod pc2;
 pub mod results;
 pub mod sequence;
 pub mod study;

@@ -1,0 +1,122 @@
+//! Point caches (`.pc2`, Blender and 3ds Max) beside a base OBJ that gives
+//! the topology. Layout, little-endian: the 12-byte signature
+//! `POINTCACHE2\0`, `i32` version (1), `i32` number of points, `f32` start
+//! frame, `f32` sample rate, `i32` number of samples, then for every sample
+//! every point's `f32` x, y, z.
+
+use std::path::Path;
+
+use glam::DVec3;
+use wingbeat_core::{AnimatedMesh, Topology};
+
+use crate::error::FormatError;
+use crate::sequence::LoadOptions;
+
+const HEADER: usize = 32;
+
+/// The positions in a point cache: `frames` x `points`, in the file's units.
+pub fn parse(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<DVec3>), FormatError> {
+    if bytes.len() < HEADER {
+        return Err(FormatError::content(
+            path,
+            format!(
+                "is {} bytes, shorter than a PC2 header ({HEADER} bytes)",
+                bytes.len()
+            ),
+        ));
+    }
+    if &bytes[..12] != b"POINTCACHE2\0" {
+        return Err(FormatError::content(
+            path,
+            "is not a PC2 point cache (its first 12 bytes are not `POINTCACHE2`)",
+        ));
+    }
+    let i32_at =
+        |o: usize| i32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
+    let version = i32_at(12);
+    if version != 1 {
+        return Err(FormatError::content(
+            path,
+            format!("PC2 version {version}; only version 1 is known"),
+        ));
+    }
+    let (points, samples) = (i32_at(16), i32_at(28));
+    if points <= 0 || samples <= 0 {
+        return Err(FormatError::content(
+            path,
+            format!("header gives {points} points and {samples} samples"),
+        ));
+    }
+    let (points, samples) = (points as usize, samples as usize);
+    let want = HEADER + samples * points * 12;
+    if bytes.len() != want {
+        return Err(FormatError::content(
+            path,
+            format!(
+                "is {} bytes, but {samples} samples of {points} points need {want}",
+                bytes.len()
+            ),
+        ));
+    }
+    let f = |o: usize| {
+        f64::from(f32::from_le_bytes([
+            bytes[o],
+            bytes[o + 1],
+            bytes[o + 2],
+            bytes[o + 3],
+        ]))
+    };
+    let mut data = Vec::with_capacity(samples * points);
+    for i in 0..samples * points {
+        let o = HEADER + 12 * i;
+        data.push(DVec3::new(f(o), f(o + 4), f(o + 8)));
+    }
+    Ok((samples, points, data))
+}
+
+/// Reads a point cache with the topology of `base` (an OBJ).
+pub fn read(pc2: &Path, base: &Path, options: &LoadOptions) -> Result<AnimatedMesh, FormatError> {
+    let bytes = std::fs::read(pc2).map_err(|e| FormatError::io(pc2, e))?;
+    let (frames, points, data) = parse(&bytes, pc2)?;
+    let obj = crate::obj::read(base)?;
+    if obj.vertices.len() != points {
+        return Err(FormatError::content(
+            pc2,
+            format!(
+                "has {points} points, but the base mesh {} has {} vertices",
+                base.display(),
+                obj.vertices.len()
+            ),
+        ));
+    }
+    let topology = Topology::with_groups(points, &obj.faces, obj.groups)
+        .map_err(|e| FormatError::core(base, e))?;
+    let topology = if options.flip_normals {
+        topology.flipped()
+    } else {
+        topology
+    };
+    let (s, axes) = (options.scale, options.axes);
+    let positions = data.into_iter().map(|p| axes.apply(p * s)).collect();
+    AnimatedMesh::from_flat(topology, positions, frames, options.timing)
+        .map_err(|e| FormatError::core(pc2, e))
+}
+
+/// PC2 bytes for `frames` of positions (for writing caches and for tests).
+#[must_use]
+pub fn to_bytes(mesh: &AnimatedMesh) -> Vec<u8> {
+    let v = mesh.topology.vertex_count();
+    let mut b = Vec::with_capacity(HEADER + mesh.flat_positions().len() * 12);
+    b.extend_from_slice(b"POINTCACHE2\0");
+    b.extend_from_slice(&1i32.to_le_bytes());
+    b.extend_from_slice(&(v as i32).to_le_bytes());
+    b.extend_from_slice(&0f32.to_le_bytes());
+    b.extend_from_slice(&1f32.to_le_bytes());
+    b.extend_from_slice(&(mesh.frame_count() as i32).to_le_bytes());
+    for p in mesh.flat_positions() {
+        for c in p.to_array() {
+            b.extend_from_slice(&(c as f32).to_le_bytes());
+        }
+    }
+    b
+}
