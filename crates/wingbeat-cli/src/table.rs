@@ -25,17 +25,7 @@ pub fn render(s: &Summary, written: &[PathBuf]) -> String {
         v[1],
         v[2]
     );
-    let m = &s.model;
-    let _ = writeln!(
-        o,
-        "model: {} preset, {} coefficients{}, {} elements, rho = {} kg/m^3",
-        m.preset.name(),
-        m.coefficients,
-        m.thesis_a_b
-            .map_or(String::new(), |[a, b]| format!(" (A = {a}, B = {b})")),
-        m.element.name(),
-        m.rho_kg_m3
-    );
+    let _ = writeln!(o, "model: {}", s.model.describe());
     let _ = writeln!(o, "\nimpulse of one wing (N s; x forward, y up, z side)");
     let _ = writeln!(
         o,

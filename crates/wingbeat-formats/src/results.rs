@@ -55,6 +55,21 @@ pub struct ModelRecord {
 }
 
 impl ModelRecord {
+    /// `thesis preset, thesis coefficients (A = 1.64, B = 1.5), square
+    /// elements, rho = 1.225 kg/m^3`.
+    #[must_use]
+    pub fn describe(&self) -> String {
+        format!(
+            "{} preset, {} coefficients{}, {} elements, rho = {} kg/m^3",
+            self.preset.name(),
+            self.coefficients,
+            self.thesis_a_b
+                .map_or(String::new(), |[a, b]| format!(" (A = {a}, B = {b})")),
+            self.element.name(),
+            self.rho_kg_m3
+        )
+    }
+
     /// The record of a model.
     #[must_use]
     pub fn new(m: &ForceModel) -> Self {

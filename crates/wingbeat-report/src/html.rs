@@ -43,19 +43,7 @@ fn summary_table(o: &mut String, s: &Summary) {
             s.flight_velocity_m_s[0], s.flight_velocity_m_s[1], s.flight_velocity_m_s[2]
         ),
     );
-    let m = &s.model;
-    row(
-        "model",
-        format!(
-            "{} preset, {} coefficients{}, {} elements, ρ = {} kg/m³",
-            m.preset.name(),
-            m.coefficients,
-            m.thesis_a_b
-                .map_or(String::new(), |[a, b]| format!(" (A = {a}, B = {b})")),
-            m.element.name(),
-            m.rho_kg_m3
-        ),
-    );
+    row("model", s.model.describe());
     row(
         "impulse, one wing (x, y, z)",
         format!("{} N s", v3(s.impulse_one_wing_n_s)),
