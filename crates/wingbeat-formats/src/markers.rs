@@ -62,9 +62,12 @@ fn cell(path: &Path, line: usize, column: &str, s: &str) -> Result<f64, FormatEr
     }
 }
 
-/// Reads a generic marker CSV. `fps` is needed when the file has a frame
-/// column but no time column; with a time column it must agree with it.
-pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet, FormatError> {
+/// The header's column names and the remaining non-blank lines with their
+/// 0-based line indices.
+fn header_and_rows<'a>(
+    text: &'a str,
+    path: &Path,
+) -> Result<(Vec<String>, impl Iterator<Item = (usize, &'a str)>), FormatError> {
     let mut lines = text
         .lines()
         .enumerate()
@@ -72,10 +75,17 @@ pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet,
     let (_, header) = lines
         .next()
         .ok_or_else(|| FormatError::content(path, "is empty"))?;
-    let cols: Vec<String> = header
+    let cols = header
         .split(',')
         .map(|c| c.trim().trim_matches('"').to_string())
         .collect();
+    Ok((cols, lines))
+}
+
+/// Reads a generic marker CSV. `fps` is needed when the file has a frame
+/// column but no time column; with a time column it must agree with it.
+pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet, FormatError> {
+    let (cols, lines) = header_and_rows(text, path)?;
     let time_col = cols
         .iter()
         .position(|c| ["time", "time_s", "t"].contains(&c.to_ascii_lowercase().as_str()));
@@ -199,17 +209,7 @@ pub fn parse_dltdv(
     names: &[String],
     fps: f64,
 ) -> Result<MarkerSet, FormatError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| FormatError::content(path, "is empty"))?;
-    let cols: Vec<String> = header
-        .split(',')
-        .map(|c| c.trim().trim_matches('"').to_string())
-        .collect();
+    let (cols, lines) = header_and_rows(text, path)?;
     if cols.len() % 3 != 0 || cols.is_empty() {
         return Err(FormatError::syntax(
             path,
