@@ -33,6 +33,33 @@ pub struct CaseRecord {
     pub thesis: ThesisRecord,
 }
 
+impl CaseRecord {
+    /// The study table's cells for this case: title, I_y, thesis I_y, mean
+    /// F_y, thesis mean F_y, lift ratio, thesis lift ratio, and the four
+    /// terms' shares of the vertical impulse.
+    #[must_use]
+    pub fn cells(&self) -> [String; 11] {
+        let sh = self.vertical_shares.map_or(
+            ["—".to_string(), "—".into(), "—".into(), "—".into()],
+            |s| s.map(|x| format!("{:.0} %", x * 100.0)),
+        );
+        let [l, d, a, r] = sh;
+        [
+            self.title.to_string(),
+            format!("{:.3e}", self.impulse_y_one_wing_n_s),
+            opt(self.thesis.impulse_y_one_wing_n_s, |x| format!("{x:.3e}")),
+            format!("{:.3}", self.mean_force_y_one_wing_n),
+            opt(self.thesis.mean_force_y_one_wing_n, |x| format!("{x:.3}")),
+            format!("{:.2}", self.lift_ratio),
+            format!("{:.2}", self.thesis.lift_ratio),
+            l,
+            d,
+            a,
+            r,
+        ]
+    }
+}
+
 /// The thesis's figures for a case.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ThesisRecord {
@@ -146,25 +173,7 @@ pub fn markdown(r: &StudyRecord) -> String {
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
     );
     for c in &r.cases {
-        let sh = c.vertical_shares.map_or(
-            ["—".to_string(), "—".into(), "—".into(), "—".into()],
-            |s| s.map(|x| format!("{:.0} %", x * 100.0)),
-        );
-        let _ = writeln!(
-            o,
-            "| {} | {:.3e} | {} | {:.3} | {} | {:.2} | {:.2} | {} | {} | {} | {} |",
-            c.title,
-            c.impulse_y_one_wing_n_s,
-            opt(c.thesis.impulse_y_one_wing_n_s, |x| format!("{x:.3e}")),
-            c.mean_force_y_one_wing_n,
-            opt(c.thesis.mean_force_y_one_wing_n, |x| format!("{x:.3}")),
-            c.lift_ratio,
-            c.thesis.lift_ratio,
-            sh[0],
-            sh[1],
-            sh[2],
-            sh[3]
-        );
+        let _ = writeln!(o, "| {} |", c.cells().join(" | "));
     }
     let _ = writeln!(o, "\nShares are of the vertical impulse of the case (thesis, coarse mesh: lift and drag about 90 %, unsteady terms about 10 %).\n");
     for c in &r.cases {

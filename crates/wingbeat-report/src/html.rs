@@ -96,25 +96,9 @@ fn study_table(o: &mut String, r: &StudyRecord) {
     let _ = writeln!(o, "<h2>The study, beside the thesis</h2>");
     let _ = writeln!(o, "<table><thead><tr><th>case</th><th>I<sub>y</sub> one wing (N s)</th><th>thesis</th><th>mean F<sub>y</sub> one wing (N)</th><th>thesis</th><th>lift ratio</th><th>thesis</th><th>lift</th><th>drag</th><th>added mass</th><th>rotational</th></tr></thead><tbody>");
     for c in &r.cases {
-        let sh = c.vertical_shares.map_or(
-            ["—".to_string(), "—".into(), "—".into(), "—".into()],
-            |s| s.map(|x| format!("{:.0} %", x * 100.0)),
-        );
-        let _ = writeln!(
-            o,
-            "<tr><td>{}</td><td>{:.3e}</td><td>{}</td><td>{:.3}</td><td>{}</td><td><b>{:.2}</b></td><td>{:.2}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            esc(c.title),
-            c.impulse_y_one_wing_n_s,
-            c.thesis.impulse_y_one_wing_n_s.map_or("—".into(), |x| format!("{x:.3e}")),
-            c.mean_force_y_one_wing_n,
-            c.thesis.mean_force_y_one_wing_n.map_or("—".into(), |x| format!("{x:.3}")),
-            c.lift_ratio,
-            c.thesis.lift_ratio,
-            sh[0],
-            sh[1],
-            sh[2],
-            sh[3]
-        );
+        let mut cells = c.cells().map(|x| esc(&x));
+        cells[5] = format!("<b>{}</b>", cells[5]);
+        let _ = writeln!(o, "<tr><td>{}</td></tr>", cells.join("</td><td>"));
     }
     let _ = writeln!(o, "</tbody></table><ul>");
     for n in &r.notes {
