@@ -13,7 +13,7 @@
 //! in fields named `_deg`. Axes: x forward, y up, z to the right wing.
 #![warn(missing_docs)]
 
-pub mod curves;
+pub use wingbeat_core::curves;
 mod error;
 pub mod feather;
 pub mod markers;

@@ -64,6 +64,14 @@ pub enum CoreError {
         /// What is wrong with it.
         message: String,
     },
+    /// A named input (a scenario field, a curve, a planform) is wrong.
+    #[error("{field}: {message}")]
+    Field {
+        /// Dotted path or name of the input, e.g. `motion.pitch.c`.
+        field: String,
+        /// What is wrong and how to mend it.
+        message: String,
+    },
     /// A face mask does not match the mesh.
     #[error("face mask has {got_frames} frames x {got_faces} faces, the mesh {frames} x {faces}")]
     MaskShape {
@@ -79,6 +87,14 @@ pub enum CoreError {
 }
 
 impl CoreError {
+    /// Shorthand for [`CoreError::Field`].
+    pub fn field(field: &str, message: impl Into<String>) -> Self {
+        CoreError::Field {
+            field: field.to_string(),
+            message: message.into(),
+        }
+    }
+
     /// Shorthand for [`CoreError::BadParameter`].
     pub fn param(name: &'static str, message: impl Into<String>) -> Self {
         CoreError::BadParameter {

@@ -14,6 +14,8 @@
 //! - [`coefficients`]: lift and drag coefficient curves.
 //! - [`model`]: the force model (terms, presets, element-size rule).
 //! - [`solver`]: the blocked, parallel evaluation of every face at every frame.
+//! - [`planform`] and [`stroke`]: a rigid wing of a given outline driven by
+//!   stroke, deviation and pitch angles, posed on demand (a [`FrameSource`]).
 //! - [`analysis`]: the typed result: per-frame totals, impulse, both wings,
 //!   lift ratio, power, per-term shares, dimensionless numbers.
 //!
@@ -30,6 +32,7 @@
 pub mod analysis;
 pub mod axes;
 pub mod coefficients;
+pub mod curves;
 pub mod dimensionless;
 mod error;
 pub mod geometry;
@@ -37,8 +40,10 @@ mod kernel;
 pub mod kinematics;
 pub mod mesh;
 pub mod model;
+pub mod planform;
 pub mod solver;
 mod strip;
+pub mod stroke;
 pub mod synthetic;
 
 pub use analysis::{

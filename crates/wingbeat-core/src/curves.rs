@@ -1,5 +1,5 @@
-//! Periodic keyframed curves: the joint angles, bend and twist over one
-//! wingbeat.
+//! Periodic keyframed curves: a bird's joint angles, bend and twist over
+//! one wingbeat, or an angle time series of an angle-driven wing.
 //!
 //! Keys are `(phase, value)` with phase in `[0, 1)` (a fraction of the
 //! period). Between keys the curve is a cubic Hermite spline whose tangent
@@ -7,7 +7,7 @@
 //! spacing), wrapped around the period, so the curve and its first
 //! derivative are continuous everywhere, across the period too.
 
-use crate::error::BirdError;
+use crate::error::CoreError;
 
 /// A periodic curve through keys.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,22 +30,22 @@ impl Curve {
 
     /// A curve through `keys` (phase in `[0, 1)`, strictly increasing; any
     /// unit for the value). `name` is used in errors.
-    pub fn new(name: &str, keys: &[(f64, f64)]) -> Result<Curve, BirdError> {
+    pub fn new(name: &str, keys: &[(f64, f64)]) -> Result<Curve, CoreError> {
         if keys.is_empty() {
-            return Err(BirdError::field(
+            return Err(CoreError::field(
                 name,
                 "needs at least one key [phase, value]",
             ));
         }
         for (i, &(p, v)) in keys.iter().enumerate() {
             if !(p.is_finite() && v.is_finite()) {
-                return Err(BirdError::field(
+                return Err(CoreError::field(
                     name,
                     format!("key {} is not a pair of finite numbers", i + 1),
                 ));
             }
             if !(0.0..1.0).contains(&p) {
-                return Err(BirdError::field(
+                return Err(CoreError::field(
                     name,
                     format!(
                         "key {} has phase {p}; phases are fractions of the period in [0, 1)",
@@ -54,7 +54,7 @@ impl Curve {
                 ));
             }
             if i > 0 && p <= keys[i - 1].0 {
-                return Err(BirdError::field(
+                return Err(CoreError::field(
                     name,
                     format!(
                         "key {} (phase {p}) does not come after key {} (phase {})",
