@@ -6,6 +6,10 @@
 //! keyframed periodic wingbeat, virtual markers and the coarse mesh built
 //! from them, feather occlusion, the scenario file and the thesis's study.
 //!
+//! The scenario format is defined here and shared by every source of wing
+//! motion: [`angle_wing`] extends it to a planform driven by stroke,
+//! deviation and pitch angles.
+//!
 //! The built-in blackbird ([`Scenario::blackbird`]) is a reconstruction
 //! from published dimensions, not the thesis's scanned bird.
 //!
@@ -13,6 +17,7 @@
 //! in fields named `_deg`. Axes: x forward, y up, z to the right wing.
 #![warn(missing_docs)]
 
+pub mod angle_wing;
 pub use wingbeat_core::curves;
 mod error;
 pub mod feather;

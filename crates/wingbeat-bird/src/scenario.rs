@@ -167,6 +167,52 @@ pub struct ModelSection {
     pub terms: Terms,
 }
 
+impl ModelSection {
+    /// The force model; `table` is the loaded coefficient table when
+    /// `model.coefficients` names a file.
+    pub fn force_model(
+        &self,
+        air: &AirSection,
+        table: Option<CoefficientTable>,
+    ) -> Result<ForceModel, BirdError> {
+        let m = self;
+        let coefficients = match (m.coefficients.as_str(), table) {
+            ("thesis", _) => CoefficientModel::Thesis {
+                lift_max: m.thesis_a,
+                drag_half_max: m.thesis_b,
+            },
+            ("dickinson-1999", _) => CoefficientModel::Fit(FitCoefficients::dickinson_1999()),
+            ("stalled-plate", _) => CoefficientModel::StalledPlate,
+            ("attached-plate", _) => CoefficientModel::AttachedPlate,
+            (_, Some(t)) => CoefficientModel::Table(t),
+            (other, None) => {
+                return Err(BirdError::field(
+                    "model.coefficients",
+                    format!("`{other}` is not a model name, and no table was loaded for it"),
+                ))
+            }
+        };
+        let fm = ForceModel {
+            preset: m.preset,
+            coefficients,
+            terms: m.terms,
+            element: m.element,
+            pitch_axis: m.pitch_axis,
+            air: Air {
+                density: air.rho_kg_m3,
+                viscosity: air.mu_kg_m_s,
+            },
+        };
+        fm.validate().map_err(|e| match e {
+            wingbeat_core::CoreError::BadParameter { name, message } => {
+                BirdError::field(&format!("model.{name}"), message)
+            }
+            other => BirdError::Core(other),
+        })?;
+        Ok(fm)
+    }
+}
+
 /// `[occlusion]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -528,41 +574,7 @@ impl Scenario {
     /// The force model; `table` is the loaded coefficient table when
     /// `model.coefficients` names a file.
     pub fn force_model(&self, table: Option<CoefficientTable>) -> Result<ForceModel, BirdError> {
-        let m = &self.model;
-        let coefficients = match (m.coefficients.as_str(), table) {
-            ("thesis", _) => CoefficientModel::Thesis {
-                lift_max: m.thesis_a,
-                drag_half_max: m.thesis_b,
-            },
-            ("dickinson-1999", _) => CoefficientModel::Fit(FitCoefficients::dickinson_1999()),
-            ("stalled-plate", _) => CoefficientModel::StalledPlate,
-            ("attached-plate", _) => CoefficientModel::AttachedPlate,
-            (_, Some(t)) => CoefficientModel::Table(t),
-            (other, None) => {
-                return Err(BirdError::field(
-                    "model.coefficients",
-                    format!("`{other}` is not a model name, and no table was loaded for it"),
-                ))
-            }
-        };
-        let fm = ForceModel {
-            preset: m.preset,
-            coefficients,
-            terms: m.terms,
-            element: m.element,
-            pitch_axis: m.pitch_axis,
-            air: Air {
-                density: self.air.rho_kg_m3,
-                viscosity: self.air.mu_kg_m_s,
-            },
-        };
-        fm.validate().map_err(|e| match e {
-            wingbeat_core::CoreError::BadParameter { name, message } => {
-                BirdError::field(&format!("model.{name}"), message)
-            }
-            other => BirdError::Core(other),
-        })?;
-        Ok(fm)
+        self.model.force_model(&self.air, table)
     }
 
     /// Flight velocity (m/s).

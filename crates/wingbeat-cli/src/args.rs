@@ -23,10 +23,12 @@ pub enum Command {
     /// Analyse an animated wing mesh (one OBJ file per frame).
     Analyze(AnalyzeArgs),
     /// Run a scenario: the digital bird (the built-in blackbird when no
-    /// file is given) and, if its study is on, the thesis's four cases.
+    /// file is given) and, if its study is on, the thesis's four cases; or
+    /// a wing driven by stroke, deviation and pitch angles.
     Run(RunArgs),
-    /// Print the built-in blackbird scenario (TOML) to edit and run.
-    Scenario,
+    /// Print the built-in blackbird scenario (TOML), or with --hover the
+    /// built-in angle-driven hovering wing, to edit and run.
+    Scenario(ScenarioArgs),
     /// Motion capture to forces: marker trajectories (CSV, DLTdv, C3D) to a
     /// panel mesh per wingbeat, optionally to the bird's rig by inverse kinematics.
     Markers(MarkersArgs),
@@ -172,11 +174,22 @@ pub struct MarkersArgs {
 pub struct RunArgs {
     /// A scenario file (TOML); omit it for the built-in blackbird.
     pub scenario: Option<PathBuf>,
+    /// Run the built-in hovering wing driven by angles instead of the blackbird.
+    #[arg(long, conflicts_with = "scenario")]
+    pub hover: bool,
     /// Write the posed animation of every case as OBJ frames (`mesh/` in each case's folder).
     #[arg(long)]
     pub export_mesh: bool,
     #[command(flatten)]
     pub output: OutputArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// Print the built-in hovering wing driven by stroke, deviation and
+    /// pitch angles instead of the blackbird.
+    #[arg(long)]
+    pub hover: bool,
 }
 
 /// The force-term presets.

@@ -6,6 +6,7 @@ mod markers;
 mod markers_config;
 mod progress;
 mod run;
+mod run_wing;
 mod serve;
 mod table;
 
@@ -23,8 +24,15 @@ fn main() -> ExitCode {
         args::Command::Run(a) => run::run(a),
         args::Command::Markers(a) => markers::run(a),
         args::Command::Serve(a) => serve::run(a),
-        args::Command::Scenario => {
-            print!("{}", wingbeat_bird::Scenario::blackbird().to_toml());
+        args::Command::Scenario(a) => {
+            if a.hover {
+                print!(
+                    "{}",
+                    wingbeat_bird::angle_wing::WingScenario::hover().to_toml()
+                );
+            } else {
+                print!("{}", wingbeat_bird::Scenario::blackbird().to_toml());
+            }
             Ok(())
         }
     };

@@ -3,12 +3,14 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use wingbeat_bird::angle_wing::{WingLoaded, WingScenario};
 use wingbeat_bird::markers::markers;
 use wingbeat_bird::study::{self, Loaded};
 use wingbeat_bird::{Case, CaseResult, Scenario};
 use wingbeat_core::DimensionlessInputs;
 use wingbeat_formats::results::RunInfo;
-use wingbeat_formats::study::{cases, markdown, read_scenario, record, write_study};
+use wingbeat_formats::scenario::{read_any, AnyScenario};
+use wingbeat_formats::study::{cases, markdown, record, write_study};
 
 use crate::analyze::{write_report, write_summary};
 use crate::args::RunArgs;
@@ -95,11 +97,23 @@ fn export(r: &CaseResult, dir: &Path) -> Result<()> {
 }
 
 pub fn run(a: RunArgs) -> Result<()> {
+    if a.hover {
+        let s = WingScenario::hover();
+        return crate::run_wing::run(
+            &s,
+            &WingLoaded::default(),
+            "built-in hovering wing",
+            true,
+            &a,
+        );
+    }
     let (s, loaded, source, builtin) = match &a.scenario {
-        Some(p) => {
-            let (s, l) = read_scenario(p)?;
-            (s, l, p.display().to_string(), false)
-        }
+        Some(p) => match read_any(p)? {
+            AnyScenario::Bird(s, l) => (*s, l, p.display().to_string(), false),
+            AnyScenario::Wing(s, l) => {
+                return crate::run_wing::run(&s, &l, &p.display().to_string(), false, &a)
+            }
+        },
         None => (
             Scenario::blackbird(),
             Loaded::default(),

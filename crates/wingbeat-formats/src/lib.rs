@@ -10,12 +10,14 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod coefficients;
+pub mod columns;
 mod error;
 pub mod markers;
 pub mod npz;
 pub mod obj;
 pub mod pc2;
 pub mod results;
+pub mod scenario;
 pub mod sequence;
 pub mod study;
 

@@ -14,6 +14,7 @@ use std::path::Path;
 use glam::DVec3;
 use wingbeat_mocap::MarkerSet;
 
+use crate::columns::header_and_rows;
 use crate::error::FormatError;
 
 /// A file's layout.
@@ -60,26 +61,6 @@ fn cell(path: &Path, line: usize, column: &str, s: &str) -> Result<f64, FormatEr
             format!("column `{column}`: `{t}` is not a number"),
         )),
     }
-}
-
-/// The header's column names and the remaining non-blank lines with their
-/// 0-based line indices.
-fn header_and_rows<'a>(
-    text: &'a str,
-    path: &Path,
-) -> Result<(Vec<String>, impl Iterator<Item = (usize, &'a str)>), FormatError> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines
-        .next()
-        .ok_or_else(|| FormatError::content(path, "is empty"))?;
-    let cols = header
-        .split(',')
-        .map(|c| c.trim().trim_matches('"').to_string())
-        .collect();
-    Ok((cols, lines))
 }
 
 /// Reads a generic marker CSV. `fps` is needed when the file has a frame

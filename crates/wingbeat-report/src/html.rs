@@ -159,7 +159,7 @@ pub fn report(
         );
         summary_table(&mut o, s);
     }
-    let _ = writeln!(o, "<h2>Figures</h2><p>Time in milliseconds from the first frame; the downstroke is shaded grey. Forces are of one (the right) wing, x forward, y up, z to the side.</p>");
+    let _ = writeln!(o, "<h2>Figures</h2><p>Time in milliseconds from the first frame; the downstroke (when the wing moves up and down) is shaded grey. Forces are of one (the right) wing, x forward, y up, z to the side.</p>");
     for p in plots {
         let _ = writeln!(
             o,

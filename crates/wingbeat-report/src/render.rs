@@ -66,19 +66,19 @@ fn draw<DB: DrawingBackend>(fig: &Figure, root: DrawingArea<DB, Shift>) -> DrawR
                 .light_line_style(RGBColor(240, 240, 240))
                 .draw()
                 .map_err(err)?;
-            for &(a, b) in &fig.bands {
-                chart
+            for (i, &(a, b)) in fig.bands.iter().enumerate() {
+                let drawn = chart
                     .draw_series(std::iter::once(Rectangle::new(
                         [(a, y0), (b, y1)],
                         BAND.filled(),
                     )))
-                    .map_err(err)?
-                    .label(if a == fig.bands[0].0 {
-                        "downstroke"
-                    } else {
-                        ""
-                    })
-                    .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], BAND.filled()));
+                    .map_err(err)?;
+                // One legend entry for all the bands.
+                if i == 0 {
+                    drawn.label("downstroke").legend(|(x, y)| {
+                        Rectangle::new([(x, y - 6), (x + 18, y + 6)], BAND.filled())
+                    });
+                }
             }
             chart
                 .draw_series(LineSeries::new(
