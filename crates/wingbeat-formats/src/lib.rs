@@ -2,7 +2,9 @@
 //!
 //! Readers and writers around the pure core: OBJ sequences (one file per
 //! frame), coefficient tables (CSV), and the result files of an analysis
-//! (`summary.json`, `forces.csv`, per-face output).
+//! (`summary.json`, `forces.csv`, per-face output); glTF animations in
+//! (skins, morph targets, node channels) and GLB out; PC2 point caches;
+//! marker files; scenario files of either kind.
 //!
 //! Every error names the file, and where it can the line and the field.
 #![warn(missing_docs)]
@@ -12,6 +14,8 @@
 pub mod coefficients;
 pub mod columns;
 mod error;
+pub mod glb;
+pub mod gltf;
 pub mod markers;
 pub mod npz;
 pub mod obj;

@@ -1,0 +1,295 @@
+//! Writing an analysed animation as binary glTF (`.glb`) for viewing in
+//! Blender, three.js or any glTF viewer.
+//!
+//! The file holds one mesh of triangles (each polygon fanned from its first
+//! vertex), its first frame as the base positions and every later frame as a
+//! morph target, and one animation, `wingbeat`, whose weights channel turns
+//! on one target per frame (LINEAR keys at the frame times, so a viewer
+//! blends between frames and the keys land exactly on them). A periodic
+//! animation has one more key, at one period, back on the first frame.
+//! Positions are in metres in glTF's axes (y up, +z forward: wingbeat's
+//! `(x, y, z)` is written as `(-z, y, x)`), so [`crate::gltf::read`] with
+//! [`crate::gltf::gltf_axes`] returns the same positions.
+//!
+//! Optionally each face is coloured by a value (the wingbeat mean of the
+//! force per area, say): the triangles then have their own vertices, with
+//! `COLOR_0` from a blue-to-yellow ramp over the values' range, and the
+//! mesh's `extras.wingbeat` records the quantity, its unit, the range, the
+//! value of every face and the face of every triangle.
+
+use std::path::Path;
+
+use glam::DVec3;
+use serde_json::json;
+use wingbeat_core::AnimatedMesh;
+
+use crate::error::FormatError;
+
+/// A value per face to colour the mesh by.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaceColouring {
+    /// What the values are, e.g. `mean force per area`.
+    pub quantity: String,
+    /// Their unit, e.g. `N/m^2` or `deg`.
+    pub unit: String,
+    /// One value per face of the mesh's topology.
+    pub values: Vec<f64>,
+}
+
+/// The GLB container around a JSON document and a binary chunk.
+#[must_use]
+pub fn glb_bytes(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    let mut j = serde_json::to_vec(json).expect("JSON always serialises");
+    while j.len() % 4 != 0 {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while b.len() % 4 != 0 {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + if b.is_empty() { 0 } else { 8 + b.len() };
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&j);
+    if !b.is_empty() {
+        out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+        out.extend_from_slice(&b);
+    }
+    out
+}
+
+/// Accumulates a glTF binary chunk with its buffer views and accessors
+/// (all in buffer 0): what [`to_glb`] writes with, and what tests build
+/// glTF files with.
+#[derive(Debug, Default)]
+pub struct BinBuilder {
+    /// The binary chunk.
+    pub bin: Vec<u8>,
+    /// `bufferViews`.
+    pub views: Vec<serde_json::Value>,
+    /// `accessors`.
+    pub accessors: Vec<serde_json::Value>,
+}
+
+impl BinBuilder {
+    /// Appends float data of `kind` (`SCALAR`, `VEC3`, ...); returns the accessor index.
+    pub fn floats(&mut self, data: &[f32], kind: &str, width: usize, bounds: bool) -> usize {
+        let offset = self.bin.len();
+        for v in data {
+            self.bin.extend_from_slice(&v.to_le_bytes());
+        }
+        self.views
+            .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len() * 4}));
+        let mut acc = json!({
+            "bufferView": self.views.len() - 1,
+            "componentType": 5126,
+            "count": data.len() / width,
+            "type": kind,
+        });
+        if bounds {
+            let mut lo = vec![f32::INFINITY; width];
+            let mut hi = vec![f32::NEG_INFINITY; width];
+            for c in data.chunks(width) {
+                for i in 0..width {
+                    lo[i] = lo[i].min(c[i]);
+                    hi[i] = hi[i].max(c[i]);
+                }
+            }
+            acc["min"] = json!(lo);
+            acc["max"] = json!(hi);
+        }
+        self.accessors.push(acc);
+        self.accessors.len() - 1
+    }
+
+    /// Appends unsigned shorts of `kind` (joint indices); returns the accessor index.
+    pub fn u16s(&mut self, data: &[u16], kind: &str, width: usize) -> usize {
+        let offset = self.bin.len();
+        for v in data {
+            self.bin.extend_from_slice(&v.to_le_bytes());
+        }
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        self.views
+            .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len() * 2}));
+        self.accessors.push(json!({
+            "bufferView": self.views.len() - 1,
+            "componentType": 5123,
+            "count": data.len() / width,
+            "type": kind,
+        }));
+        self.accessors.len() - 1
+    }
+
+    /// Appends `u32` indices; returns the accessor index.
+    pub fn indices(&mut self, data: &[u32]) -> usize {
+        let offset = self.bin.len();
+        for v in data {
+            self.bin.extend_from_slice(&v.to_le_bytes());
+        }
+        self.views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len() * 4, "target": 34963}));
+        self.accessors.push(json!({
+            "bufferView": self.views.len() - 1,
+            "componentType": 5125,
+            "count": data.len(),
+            "type": "SCALAR",
+        }));
+        self.accessors.len() - 1
+    }
+}
+
+fn to_gltf(p: DVec3) -> [f32; 3] {
+    [-p.z as f32, p.y as f32, p.x as f32]
+}
+
+/// Blue (low) through green to yellow (high), like viridis at five stops.
+fn ramp(t: f64) -> [f32; 4] {
+    const STOPS: [[f64; 3]; 5] = [
+        [0.267, 0.005, 0.329],
+        [0.229, 0.322, 0.546],
+        [0.128, 0.567, 0.551],
+        [0.369, 0.789, 0.383],
+        [0.993, 0.906, 0.144],
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * 4.0;
+    let i = (t.floor() as usize).min(3);
+    let f = t - i as f64;
+    let c: Vec<f32> = (0..3)
+        .map(|k| (STOPS[i][k] + f * (STOPS[i + 1][k] - STOPS[i][k])) as f32)
+        .collect();
+    [c[0], c[1], c[2], 1.0]
+}
+
+/// The animation as GLB bytes.
+pub fn to_glb(mesh: &AnimatedMesh, colouring: Option<&FaceColouring>) -> Result<Vec<u8>, String> {
+    let topo = &mesh.topology;
+    if let Some(c) = colouring {
+        if c.values.len() != topo.face_count() {
+            return Err(format!(
+                "{} colour values for {} faces",
+                c.values.len(),
+                topo.face_count()
+            ));
+        }
+    }
+    // Triangles (fans) and, with colours, their own vertices.
+    let mut tri_face = Vec::new();
+    let mut tri_vertices: Vec<[u32; 3]> = Vec::new();
+    for (f, poly) in topo.faces().enumerate() {
+        for i in 1..poly.len() - 1 {
+            tri_vertices.push([poly[0], poly[i], poly[i + 1]]);
+            tri_face.push(f);
+        }
+    }
+    let (vertex_of, indices): (Vec<u32>, Vec<u32>) = if colouring.is_some() {
+        let v: Vec<u32> = tri_vertices.iter().flatten().copied().collect();
+        let n = v.len() as u32;
+        (v, (0..n).collect())
+    } else {
+        (
+            (0..topo.vertex_count() as u32).collect(),
+            tri_vertices.iter().flatten().copied().collect(),
+        )
+    };
+    let mut b = BinBuilder::default();
+    let frame0 = mesh.positions(0);
+    let base: Vec<f32> = vertex_of
+        .iter()
+        .flat_map(|&v| to_gltf(frame0[v as usize]))
+        .collect();
+    let pos = b.floats(&base, "VEC3", 3, true);
+    let idx = b.indices(&indices);
+    let n = mesh.frame_count();
+    let mut targets = Vec::new();
+    for k in 1..n {
+        let pk = mesh.positions(k);
+        let delta: Vec<f32> = vertex_of
+            .iter()
+            .flat_map(|&v| {
+                let (a, z) = (to_gltf(pk[v as usize]), to_gltf(frame0[v as usize]));
+                [a[0] - z[0], a[1] - z[1], a[2] - z[2]]
+            })
+            .collect();
+        targets.push(json!({"POSITION": b.floats(&delta, "VEC3", 3, true)}));
+    }
+    let mut attributes = json!({"POSITION": pos});
+    let mut extras = json!({});
+    if let Some(c) = colouring {
+        let finite = c.values.iter().copied().filter(|v| v.is_finite());
+        let lo = finite.clone().fold(f64::INFINITY, f64::min);
+        let hi = finite.fold(f64::NEG_INFINITY, f64::max);
+        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 0.0) };
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        let colours: Vec<f32> = tri_face
+            .iter()
+            .flat_map(|&f| {
+                let c = ramp((c.values[f] - lo) / span);
+                [c, c, c].into_iter().flatten()
+            })
+            .collect();
+        attributes["COLOR_0"] = json!(b.floats(&colours, "VEC4", 4, false));
+        extras = json!({"wingbeat": {
+            "quantity": c.quantity,
+            "unit": c.unit,
+            "range": [lo, hi],
+            "face_values": c.values.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect::<Vec<_>>(),
+            "triangle_face": tri_face,
+        }});
+    }
+    // Keys: one per frame, and for a periodic animation one more at T.
+    let dt = mesh.timing.dt;
+    let keys = if mesh.timing.periodic { n + 1 } else { n };
+    let times: Vec<f32> = (0..keys).map(|k| (k as f64 * dt) as f32).collect();
+    let w = n - 1;
+    let mut weights = vec![0f32; keys * w];
+    for k in 0..keys {
+        let frame = k % n;
+        if frame > 0 {
+            weights[k * w + frame - 1] = 1.0;
+        }
+    }
+    let input = b.floats(&times, "SCALAR", 1, true);
+    let output = b.floats(&weights, "SCALAR", 1, false);
+    let groups: Vec<&str> = topo.groups().iter().map(|g| g.name.as_str()).collect();
+    let doc = json!({
+        "asset": {"version": "2.0", "generator": concat!("wingbeat ", env!("CARGO_PKG_VERSION"))},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "wing", "mesh": 0}],
+        "meshes": [{
+            "name": "wing",
+            "primitives": [{"attributes": attributes, "indices": idx, "mode": 4, "targets": targets}],
+            "weights": vec![0.0; w],
+            "extras": {"groups": groups, "wingbeat": extras.get("wingbeat")},
+        }],
+        "animations": [{
+            "name": "wingbeat",
+            "samplers": [{"input": input, "output": output, "interpolation": "LINEAR"}],
+            "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}],
+        }],
+        "buffers": [{"byteLength": b.bin.len()}],
+        "bufferViews": b.views,
+        "accessors": b.accessors,
+    });
+    Ok(glb_bytes(&doc, &b.bin))
+}
+
+/// Writes the animation to `path` as GLB.
+pub fn write_glb(
+    mesh: &AnimatedMesh,
+    colouring: Option<&FaceColouring>,
+    path: &Path,
+) -> Result<(), FormatError> {
+    let bytes = to_glb(mesh, colouring).map_err(|m| FormatError::content(path, m))?;
+    std::fs::write(path, bytes).map_err(|e| FormatError::io(path, e))
+}

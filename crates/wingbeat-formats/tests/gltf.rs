@@ -1,0 +1,454 @@
+//! glTF in and GLB out, against files the tests build with known answers:
+//! a hinged two-bone skinned wing, a morph-target blend, each interpolation,
+//! a round trip of our own export, and the failure cases.
+
+use std::f64::consts::FRAC_PI_2;
+use std::path::Path;
+
+use glam::{DMat4, DQuat, DVec3};
+use serde_json::{json, Value};
+use wingbeat_core::synthetic::FlappingWing;
+use wingbeat_core::AxisMap;
+use wingbeat_formats::glb::{glb_bytes, to_glb, BinBuilder, FaceColouring};
+use wingbeat_formats::gltf::{gltf_axes, parse, AnimationChoice, GltfOptions};
+
+fn opts(fps: Option<f64>, periodic: bool) -> GltfOptions {
+    GltfOptions {
+        animation: None,
+        mesh_name: None,
+        fps,
+        periodic,
+        scale: 1.0,
+        flip_normals: false,
+        // The file's own axes, so that answers are in glTF coordinates.
+        axes: AxisMap::IDENTITY,
+    }
+}
+
+fn near(a: DVec3, b: DVec3, tol: f64, what: &str) {
+    assert!((a - b).length() < tol, "{what}: {a} vs {b}");
+}
+
+fn file() -> &'static Path {
+    Path::new("test.glb")
+}
+
+/// A strip along x from 0 to 0.2 m, 0.05 m wide in z: vertices at x = 0,
+/// 0.1 and 0.2. The shoulder joint (node 1) is at the origin, the elbow
+/// (node 2, its child) at x = 0.1. Vertices at x = 0 follow the shoulder,
+/// at x = 0.2 the elbow, at x = 0.1 half each.
+fn hinged_wing(elbow_keys: &[(f32, f64)], interpolation: &str, shoulder_step: bool) -> Vec<u8> {
+    let mut b = BinBuilder::default();
+    let xs = [0.0f32, 0.1, 0.2];
+    let mut pos = Vec::new();
+    let mut joints = Vec::new();
+    let mut weights = Vec::new();
+    for &x in &xs {
+        for z in [0.0f32, 0.05] {
+            pos.extend_from_slice(&[x, 0.0, z]);
+            joints.extend_from_slice(&[0u16, 1, 0, 0]);
+            let w1 = x / 0.2;
+            weights.extend_from_slice(&[1.0 - w1, w1, 0.0, 0.0]);
+        }
+    }
+    let p = b.floats(&pos, "VEC3", 3, true);
+    let j = b.u16s(&joints, "VEC4", 4);
+    let w = b.floats(&weights, "VEC4", 4, false);
+    let idx = b.indices(&[0, 2, 3, 0, 3, 1, 2, 4, 5, 2, 5, 3]);
+    // Inverse bind matrices (column-major): identity, and translate(-0.1, 0, 0).
+    let mut ibm: Vec<f32> = DMat4::IDENTITY
+        .to_cols_array()
+        .iter()
+        .map(|&v| v as f32)
+        .collect();
+    ibm.extend(
+        DMat4::from_translation(DVec3::new(-0.1, 0.0, 0.0))
+            .to_cols_array()
+            .iter()
+            .map(|&v| v as f32),
+    );
+    let ib = b.floats(&ibm, "MAT4", 16, false);
+    let times: Vec<f32> = elbow_keys.iter().map(|k| k.0).collect();
+    let input = b.floats(&times, "SCALAR", 1, true);
+    let mut rot = Vec::new();
+    for &(_, angle) in elbow_keys {
+        let q = DQuat::from_rotation_z(angle);
+        let v = [q.x as f32, q.y as f32, q.z as f32, q.w as f32];
+        if interpolation == "CUBICSPLINE" {
+            rot.extend_from_slice(&[0.0; 4]);
+            rot.extend_from_slice(&v);
+            rot.extend_from_slice(&[0.0; 4]);
+        } else {
+            rot.extend_from_slice(&v);
+        }
+    }
+    let output = b.floats(&rot, "VEC4", 4, false);
+    let mut samplers =
+        vec![json!({"input": input, "output": output, "interpolation": interpolation})];
+    let mut channels = vec![json!({"sampler": 0, "target": {"node": 2, "path": "rotation"}})];
+    if shoulder_step {
+        let t = b.floats(&[0.0, 0.5], "SCALAR", 1, true);
+        let q = DQuat::from_rotation_x(30f64.to_radians());
+        let o = b.floats(
+            &[
+                0.0, 0.0, 0.0, 1.0, q.x as f32, q.y as f32, q.z as f32, q.w as f32,
+            ],
+            "VEC4",
+            4,
+            false,
+        );
+        samplers.push(json!({"input": t, "output": o, "interpolation": "STEP"}));
+        channels.push(json!({"sampler": 1, "target": {"node": 1, "path": "rotation"}}));
+    }
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1]}],
+        "nodes": [
+            {"name": "wing", "mesh": 0, "skin": 0},
+            {"name": "shoulder", "children": [2]},
+            {"name": "elbow", "translation": [0.1, 0.0, 0.0]},
+        ],
+        "skins": [{"joints": [1, 2], "inverseBindMatrices": ib}],
+        "meshes": [{"name": "membrane", "primitives": [{"attributes": {"POSITION": p, "JOINTS_0": j, "WEIGHTS_0": w}, "indices": idx}]}],
+        "animations": [{"name": "flap", "samplers": samplers, "channels": channels}],
+        "buffers": [{"byteLength": b.bin.len()}],
+        "bufferViews": b.views,
+        "accessors": b.accessors,
+    });
+    glb_bytes(&doc, &b.bin)
+}
+
+/// Where linear blend skinning puts the strip's vertices with the elbow at
+/// `theta` about z and the shoulder at `sh` about x (glTF coordinates).
+fn hinged_answer(theta: f64, sh: f64) -> Vec<DVec3> {
+    let shoulder = DMat4::from_rotation_x(sh);
+    let elbow = shoulder
+        * DMat4::from_translation(DVec3::new(0.1, 0.0, 0.0))
+        * DMat4::from_rotation_z(theta);
+    let m1 = elbow * DMat4::from_translation(DVec3::new(-0.1, 0.0, 0.0));
+    let mut out = Vec::new();
+    for x in [0.0, 0.1, 0.2] {
+        for z in [0.0, 0.05] {
+            let w1 = x / 0.2;
+            let v = DVec3::new(x, 0.0, z);
+            out.push(shoulder.transform_point3(v) * (1.0 - w1) + m1.transform_point3(v) * w1);
+        }
+    }
+    out
+}
+
+#[test]
+fn a_hinged_two_bone_wing_skins_as_computed_by_hand() {
+    // Elbow from 0 to 90 degrees over 1 s, LINEAR (slerp: constant rate).
+    let bytes = hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "LINEAR", true);
+    let (mesh, info) = parse(&bytes, file(), &opts(Some(8.0), false)).unwrap();
+    assert_eq!(info.animation, "flap");
+    assert_eq!(mesh.frame_count(), 9);
+    assert_eq!(info.groups, vec!["membrane/wing".to_string()]);
+    assert_eq!(mesh.topology.face_count(), 4);
+    for k in 0..9 {
+        let t = k as f64 / 8.0;
+        let sh = if t >= 0.5 { 30f64.to_radians() } else { 0.0 };
+        let want = hinged_answer(FRAC_PI_2 * t, sh);
+        for (v, w) in want.iter().enumerate() {
+            near(
+                mesh.positions(k)[v],
+                *w,
+                1e-6,
+                &format!("frame {k} vertex {v}"),
+            );
+        }
+    }
+    // The tip at 90 degrees, by hand: elbow (0.1, 0, 0) plus 0.1 along +y,
+    // then the shoulder's 30 degrees about x.
+    let tip = mesh.positions(8)[4];
+    let c = 30f64.to_radians().cos();
+    let s = 30f64.to_radians().sin();
+    near(tip, DVec3::new(0.1, 0.1 * c, 0.1 * s), 1e-6, "tip by hand");
+}
+
+#[test]
+fn cubic_spline_rotation_keys_follow_the_hermite_curve() {
+    // Zero tangents: the quaternion components follow 3s^2 - 2s^3 between
+    // keys, then are normalised.
+    let bytes = hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "CUBICSPLINE", false);
+    let (mesh, _) = parse(&bytes, file(), &opts(Some(4.0), false)).unwrap();
+    let s = 0.25f64;
+    let h = 3.0 * s * s - 2.0 * s * s * s;
+    let (q0, q1) = (DQuat::IDENTITY, DQuat::from_rotation_z(FRAC_PI_2));
+    let q = DQuat::from_xyzw(
+        q0.x + h * (q1.x - q0.x),
+        q0.y + h * (q1.y - q0.y),
+        q0.z + h * (q1.z - q0.z),
+        q0.w + h * (q1.w - q0.w),
+    )
+    .normalize();
+    let theta = 2.0 * q.z.atan2(q.w);
+    let want = hinged_answer(theta, 0.0);
+    near(mesh.positions(1)[4], want[4], 1e-6, "cubic tip at t = 0.25");
+}
+
+/// One triangle with two morph targets and a weights channel.
+fn morph_triangle(interpolation: &str) -> Vec<u8> {
+    let mut b = BinBuilder::default();
+    let p = b.floats(
+        &[0.0, 0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.1],
+        "VEC3",
+        3,
+        true,
+    );
+    let d1 = b.floats(
+        &[0.0, 0.02, 0.0, 0.0, 0.04, 0.0, 0.0, 0.0, 0.0],
+        "VEC3",
+        3,
+        true,
+    );
+    let d2 = b.floats(
+        &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.01, 0.0, 0.0],
+        "VEC3",
+        3,
+        true,
+    );
+    let t = b.floats(&[0.0, 1.0, 2.0], "SCALAR", 1, true);
+    let w: Vec<f32> = if interpolation == "CUBICSPLINE" {
+        // (in, value, out) per key, tangents zero.
+        vec![
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0,
+        ]
+    } else {
+        vec![0.0, 0.0, 1.0, 0.5, 0.0, 0.0]
+    };
+    let out = b.floats(&w, "SCALAR", 1, false);
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "panel", "mesh": 0, "translation": [0.0, 1.0, 0.0]}],
+        "meshes": [{"name": "sheet", "weights": [0.0, 0.0], "primitives": [{"attributes": {"POSITION": p}, "targets": [{"POSITION": d1}, {"POSITION": d2}]}]}],
+        "animations": [{"name": "blend", "samplers": [{"input": t, "output": out, "interpolation": interpolation}], "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}]}],
+        "buffers": [{"byteLength": b.bin.len()}],
+        "bufferViews": b.views,
+        "accessors": b.accessors,
+    });
+    glb_bytes(&doc, &b.bin)
+}
+
+#[test]
+fn morph_targets_blend_by_their_weights() {
+    // Keys 1 s apart suggest 1 frame/s: two frames over 2 s, too few.
+    let e = parse(&morph_triangle("LINEAR"), file(), &opts(None, true))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("the rate of its keys") && e.contains("give --fps"),
+        "{e}"
+    );
+    let (mesh, _) = parse(&morph_triangle("LINEAR"), file(), &opts(Some(4.0), false)).unwrap();
+    assert_eq!(mesh.frame_count(), 9);
+    // t = 0.5: weights (0.5, 0.25); node translated up by 1.
+    let p = mesh.positions(2);
+    near(
+        p[1],
+        DVec3::new(0.1, 1.0 + 0.5 * 0.04, 0.0),
+        1e-7,
+        "vertex 1 at t = 0.5",
+    );
+    near(
+        p[2],
+        DVec3::new(0.25 * 0.01, 1.0, 0.1),
+        1e-7,
+        "vertex 2 at t = 0.5",
+    );
+    // t = 1.5: back down the linear ramp to (0.5, 0.25) again.
+    near(mesh.positions(6)[1], p[1], 1e-7, "t = 1.5 mirrors t = 0.5");
+    // STEP holds the previous key.
+    let (mesh, _) = parse(&morph_triangle("STEP"), file(), &opts(Some(4.0), false)).unwrap();
+    near(
+        mesh.positions(2)[1],
+        DVec3::new(0.1, 1.0, 0.0),
+        1e-7,
+        "STEP at t = 0.5",
+    );
+    near(
+        mesh.positions(5)[1],
+        DVec3::new(0.1, 1.04, 0.0),
+        1e-7,
+        "STEP at t = 1.25",
+    );
+    // CUBICSPLINE with zero tangents: 3s^2 - 2s^3 = 0.5 at s = 0.5 too, and 0.15625 at 0.25.
+    let (mesh, _) = parse(
+        &morph_triangle("CUBICSPLINE"),
+        file(),
+        &opts(Some(4.0), false),
+    )
+    .unwrap();
+    near(
+        mesh.positions(1)[1],
+        DVec3::new(0.1, 1.0 + 0.15625 * 0.04, 0.0),
+        1e-7,
+        "cubic at t = 0.25",
+    );
+}
+
+#[test]
+fn our_glb_reads_back_to_the_same_positions() {
+    let wing = FlappingWing::blackbird_like(3, 5, 24)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let mut read_back = GltfOptions {
+        axes: gltf_axes(),
+        ..opts(None, true)
+    };
+    for colour in [false, true] {
+        let c = FaceColouring {
+            quantity: "face index".into(),
+            unit: "-".into(),
+            values: (0..wing.topology.face_count()).map(|f| f as f64).collect(),
+        };
+        let bytes = to_glb(&wing, colour.then_some(&c)).unwrap();
+        let (back, info) = parse(&bytes, file(), &read_back).unwrap();
+        assert!(info.fps_from_keys);
+        assert_eq!(back.frame_count(), 24, "frames from the keys' rate");
+        assert!((back.timing.dt - wing.timing.dt).abs() < 1e-9);
+        // Welding gives back the original vertices (in first-use order when coloured).
+        assert_eq!(back.topology.vertex_count(), wing.topology.vertex_count());
+        assert_eq!(back.topology.face_count(), 2 * wing.topology.face_count());
+        for k in 0..24 {
+            for p in back.positions(k) {
+                let d = wing
+                    .positions(k)
+                    .iter()
+                    .map(|q| (*q - *p).length())
+                    .fold(f64::MAX, f64::min);
+                assert!(
+                    d < 1e-6,
+                    "frame {k}: read back {p} is {d} m from every original vertex"
+                );
+            }
+        }
+        if !colour {
+            for k in 0..24 {
+                for (a, b) in back.positions(k).iter().zip(wing.positions(k)) {
+                    near(*a, *b, 1e-6, "same vertex order");
+                }
+            }
+        }
+        // The JSON says what the colours are.
+        let text = String::from_utf8_lossy(&bytes);
+        assert_eq!(text.contains("\"face_values\""), colour);
+    }
+    // An open clip writes no wrap-around key.
+    let mut clip = wing.clone();
+    clip.timing.periodic = false;
+    read_back.periodic = false;
+    let (back, _) = parse(&to_glb(&clip, None).unwrap(), file(), &read_back).unwrap();
+    assert_eq!(back.frame_count(), 24);
+}
+
+#[test]
+fn animations_and_meshes_are_chosen_by_name_or_index() {
+    let bytes = hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "LINEAR", false);
+    let mut o = opts(Some(8.0), false);
+    o.animation = Some(AnimationChoice::parse("flap"));
+    assert!(parse(&bytes, file(), &o).is_ok());
+    o.animation = Some(AnimationChoice::parse("0"));
+    assert!(parse(&bytes, file(), &o).is_ok());
+    o.animation = Some(AnimationChoice::parse("glide"));
+    let e = parse(&bytes, file(), &o).unwrap_err().to_string();
+    assert!(
+        e.contains("no animation named `glide`") && e.contains("0 (flap)"),
+        "{e}"
+    );
+    o.animation = Some(AnimationChoice::Index(3));
+    assert!(parse(&bytes, file(), &o)
+        .unwrap_err()
+        .to_string()
+        .contains("no animation 3"));
+    o.animation = None;
+    o.mesh_name = Some("membrane".into());
+    assert!(parse(&bytes, file(), &o).is_ok());
+    o.mesh_name = Some("wing".into());
+    assert!(parse(&bytes, file(), &o).is_ok(), "node names match too");
+    o.mesh_name = Some("tail".into());
+    let e = parse(&bytes, file(), &o).unwrap_err().to_string();
+    assert!(e.contains("no mesh or node named `tail`"), "{e}");
+}
+
+fn edit(bytes: &[u8], f: impl Fn(&mut Value)) -> Vec<u8> {
+    let jlen = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let mut doc: Value = serde_json::from_slice(&bytes[20..20 + jlen]).unwrap();
+    let bin = &bytes[20 + jlen + 8..];
+    f(&mut doc);
+    glb_bytes(&doc, bin)
+}
+
+#[test]
+fn bad_files_are_clear_errors_that_name_the_file() {
+    let good = hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "LINEAR", false);
+    let o = opts(Some(8.0), false);
+    let err = |b: &[u8]| parse(b, file(), &o).unwrap_err().to_string();
+    let e = err(b"not a gltf at all");
+    assert!(
+        e.starts_with("test.glb:") && e.contains("not a valid glTF"),
+        "{e}"
+    );
+    let e = err(&good[..good.len() - 40]);
+    assert!(e.starts_with("test.glb:"), "{e}");
+    let e = err(&edit(&good, |d| {
+        d.as_object_mut().unwrap().remove("animations");
+    }));
+    assert!(e.contains("has no animations"), "{e}");
+    let e = err(&edit(&good, |d| d["accessors"][0]["count"] = json!(1000)));
+    assert!(e.contains("accessor 0 runs past"), "{e}");
+    let e = err(&edit(&good, |d| {
+        d["meshes"][0]["primitives"][0]["mode"] = json!(1)
+    }));
+    assert!(e.contains("membrane/wing") && e.contains("mode"), "{e}");
+    let e = err(&edit(&good, |d| {
+        d["buffers"][0]["byteLength"] = json!(1_000_000)
+    }));
+    assert!(e.contains("buffer 0 has"), "{e}");
+    let e = parse(&good, file(), &opts(Some(1.0), true))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("give --fps"), "{e}");
+    let e = parse(&good, file(), &opts(Some(-3.0), true))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--fps must be positive"), "{e}");
+}
+
+#[test]
+fn gltf_axes_map_y_up_z_forward_to_ours() {
+    let a = gltf_axes();
+    // glTF +z (forward) is our +x; glTF +y is up; glTF -x (right) is our +z.
+    near(a.apply(DVec3::Z), DVec3::X, 1e-15, "forward");
+    near(a.apply(DVec3::Y), DVec3::Y, 1e-15, "up");
+    near(a.apply(-DVec3::X), DVec3::Z, 1e-15, "right");
+}
+
+#[test]
+fn corrupted_files_never_panic() {
+    let good = hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "CUBICSPLINE", true);
+    let o = opts(Some(8.0), false);
+    // Every byte of the binary chunk and a stride through the JSON, each
+    // set to a few values; truncation at every length in steps.
+    let mut seed = 12345u64;
+    for i in (0..good.len()).step_by(3) {
+        for v in [0u8, 0xff, 0x7f] {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+            let mut b = good.clone();
+            b[i] = v ^ (seed >> 59) as u8;
+            if let Ok((mesh, _)) = parse(&b, file(), &o) {
+                for k in 0..mesh.frame_count() {
+                    assert!(mesh.positions(k).iter().all(|p| p.is_finite()));
+                }
+            }
+        }
+    }
+    for n in (0..good.len()).step_by(7) {
+        let _ = parse(&good[..n], file(), &o);
+    }
+}
