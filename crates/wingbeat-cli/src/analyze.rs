@@ -190,14 +190,7 @@ pub fn report(
     progress: &crate::progress::Progress,
 ) -> Result<Summary> {
     let weight = info.weight;
-    let (summary, mut written) = write_summary(
-        &out.out,
-        analysis,
-        model,
-        info,
-        &mesh.topology,
-        out.per_face_format(),
-    )?;
+    let (summary, mut written) = write_summary(&out.out, analysis, model, info, &mesh, out)?;
     if !out.no_plots {
         let plots = wingbeat_report::analysis_plots(
             analysis,
@@ -232,8 +225,8 @@ pub fn write_summary(
     analysis: &Analysis,
     model: &ForceModel,
     mut info: RunInfo,
-    topology: &wingbeat_core::Topology,
-    per_face: wingbeat_formats::results::PerFaceFormat,
+    mesh: &wingbeat_core::AnimatedMesh,
+    out: &OutputArgs,
 ) -> Result<(Summary, Vec<std::path::PathBuf>)> {
     if info.dimensionless.frequency.is_none()
         && (info.dimensionless.amplitude.is_some() || info.dimensionless.chord.is_some())
@@ -241,9 +234,60 @@ pub fn write_summary(
         info.dimensionless.frequency = Some(1.0 / analysis.period());
     }
     let summary = Summary::new(analysis, model, &info);
-    let written =
-        wingbeat_formats::results::write_results_as(dir, analysis, &summary, topology, per_face)?;
+    let mut written = wingbeat_formats::results::write_results_as(
+        dir,
+        analysis,
+        &summary,
+        &mesh.topology,
+        out.per_face_format(),
+    )?;
+    if out.export_glb {
+        let p = dir.join("wing.glb");
+        let colouring = face_colouring(analysis, out.color_by);
+        wingbeat_formats::glb::write_glb(mesh, colouring.as_ref(), &p)?;
+        written.push(p);
+    }
     Ok((summary, written))
+}
+
+/// The wingbeat mean per face of what colours an exported GLB: the total
+/// force per area (N/m^2, counted frames only) or the angle of attack (deg).
+fn face_colouring(
+    a: &Analysis,
+    by: crate::args::ColorBy,
+) -> Option<wingbeat_formats::glb::FaceColouring> {
+    let pf = a.per_face.as_ref()?;
+    let (quantity, unit) = match by {
+        crate::args::ColorBy::None => return None,
+        crate::args::ColorBy::Force => ("wingbeat mean of |total force| per area", "N/m^2"),
+        crate::args::ColorBy::Alpha => ("wingbeat mean angle of attack", "deg"),
+    };
+    let values = (0..pf.faces)
+        .map(|f| {
+            let (mut sum, mut n) = (0.0, 0usize);
+            for k in 0..pf.frames {
+                let i = pf.index(k, f);
+                if !pf.counted[i] || !(pf.area[i] > 0.0) {
+                    continue;
+                }
+                sum += match by {
+                    crate::args::ColorBy::Alpha => pf.alpha[i].to_degrees(),
+                    _ => pf.forces[i].total().length() / pf.area[i],
+                };
+                n += 1;
+            }
+            if n == 0 {
+                0.0
+            } else {
+                sum / n as f64
+            }
+        })
+        .collect();
+    Some(wingbeat_formats::glb::FaceColouring {
+        quantity: quantity.into(),
+        unit: unit.into(),
+        values,
+    })
 }
 
 /// Writes `plots/` and `report.html` into `dir`; returns the report's path.
@@ -266,45 +310,106 @@ pub fn write_report(
     Ok(vec![p])
 }
 
+/// The mesh's file kind, from its extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum MeshKind {
+    ObjSequence,
+    PointCache,
+    Gltf,
+}
+
+fn mesh_kind(p: &Path) -> MeshKind {
+    let ext = p
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("pc2") => MeshKind::PointCache,
+        Some("gltf" | "glb") => MeshKind::Gltf,
+        _ => MeshKind::ObjSequence,
+    }
+}
+
+/// The axis map the flags give, or `default` when they give none.
+fn axes(a: &AnalyzeArgs, default: wingbeat_core::AxisMap) -> Result<wingbeat_core::AxisMap> {
+    Ok(match (&a.up, &a.forward, &a.axes) {
+        (Some(u), Some(f), _) => {
+            wingbeat_core::AxisMap::from_up_forward(u, f).map_err(flag_error)?
+        }
+        (_, _, Some(m)) => wingbeat_core::AxisMap::parse(m).map_err(flag_error)?,
+        _ => default,
+    })
+}
+
 pub fn run(a: AnalyzeArgs) -> Result<()> {
+    let kind = mesh_kind(&a.mesh);
+    if kind != MeshKind::Gltf && (a.animation.is_some() || a.mesh_name.is_some()) {
+        bail!("--animation and --mesh-name choose within a glTF file (.gltf or .glb)");
+    }
+    if kind == MeshKind::Gltf && a.dt.is_some() {
+        bail!("a glTF animation is sampled at --fps N (default: the rate of its keys), not --dt");
+    }
     let dt = match (a.fps, a.dt) {
-        (Some(fps), None) => 1.0 / positive(fps, "--fps", "frames per second")?,
-        (None, Some(dt)) => positive(dt, "--dt", "s")?,
+        (Some(fps), None) => Some(1.0 / positive(fps, "--fps", "frames per second")?),
+        (None, Some(dt)) => Some(positive(dt, "--dt", "s")?),
+        _ if kind == MeshKind::Gltf => None,
         _ => bail!("give the frame rate with --fps N or the frame interval with --dt S"),
     };
     let model = force_model(&a.model)?;
-    let flight = flight(&a.flight, None)?;
+    let mut flight = flight(&a.flight, None)?;
     let progress = crate::progress::Progress::new(3, a.output.quiet || a.output.json);
     progress.step("reading frames");
-    let load = LoadOptions {
-        scale: a.units.scale(),
-        flip_normals: a.flip_normals,
-        axes: match (&a.up, &a.forward, &a.axes) {
-            (Some(u), Some(f), _) => {
-                wingbeat_core::AxisMap::from_up_forward(u, f).map_err(flag_error)?
+    let periodic = !a.clip;
+    let mesh = match kind {
+        MeshKind::Gltf => {
+            let options = wingbeat_formats::gltf::GltfOptions {
+                animation: a
+                    .animation
+                    .as_deref()
+                    .map(wingbeat_formats::gltf::AnimationChoice::parse),
+                mesh_name: a.mesh_name.clone(),
+                fps: a.fps,
+                periodic,
+                scale: a.units.scale(),
+                flip_normals: a.flip_normals,
+                axes: axes(&a, wingbeat_formats::gltf::gltf_axes())?,
+            };
+            let (mesh, info) = wingbeat_formats::gltf::read(&a.mesh, &options)?;
+            flight.assumptions.push(format!(
+                "glTF animation `{}` ({:.4} s) sampled at {:.3} frames/s{}; face groups {}.",
+                info.animation,
+                info.duration,
+                info.fps,
+                if info.fps_from_keys {
+                    " (the rate of its keys; --fps sets another)"
+                } else {
+                    ""
+                },
+                info.groups.join(", ")
+            ));
+            mesh
+        }
+        _ => {
+            let load = LoadOptions {
+                scale: a.units.scale(),
+                flip_normals: a.flip_normals,
+                axes: axes(&a, wingbeat_core::AxisMap::IDENTITY)?,
+                timing: Timing {
+                    dt: dt.expect("checked above for OBJ and PC2"),
+                    periodic,
+                },
+            };
+            if kind == MeshKind::PointCache {
+                let Some(base) = &a.base else {
+                    bail!(
+                        "{}: a point cache needs the OBJ that gives its polygons: --base wing.obj",
+                        a.mesh.display()
+                    );
+                };
+                wingbeat_formats::pc2::read(&a.mesh, base, &load)?
+            } else {
+                read_obj_sequence(&a.mesh, &load)?
             }
-            (_, _, Some(m)) => wingbeat_core::AxisMap::parse(m).map_err(flag_error)?,
-            _ => wingbeat_core::AxisMap::IDENTITY,
-        },
-        timing: Timing {
-            dt,
-            periodic: !a.clip,
-        },
-    };
-    let mesh = if a
-        .mesh
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("pc2"))
-    {
-        let Some(base) = &a.base else {
-            bail!(
-                "{}: a point cache needs the OBJ that gives its polygons: --base wing.obj",
-                a.mesh.display()
-            );
-        };
-        wingbeat_formats::pc2::read(&a.mesh, base, &load)?
-    } else {
-        read_obj_sequence(&a.mesh, &load)?
+        }
     };
     let options = SolveOptions {
         model: model.clone(),

@@ -244,14 +244,16 @@ pub enum PerFaceArg {
 impl OutputArgs {
     /// Whether per-face fields are wanted.
     pub fn wants_per_face(&self) -> bool {
-        self.per_face.is_some()
+        self.per_face.is_some() || (self.export_glb && self.color_by != ColorBy::None)
     }
 
     /// The per-face file format.
     pub fn per_face_format(&self) -> wingbeat_formats::results::PerFaceFormat {
         match self.per_face {
             Some(PerFaceArg::Npz) => wingbeat_formats::results::PerFaceFormat::Npz,
-            _ => wingbeat_formats::results::PerFaceFormat::Csv,
+            Some(PerFaceArg::Csv) => wingbeat_formats::results::PerFaceFormat::Csv,
+            // Kept only to colour an exported GLB.
+            None => wingbeat_formats::results::PerFaceFormat::Nothing,
         }
     }
 }
@@ -333,18 +335,44 @@ pub struct OutputArgs {
     /// Skip the plots and report.html.
     #[arg(long)]
     pub no_plots: bool,
+    /// Also write the analysed animation as wing.glb (morph-target frames),
+    /// each face coloured by its wingbeat mean of --color-by.
+    #[arg(long)]
+    pub export_glb: bool,
+    /// What colours the faces of wing.glb.
+    #[arg(long, value_enum, default_value_t = ColorBy::Force, requires = "export_glb")]
+    pub color_by: ColorBy,
+}
+
+/// The per-face quantity that colours an exported GLB.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ColorBy {
+    /// Wingbeat mean of the total force per area (N/m^2).
+    Force,
+    /// Wingbeat mean angle of attack (deg).
+    Alpha,
+    /// No colours.
+    None,
 }
 
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct AnalyzeArgs {
     /// A directory of OBJ frames, a pattern such as 'frames/wing_*.obj'
-    /// (quote it), in natural order, or a .pc2 point cache (with --base).
+    /// (quote it), in natural order; a .pc2 point cache (with --base); or
+    /// a glTF animation (.gltf or .glb).
     pub mesh: PathBuf,
+    /// glTF: the animation to evaluate, by name or index (default the first).
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub animation: Option<String>,
+    /// glTF: only the mesh (or node) of this name.
+    #[arg(long, value_name = "NAME")]
+    pub mesh_name: Option<String>,
     /// The OBJ that gives a .pc2 point cache its polygons.
     #[arg(long, value_name = "OBJ")]
     pub base: Option<PathBuf>,
-    /// Frames per second of the animation.
+    /// Frames per second of the animation (for glTF: the rate to sample
+    /// it at, by default the rate of its keys).
     #[arg(long, conflicts_with = "dt")]
     pub fps: Option<f64>,
     /// Frame interval (s).
@@ -363,7 +391,8 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     pub flip_normals: bool,
     /// The mesh's up axis (x, y, z, -x, -y, -z), with --forward: `--up y
-    /// --forward z` for glTF, `--up z --forward x` for many capture systems.
+    /// --forward z` for glTF (its default), `--up z --forward x` for many
+    /// capture systems.
     #[arg(
         long,
         requires = "forward",

@@ -283,14 +283,7 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
             dimensionless: Default::default(),
             assumptions: assumptions.clone(),
         };
-        let (summary, _) = write_summary(
-            &dir,
-            &analysis,
-            &model,
-            info,
-            &mesh.topology,
-            out.per_face_format(),
-        )?;
+        let (summary, _) = write_summary(&dir, &analysis, &model, info, &mesh, out)?;
         if !out.no_plots {
             let plots = wingbeat_report::analysis_plots(
                 &analysis,
@@ -374,14 +367,7 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
                 dimensionless: Default::default(),
                 assumptions: fassume,
             };
-            let (fsummary, _) = write_summary(
-                &fdir,
-                &fa,
-                &model,
-                finfo,
-                &fine.topology,
-                out.per_face_format(),
-            )?;
+            let (fsummary, _) = write_summary(&fdir, &fa, &model, finfo, &fine, out)?;
             if !out.no_plots {
                 let plots = wingbeat_report::analysis_plots(
                     &fa,

@@ -154,14 +154,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             .with_context(|| format!("case {}", case.title()))?;
         let dir = out.out.join(case.key());
         let info = case_info(&s, &source, builtin, dims, case.title());
-        let (summary, _) = write_summary(
-            &dir,
-            &r.analysis,
-            &model,
-            info,
-            &r.mesh.topology,
-            out.per_face_format(),
-        )?;
+        let (summary, _) = write_summary(&dir, &r.analysis, &model, info, &r.mesh, out)?;
         if !out.no_plots {
             let plots = plots_of(&r, weight, s.flight_velocity())?;
             write_report(

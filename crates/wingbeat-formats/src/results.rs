@@ -296,6 +296,8 @@ pub enum PerFaceFormat {
     Csv,
     /// `per_face.npz`, NumPy arrays (see [`crate::npz`]).
     Npz,
+    /// No per-face file, even when the analysis kept the fields.
+    Nothing,
 }
 
 /// Writes `summary.json`, `forces.csv` and (if kept) `per_face.csv` into `dir`.
@@ -333,6 +335,7 @@ pub fn write_results_as(
             let p = dir.join("per_face.npz");
             crate::npz::write_per_face_npz(a, &p)?.then_some(p)
         }
+        PerFaceFormat::Nothing => None,
     };
     written.extend(wrote);
     Ok(written)
