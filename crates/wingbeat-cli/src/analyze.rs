@@ -190,7 +190,7 @@ pub fn report(
     progress: &crate::progress::Progress,
 ) -> Result<Summary> {
     let weight = info.weight;
-    let (summary, mut written) = write_summary(&out.out, analysis, model, info, &mesh, out)?;
+    let (summary, mut written) = write_summary(&out.out, analysis, model, info, mesh, out)?;
     if !out.no_plots {
         let plots = wingbeat_report::analysis_plots(
             analysis,
@@ -267,7 +267,7 @@ fn face_colouring(
             let (mut sum, mut n) = (0.0, 0usize);
             for k in 0..pf.frames {
                 let i = pf.index(k, f);
-                if !pf.counted[i] || !(pf.area[i] > 0.0) {
+                if !pf.counted[i] || pf.area[i].is_nan() || pf.area[i] <= 0.0 {
                     continue;
                 }
                 sum += match by {

@@ -40,7 +40,9 @@ pub enum Command {
 
 #[derive(Debug, Args)]
 pub struct ServeArgs {
-    /// A scenario (.toml), or a directory/pattern of OBJ frames; none for the built-in blackbird.
+    /// A scenario (.toml: a bird or an angle-driven wing), a glTF
+    /// animation (.glb, .gltf), or a directory/pattern of OBJ frames; none
+    /// for the built-in blackbird.
     pub source: Option<PathBuf>,
     /// Port (0 picks a free one).
     #[arg(long, default_value_t = 8000)]
@@ -48,10 +50,11 @@ pub struct ServeArgs {
     /// Address to listen on; 127.0.0.1 keeps the viewer on this machine.
     #[arg(long, default_value = "127.0.0.1")]
     pub host: String,
-    /// Frames per second of an OBJ sequence.
+    /// Frames per second of an OBJ sequence (for glTF, the rate to sample
+    /// it at; by default the rate of its keys).
     #[arg(long)]
     pub fps: Option<f64>,
-    /// Length units of an OBJ sequence.
+    /// Length units of an OBJ sequence or glTF file.
     #[arg(long, value_enum, default_value_t = UnitsArg::M)]
     pub units: UnitsArg,
     #[command(flatten)]

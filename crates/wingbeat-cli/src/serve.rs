@@ -5,8 +5,9 @@ use std::net::{IpAddr, SocketAddr};
 
 use anyhow::{bail, Context, Result};
 use wingbeat_core::Timing;
+use wingbeat_formats::scenario::AnyScenario;
 use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
-use wingbeat_viewer::{Source, Viewer};
+use wingbeat_viewer::{MeshSource, Source, Viewer};
 
 use crate::args::ServeArgs;
 
@@ -17,8 +18,43 @@ pub fn run(a: ServeArgs) -> Result<()> {
             Default::default(),
         ),
         Some(p) if p.extension().is_some_and(|e| e == "toml") => {
-            let (s, loaded) = wingbeat_formats::study::read_scenario(p)?;
-            Source::Bird(Box::new(s), loaded)
+            match wingbeat_formats::scenario::read_any(p)? {
+                AnyScenario::Bird(s, loaded) => Source::Bird(s, loaded),
+                AnyScenario::Wing(s, loaded) => {
+                    // An angle-driven wing is shown as its posed mesh.
+                    Source::Mesh(Box::new(MeshSource {
+                        mesh: s.wing(&loaded)?.to_mesh()?,
+                        velocity: s.flight_velocity(),
+                        weight: s.weight(),
+                        model: s.force_model(loaded.table.clone())?,
+                    }))
+                }
+            }
+        }
+        Some(p)
+            if p.extension().is_some_and(|e| {
+                e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf")
+            }) =>
+        {
+            let (mesh, _) = wingbeat_formats::gltf::read(
+                p,
+                &wingbeat_formats::gltf::GltfOptions {
+                    animation: None,
+                    mesh_name: None,
+                    fps: a.fps,
+                    periodic: true,
+                    scale: a.units.scale(),
+                    flip_normals: false,
+                    axes: wingbeat_formats::gltf::gltf_axes(),
+                },
+            )?;
+            let f = crate::analyze::flight(&a.flight, None)?;
+            Source::Mesh(Box::new(MeshSource {
+                mesh,
+                velocity: f.velocity,
+                weight: f.weight,
+                model: wingbeat_core::ForceModel::default(),
+            }))
         }
         Some(p) => {
             let Some(fps) = a.fps else {
@@ -40,7 +76,12 @@ pub fn run(a: ServeArgs) -> Result<()> {
                 },
             )?;
             let f = crate::analyze::flight(&a.flight, None)?;
-            Source::Mesh(Box::new(mesh), f.velocity, f.weight)
+            Source::Mesh(Box::new(MeshSource {
+                mesh,
+                velocity: f.velocity,
+                weight: f.weight,
+                model: wingbeat_core::ForceModel::default(),
+            }))
         }
     };
     let ip: IpAddr = a

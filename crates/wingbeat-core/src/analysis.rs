@@ -307,6 +307,24 @@ impl Analysis {
         self.timing.duration(self.frames.len())
     }
 
+    /// Whether the wing beats up and down, so that "downstroke" means
+    /// something: the vertical excursion of its area centroid (the mean
+    /// vertical velocity integrated over the frames) is at least a quarter
+    /// of the wing's size (the square root of its largest counted area).
+    /// False for a wing beating in a horizontal stroke plane, whose centroid
+    /// moves up and down only a little as it pitches.
+    #[must_use]
+    pub fn beats_up_and_down(&self) -> bool {
+        let (mut y, mut lo, mut hi) = (0.0f64, 0.0f64, 0.0f64);
+        for w in self.frames.windows(2) {
+            y += 0.5 * (w[0].vertical_velocity + w[1].vertical_velocity) * (w[1].time - w[0].time);
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+        let size = self.frames.iter().map(|f| f.area).fold(0.0, f64::max).sqrt();
+        hi - lo >= 0.25 * size
+    }
+
     /// Total impulse (N s, one wing).
     #[must_use]
     pub fn total_impulse(&self) -> DVec3 {

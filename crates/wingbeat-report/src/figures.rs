@@ -7,23 +7,12 @@ use wingbeat_formats::study::StudyRecord;
 
 use crate::figure::{Figure, Kind, Series, Stroke};
 
-/// Contiguous downstroke runs as `(first, last)` times (ms). None when the
-/// wing hardly moves up and down: when the vertical excursion of its area
-/// centroid (the mean vertical velocity integrated over the frames) is under
-/// a quarter of the wing's size (the square root of its largest area), as
-/// in a horizontal stroke plane, where a "downstroke" would only be the
-/// small vertical motion that pitching gives the centroid.
+/// Contiguous downstroke runs as `(first, last)` times (ms); none when the
+/// wing does not beat up and down ([`Analysis::beats_up_and_down`]).
 #[must_use]
 pub fn downstroke_bands(a: &Analysis) -> Vec<(f64, f64)> {
     let mut bands = Vec::new();
-    let (mut y, mut lo, mut hi) = (0.0f64, 0.0f64, 0.0f64);
-    for w in a.frames.windows(2) {
-        y += 0.5 * (w[0].vertical_velocity + w[1].vertical_velocity) * (w[1].time - w[0].time);
-        lo = lo.min(y);
-        hi = hi.max(y);
-    }
-    let size = a.frames.iter().map(|f| f.area).fold(0.0, f64::max).sqrt();
-    if hi - lo < 0.25 * size || size.is_nan() {
+    if !a.beats_up_and_down() {
         return bands;
     }
     let mut start: Option<f64> = None;

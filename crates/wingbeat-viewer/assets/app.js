@@ -44,6 +44,23 @@ scene.add(arrow);
 const faceLines = new THREE.LineSegments(new THREE.BufferGeometry(), new THREE.LineBasicMaterial({ color: 0x222222 }));
 scene.add(faceLines);
 
+// The scene's scale against the blackbird (a reach of 0.18 m), and the
+// force that maps to the bird's arrow length, so a 5 cm insect wing and
+// its millinewtons are framed as the bird and its newtons are.
+const sceneScale = { scale: 1, forceScale: 1 };
+function frameView(size) {
+  const k = size > 0 ? size / 0.18 : 1;
+  sceneScale.scale = k;
+  sceneScale.forceScale = k * k * k; // forces grow as length^2 x speed^2 ~ length^3 at equal frequency
+  camera.position.set(-0.25 * k, 0.28 * k, 0.42 * k);
+  camera.near = 0.005 * k;
+  camera.far = 10 * k;
+  camera.updateProjectionMatrix();
+  grid.scale.setScalar(k);
+  grid.position.y = -0.2 * k;
+  body.scale.set(0.06 * k, 0.022 * k, 0.016 * k);
+}
+
 let triOf = [];      // for every triangle corner: the mesh vertex
 let faceOfTri = [];  // for every triangle: its face
 
@@ -130,7 +147,9 @@ function showFrame() {
   arrow.visible = $('arrow').checked && F.length() > 0;
   if (F.length() > 0) {
     arrow.setDirection(F.clone().normalize());
-    arrow.setLength(Math.max(0.02, 0.25 * F.length()), 0.02, 0.012);
+    // Scaled with the scene: 0.25 m per newton for a bird-sized wing.
+    const k = sceneScale.scale;
+    arrow.setLength(Math.max(0.02 * k, 0.25 * k * F.length() / sceneScale.forceScale), 0.02 * k, 0.012 * k);
   }
   // Per-face forces, decimated to at most 300 arrows.
   if ($('facearrows').checked) {
@@ -141,7 +160,8 @@ function showFrame() {
       const ctr = [0, 0, 0];
       f.forEach((vi) => { for (let k = 0; k < 3; k++) ctr[k] += data.positions[(frame * v + vi) * 3 + k] / f.length; });
       const ff = data.face_force_n.slice((frame * data.faces + fi) * 3, (frame * data.faces + fi) * 3 + 3);
-      seg.push(...ctr, ctr[0] + 2 * ff[0], ctr[1] + 2 * ff[1], ctr[2] + 2 * ff[2]);
+      const q = 2 * sceneScale.scale / sceneScale.forceScale;
+      seg.push(...ctr, ctr[0] + q * ff[0], ctr[1] + q * ff[1], ctr[2] + q * ff[2]);
     });
     faceLines.geometry.setAttribute('position', new THREE.Float32BufferAttribute(seg, 3));
     faceLines.visible = true;
@@ -178,7 +198,8 @@ function drawPlot() {
   ctx.strokeStyle = '#999'; ctx.lineWidth = 1;
   ctx.beginPath(); ctx.moveTo(L, Y(0)); ctx.lineTo(W - R, Y(0)); ctx.stroke();
   ctx.fillStyle = '#333'; ctx.font = '12px sans-serif';
-  for (let i = 0; i <= 4; i++) { const y = lo + (hi - lo) * i / 4; ctx.fillText(y.toFixed(2), 8, Y(y) + 4); }
+  const tick = (y) => (Math.abs(hi - lo) >= 0.5 ? y.toFixed(2) : y.toPrecision(2));
+  for (let i = 0; i <= 4; i++) { const y = lo + (hi - lo) * i / 4; ctx.fillText(tick(y), 8, Y(y) + 4); }
   ctx.fillText('vertical force, one wing (N)', L, 12);
   ctx.fillText('time (ms)', (W - R) / 2, H - 6);
   TERMS.forEach(([k, name, color], i) => {
@@ -284,8 +305,18 @@ async function start() {
   model = await (await fetch('/api/model')).json();
   buildGeometry();
   $('mode-note').textContent = model.mode === 'bird' ? 'Bird scenario: all controls recompute on the server.' : 'Mesh: twist, bend and occlusion apply to a bird scenario only.';
-  if (model.mode !== 'bird') ['twist', 'bend', 'occlusion'].forEach((id) => { $(id).disabled = true; });
+  if (model.mode !== 'bird') {
+    ['twist', 'bend', 'occlusion'].forEach((id) => { $(id).disabled = true; });
+    // Not a bird: no bird body unless asked for.
+    $('body').checked = false;
+  }
+  if (!model.thesis_coefficients) ['a', 'b'].forEach((id) => { $(id).disabled = true; });
+  frameView(model.size_m);
   $('speed').value = model.params.speed_m_s.default;
+  $('a').value = model.params.thesis_a.default;
+  $('b').value = model.params.thesis_b.default;
+  $('preset').value = model.params.preset.default;
+  $('element').value = model.params.element.default;
   $('scrub').max = String(model.frames - 1);
   bindSlider('twist', (x) => `${x}°`);
   bindSlider('bend', (x) => `${x}°`);

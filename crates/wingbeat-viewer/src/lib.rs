@@ -31,7 +31,8 @@ use serde_json::{json, Value};
 use wingbeat_bird::study::{self, Loaded};
 use wingbeat_bird::Scenario;
 use wingbeat_core::{
-    analyze, Analysis, AnimatedMesh, CoefficientModel, ElementRule, FaceMask, Preset, SolveOptions,
+    analyze, Analysis, AnimatedMesh, CoefficientModel, ElementRule, FaceMask, ForceModel, Preset,
+    SolveOptions,
     Term, Weight,
 };
 
@@ -48,8 +49,20 @@ pub const BODY_LIMIT: usize = 16 * 1024;
 pub enum Source {
     /// A bird scenario (the built-in blackbird, or a file), with what it refers to.
     Bird(Box<Scenario>, Loaded),
-    /// An animated mesh, with its flight velocity (m/s) and, if known, the bird's weight.
-    Mesh(Box<AnimatedMesh>, DVec3, Option<Weight>),
+    /// An animated mesh with its flight condition and force model.
+    Mesh(Box<MeshSource>),
+}
+
+/// An animated mesh to view, with what its forces are computed from.
+pub struct MeshSource {
+    /// The animation (m).
+    pub mesh: AnimatedMesh,
+    /// Flight velocity (m/s).
+    pub velocity: DVec3,
+    /// The weight, if known.
+    pub weight: Option<Weight>,
+    /// The force model the page's controls start from.
+    pub model: ForceModel,
 }
 
 /// One recompute: the posed mesh (m), which faces counted, the analysis,
@@ -221,9 +234,9 @@ impl Viewer {
                     velocity: s.flight_velocity(),
                 })
             }
-            Source::Mesh(mesh, v, w) => {
+            Source::Mesh(m) => {
                 p.validate(false)?;
-                let mut model = wingbeat_core::ForceModel::default();
+                let mut model = m.model.clone();
                 if let CoefficientModel::Thesis {
                     lift_max,
                     drag_half_max,
@@ -232,15 +245,19 @@ impl Viewer {
                     *lift_max = p.thesis_a.unwrap_or(*lift_max);
                     *drag_half_max = p.thesis_b.unwrap_or(*drag_half_max);
                 }
-                if p.preset.as_deref() == Some("thin-plate") {
-                    model.preset = Preset::ThinPlate;
+                match p.preset.as_deref() {
+                    Some("thin-plate") => model.preset = Preset::ThinPlate,
+                    Some("thesis") => model.preset = Preset::Thesis,
+                    _ => {}
                 }
-                if p.element.as_deref() == Some("strip") {
-                    model.element = ElementRule::Strip;
+                match p.element.as_deref() {
+                    Some("strip") => model.element = ElementRule::Strip,
+                    Some("square") => model.element = ElementRule::Square,
+                    _ => {}
                 }
-                let velocity = p.speed_m_s.map_or(*v, |s| DVec3::new(s, 0.0, 0.0));
+                let velocity = p.speed_m_s.map_or(m.velocity, |s| DVec3::new(s, 0.0, 0.0));
                 let a = analyze(
-                    mesh,
+                    &m.mesh,
                     &SolveOptions {
                         model,
                         flight_velocity: velocity,
@@ -249,10 +266,10 @@ impl Viewer {
                 )
                 .map_err(|e| bad(e.to_string()))?;
                 Ok(Computed {
-                    mesh: (**mesh).clone(),
+                    mesh: m.mesh.clone(),
                     mask: None,
                     analysis: a,
-                    weight: *w,
+                    weight: m.weight,
                     velocity,
                 })
             }
@@ -261,15 +278,31 @@ impl Viewer {
 
     /// `/api/model`.
     pub fn model(&self) -> Result<Value, ApiError> {
-        let (mesh, mode) = match &self.source {
+        let (mesh, mode, model, speed) = match &self.source {
             Source::Bird(s, loaded) => (
                 s.wing(&loaded.scans)
                     .map_err(|e| bad(e.to_string()))?
                     .to_mesh()
                     .map_err(|e| bad(e.to_string()))?,
                 "bird",
+                s.force_model(loaded.table.clone())
+                    .map_err(|e| bad(e.to_string()))?,
+                s.flight_velocity().length(),
             ),
-            Source::Mesh(m, ..) => ((**m).clone(), "mesh"),
+            Source::Mesh(m) => (m.mesh.clone(), "mesh", m.model.clone(), m.velocity.length()),
+        };
+        // The animation's reach from the origin (m), to frame the view.
+        let size = mesh
+            .flat_positions()
+            .iter()
+            .map(|p| p.length())
+            .fold(0.0, f64::max);
+        let (thesis, a0, b0) = match model.coefficients {
+            CoefficientModel::Thesis {
+                lift_max,
+                drag_half_max,
+            } => (true, lift_max, drag_half_max),
+            _ => (false, 1.64, 1.5),
         };
         let t = &mesh.topology;
         Ok(json!({
@@ -279,12 +312,16 @@ impl Viewer {
             "vertices": t.vertex_count(),
             "faces": t.faces().map(<[u32]>::to_vec).collect::<Vec<_>>(),
             "groups": t.groups().iter().map(|g| json!({"name": g.name, "faces": g.faces})).collect::<Vec<_>>(),
+            "size_m": size,
+            "thesis_coefficients": thesis,
             "params": {
                 "twist_deg": {"min": -90, "max": 90, "default": 0},
                 "bend_deg": {"min": -90, "max": 90, "default": 0},
-                "thesis_a": {"min": 0, "max": 5, "default": 1.64},
-                "thesis_b": {"min": 0, "max": 5, "default": 1.5},
-                "speed_m_s": {"min": 0, "max": 50, "default": match &self.source { Source::Bird(s, _) => s.flight_velocity().length(), Source::Mesh(_, v, _) => v.length() }},
+                "thesis_a": {"min": 0, "max": 5, "default": a0},
+                "thesis_b": {"min": 0, "max": 5, "default": b0},
+                "speed_m_s": {"min": 0, "max": 50, "default": speed},
+                "preset": {"default": match model.preset { Preset::Thesis => "thesis", Preset::ThinPlate => "thin-plate" }},
+                "element": {"default": match model.element { ElementRule::Square => "square", ElementRule::Strip => "strip" }},
             },
         }))
     }
@@ -356,6 +393,7 @@ pub fn answer(
             .collect::<Vec<_>>()
     };
     let shares = a.vertical_shares();
+    let strokes = a.beats_up_and_down();
     json!({
         "frames": n,
         "faces": f,
@@ -370,7 +408,7 @@ pub fn answer(
         "total_force_n": a.frames.iter().flat_map(|fr| fr.forces.total().to_array().map(round)).collect::<Vec<_>>(),
         "series": {
             "time_ms": a.frames.iter().map(|fr| fr.time * 1e3).collect::<Vec<_>>(),
-            "downstroke": a.frames.iter().map(|fr| fr.downstroke).collect::<Vec<_>>(),
+"downstroke": a.frames.iter().map(|fr| fr.downstroke && strokes).collect::<Vec<_>>(),
             "lift_y": series(Term::Lift),
             "drag_y": series(Term::Drag),
             "added_mass_y": series(Term::AddedMass),

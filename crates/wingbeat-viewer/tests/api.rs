@@ -9,7 +9,7 @@ use serde_json::Value;
 use tower::ServiceExt;
 use wingbeat_bird::study::{self, Loaded};
 use wingbeat_bird::Scenario;
-use wingbeat_viewer::{apply, router, Params, Source, Viewer};
+use wingbeat_viewer::{apply, router, MeshSource, Params, Source, Viewer};
 
 fn bird() -> axum::Router {
     router(Viewer::new(Source::Bird(
@@ -196,14 +196,55 @@ async fn a_mesh_source_refuses_bird_only_controls() {
         .unwrap()
         .to_mesh()
         .unwrap();
-    let app = router(Viewer::new(Source::Mesh(
-        Box::new(mesh),
-        glam::DVec3::new(4.36, 0.0, 0.0),
-        None,
-    )));
+    let app = router(Viewer::new(Source::Mesh(Box::new(MeshSource {
+        mesh,
+        velocity: glam::DVec3::new(4.36, 0.0, 0.0),
+        weight: None,
+        model: wingbeat_core::ForceModel::default(),
+    }))));
     let (s, v) = call(app.clone(), "POST", "/api/compute", r#"{"thesis_a": 2.0}"#).await;
     assert_eq!(s, StatusCode::OK, "{v}");
     let (s, v) = call(app, "POST", "/api/compute", r#"{"twist_deg": 2.0}"#).await;
     assert_eq!(s, StatusCode::BAD_REQUEST);
     assert!(v["error"].as_str().unwrap().contains("bird scenario"));
+}
+
+#[tokio::test]
+async fn a_mesh_source_starts_from_its_own_force_model() {
+    let s = wingbeat_bird::angle_wing::WingScenario::hover();
+    let loaded = Default::default();
+    let wing = s.wing(&loaded).unwrap();
+    let model = s.force_model(None).unwrap();
+    let expected = wing
+        .analyze(&wingbeat_core::SolveOptions {
+            model: model.clone(),
+            flight_velocity: s.flight_velocity(),
+            per_face: false,
+        })
+        .unwrap()
+        .total_impulse();
+    let app = router(Viewer::new(Source::Mesh(Box::new(MeshSource {
+        mesh: wing.to_mesh().unwrap(),
+        velocity: s.flight_velocity(),
+        weight: s.weight(),
+        model,
+    }))));
+    let (st, m) = call(app.clone(), "GET", "/api/model", "").await;
+    assert_eq!(st, StatusCode::OK);
+    assert_eq!(m["params"]["preset"]["default"], "thin-plate");
+    assert_eq!(m["params"]["element"]["default"], "strip");
+    assert_eq!(m["thesis_coefficients"], false);
+    let size = m["size_m"].as_f64().unwrap();
+    assert!((0.05..0.06).contains(&size), "a 5 cm wing on a 4 mm hinge: {size}");
+    let (st, v) = call(app, "POST", "/api/compute", "{}").await;
+    assert_eq!(st, StatusCode::OK, "{v}");
+    let got: Vec<f64> = v["summary"]["impulse_one_wing_n_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(got, expected.to_array().to_vec(), "what `wingbeat run` computes");
+    // The hovering wing has no downstroke to shade.
+    assert!(v["series"]["downstroke"].as_array().unwrap().iter().all(|d| d == false));
 }
