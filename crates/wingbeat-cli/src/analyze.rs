@@ -241,6 +241,12 @@ pub fn write_summary(
         &mesh.topology,
         out.per_face_format(),
     )?;
+    if out.export_mesh {
+        let files =
+            wingbeat_formats::sequence::write_obj_sequence(mesh, &dir.join("mesh"), "wing")?;
+        written.push(dir.join("mesh"));
+        debug_assert_eq!(files.len(), mesh.frame_count());
+    }
     if out.export_glb {
         let p = dir.join("wing.glb");
         let colouring = face_colouring(analysis, out.color_by);
@@ -330,7 +336,10 @@ fn mesh_kind(p: &Path) -> MeshKind {
 }
 
 /// The axis map the flags give, or `default` when they give none.
-fn axes(a: &AnalyzeArgs, default: wingbeat_core::AxisMap) -> Result<wingbeat_core::AxisMap> {
+pub fn axes(
+    a: &crate::args::AxesArgs,
+    default: wingbeat_core::AxisMap,
+) -> Result<wingbeat_core::AxisMap> {
     Ok(match (&a.up, &a.forward, &a.axes) {
         (Some(u), Some(f), _) => {
             wingbeat_core::AxisMap::from_up_forward(u, f).map_err(flag_error)?
@@ -371,7 +380,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
                 periodic,
                 scale: a.units.scale(),
                 flip_normals: a.flip_normals,
-                axes: axes(&a, wingbeat_formats::gltf::gltf_axes())?,
+                axes: axes(&a.axes, wingbeat_formats::gltf::gltf_axes())?,
             };
             let (mesh, info) = wingbeat_formats::gltf::read(&a.mesh, &options)?;
             flight.assumptions.push(format!(
@@ -392,7 +401,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
             let load = LoadOptions {
                 scale: a.units.scale(),
                 flip_normals: a.flip_normals,
-                axes: axes(&a, wingbeat_core::AxisMap::IDENTITY)?,
+                axes: axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
                 timing: Timing {
                     dt: dt.expect("checked above for OBJ and PC2"),
                     periodic,

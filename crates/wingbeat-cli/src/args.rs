@@ -58,6 +58,8 @@ pub struct ServeArgs {
     #[arg(long, value_enum, default_value_t = UnitsArg::M)]
     pub units: UnitsArg,
     #[command(flatten)]
+    pub axes: AxesArgs,
+    #[command(flatten)]
     pub flight: FlightArgs,
 }
 
@@ -180,9 +182,6 @@ pub struct RunArgs {
     /// Run the built-in hovering wing driven by angles instead of the blackbird.
     #[arg(long, conflicts_with = "scenario")]
     pub hover: bool,
-    /// Write the posed animation of every case as OBJ frames (`mesh/` in each case's folder).
-    #[arg(long)]
-    pub export_mesh: bool,
     #[command(flatten)]
     pub output: OutputArgs,
 }
@@ -338,6 +337,9 @@ pub struct OutputArgs {
     /// Skip the plots and report.html.
     #[arg(long)]
     pub no_plots: bool,
+    /// Also write the analysed (posed) animation as OBJ frames in mesh/.
+    #[arg(long)]
+    pub export_mesh: bool,
     /// Also write the analysed animation as wing.glb (morph-target frames),
     /// each face coloured by its wingbeat mean of --color-by.
     #[arg(long)]
@@ -345,6 +347,27 @@ pub struct OutputArgs {
     /// What colours the faces of wing.glb.
     #[arg(long, value_enum, default_value_t = ColorBy::Force, requires = "export_glb")]
     pub color_by: ColorBy,
+}
+
+/// Which file axes are wingbeat's x forward, y up, z side.
+#[derive(Debug, Args)]
+pub struct AxesArgs {
+    /// The mesh's up axis (x, y, z, -x, -y, -z), with --forward: `--up y
+    /// --forward z` for glTF (its default), `--up z --forward x` for many
+    /// capture systems.
+    #[arg(
+        long,
+        requires = "forward",
+        conflicts_with = "axes",
+        allow_hyphen_values = true
+    )]
+    pub up: Option<String>,
+    /// The mesh's forward axis (with --up).
+    #[arg(long, requires = "up", allow_hyphen_values = true)]
+    pub forward: Option<String>,
+    /// Explicit map: the file axes that become x (forward), y (up), z (side), e.g. `z,y,-x`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub axes: Option<String>,
 }
 
 /// The per-face quantity that colours an exported GLB.
@@ -393,22 +416,8 @@ pub struct AnalyzeArgs {
     /// Reverse every polygon's winding (normals must point dorsally).
     #[arg(long)]
     pub flip_normals: bool,
-    /// The mesh's up axis (x, y, z, -x, -y, -z), with --forward: `--up y
-    /// --forward z` for glTF (its default), `--up z --forward x` for many
-    /// capture systems.
-    #[arg(
-        long,
-        requires = "forward",
-        conflicts_with = "axes",
-        allow_hyphen_values = true
-    )]
-    pub up: Option<String>,
-    /// The mesh's forward axis (with --up).
-    #[arg(long, requires = "up", allow_hyphen_values = true)]
-    pub forward: Option<String>,
-    /// Explicit map: the file axes that become x (forward), y (up), z (side), e.g. `z,y,-x`.
-    #[arg(long, allow_hyphen_values = true)]
-    pub axes: Option<String>,
+    #[command(flatten)]
+    pub axes: AxesArgs,
     #[command(flatten)]
     pub model: ModelArgs,
     #[command(flatten)]

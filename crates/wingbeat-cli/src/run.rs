@@ -1,7 +1,5 @@
 //! `wingbeat run`: a scenario, and the thesis's study when it is on.
 
-use std::path::Path;
-
 use anyhow::{Context, Result};
 use wingbeat_bird::angle_wing::{WingLoaded, WingScenario};
 use wingbeat_bird::markers::markers;
@@ -91,11 +89,6 @@ fn plots_of(
     .map_err(|e| anyhow::anyhow!("drawing the plots: {e}"))
 }
 
-fn export(r: &CaseResult, dir: &Path) -> Result<()> {
-    wingbeat_formats::sequence::write_obj_sequence(&r.mesh, &dir.join("mesh"), "wing")?;
-    Ok(())
-}
-
 pub fn run(a: RunArgs) -> Result<()> {
     if a.hover {
         let s = WingScenario::hover();
@@ -138,9 +131,6 @@ pub fn run(a: RunArgs) -> Result<()> {
             out,
             &progress,
         )?;
-        if a.export_mesh {
-            export(&r, &out.out)?;
-        }
         return Ok(());
     }
     let model = s.force_model(loaded.table.clone())?;
@@ -164,9 +154,6 @@ pub fn run(a: RunArgs) -> Result<()> {
                 None,
                 &plots,
             )?;
-        }
-        if a.export_mesh {
-            export(&r, &dir)?;
         }
         summaries.push(summary);
         results.push(r);

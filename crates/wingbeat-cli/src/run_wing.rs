@@ -1,7 +1,6 @@
 //! `wingbeat run` on a wing driven by stroke, deviation and pitch angles.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use anyhow::{Context, Result};
 use wingbeat_bird::angle_wing::{PlanformKind, WingLoaded, WingScenario};
@@ -118,9 +117,6 @@ pub fn run(
     std::fs::create_dir_all(&out.out).with_context(|| format!("creating {}", out.out.display()))?;
     let p = out.out.join("angles.csv");
     std::fs::write(&p, angles_csv(&wing)).with_context(|| format!("writing {}", p.display()))?;
-    if a.export_mesh {
-        export(&mesh, &out.out)?;
-    }
     let info = RunInfo {
         source: format!("{source}: {}", s.name),
         weight: s.weight(),
@@ -129,10 +125,5 @@ pub fn run(
     };
     progress.step("writing results");
     crate::analyze::report(&analysis, &model, info, &mesh, None, out, &progress)?;
-    Ok(())
-}
-
-fn export(mesh: &wingbeat_core::AnimatedMesh, dir: &Path) -> Result<()> {
-    wingbeat_formats::sequence::write_obj_sequence(mesh, &dir.join("mesh"), "wing")?;
     Ok(())
 }

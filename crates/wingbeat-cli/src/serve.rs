@@ -45,7 +45,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
                     periodic: true,
                     scale: a.units.scale(),
                     flip_normals: false,
-                    axes: wingbeat_formats::gltf::gltf_axes(),
+                    axes: crate::analyze::axes(&a.axes, wingbeat_formats::gltf::gltf_axes())?,
                 },
             )?;
             let f = crate::analyze::flight(&a.flight, None)?;
@@ -68,7 +68,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
                 &LoadOptions {
                     scale: a.units.scale(),
                     flip_normals: false,
-                    axes: wingbeat_core::AxisMap::IDENTITY,
+                    axes: crate::analyze::axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
                     timing: Timing {
                         dt: 1.0 / fps,
                         periodic: true,

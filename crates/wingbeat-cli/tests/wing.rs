@@ -66,7 +66,7 @@ fn the_printed_hover_scenario_runs_to_the_library_numbers() {
         .nth(1)
         .unwrap()
         .starts_with("0,0.000000000,0.000000,0.000000,45.000000"));
-    // --hover runs the same without a file.
+    // --hover runs the same without a file, and exports the posed wing.
     let out2 = tmp.path().join("out2");
     let o = wingbeat(&[
         "run",
@@ -75,6 +75,8 @@ fn the_printed_hover_scenario_runs_to_the_library_numbers() {
         out2.to_str().unwrap(),
         "--quiet",
         "--no-plots",
+        "--export-mesh",
+        "--export-glb",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(
@@ -83,6 +85,28 @@ fn the_printed_hover_scenario_runs_to_the_library_numbers() {
             .unwrap(),
         iy
     );
+    let lib = WingScenario::hover()
+        .wing(&WingLoaded::default())
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let back = wingbeat_formats::sequence::read_obj_sequence(
+        &out2.join("mesh"),
+        &wingbeat_formats::sequence::LoadOptions {
+            scale: 1.0,
+            flip_normals: false,
+            axes: wingbeat_core::AxisMap::IDENTITY,
+            timing: lib.timing,
+        },
+    )
+    .unwrap();
+    assert_eq!(back.frame_count(), lib.frame_count());
+    for k in [0, 37, 99] {
+        for (a, b) in back.positions(k).iter().zip(lib.positions(k)) {
+            assert!((*a - *b).length() < 1e-9, "frame {k}: {a} vs {b}");
+        }
+    }
+    assert!(out2.join("wing.glb").exists());
 }
 
 const SCENARIO: &str = r#"version = 1

@@ -321,7 +321,12 @@ impl Analysis {
             lo = lo.min(y);
             hi = hi.max(y);
         }
-        let size = self.frames.iter().map(|f| f.area).fold(0.0, f64::max).sqrt();
+        let size = self
+            .frames
+            .iter()
+            .map(|f| f.area)
+            .fold(0.0, f64::max)
+            .sqrt();
         hi - lo >= 0.25 * size
     }
 

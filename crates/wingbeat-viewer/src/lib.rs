@@ -32,8 +32,7 @@ use wingbeat_bird::study::{self, Loaded};
 use wingbeat_bird::Scenario;
 use wingbeat_core::{
     analyze, Analysis, AnimatedMesh, CoefficientModel, ElementRule, FaceMask, ForceModel, Preset,
-    SolveOptions,
-    Term, Weight,
+    SolveOptions, Term, Weight,
 };
 
 static INDEX: &str = include_str!("../assets/index.html");
@@ -408,7 +407,7 @@ pub fn answer(
         "total_force_n": a.frames.iter().flat_map(|fr| fr.forces.total().to_array().map(round)).collect::<Vec<_>>(),
         "series": {
             "time_ms": a.frames.iter().map(|fr| fr.time * 1e3).collect::<Vec<_>>(),
-"downstroke": a.frames.iter().map(|fr| fr.downstroke && strokes).collect::<Vec<_>>(),
+    "downstroke": a.frames.iter().map(|fr| fr.downstroke && strokes).collect::<Vec<_>>(),
             "lift_y": series(Term::Lift),
             "drag_y": series(Term::Drag),
             "added_mass_y": series(Term::AddedMass),

@@ -235,7 +235,10 @@ async fn a_mesh_source_starts_from_its_own_force_model() {
     assert_eq!(m["params"]["element"]["default"], "strip");
     assert_eq!(m["thesis_coefficients"], false);
     let size = m["size_m"].as_f64().unwrap();
-    assert!((0.05..0.06).contains(&size), "a 5 cm wing on a 4 mm hinge: {size}");
+    assert!(
+        (0.05..0.06).contains(&size),
+        "a 5 cm wing on a 4 mm hinge: {size}"
+    );
     let (st, v) = call(app, "POST", "/api/compute", "{}").await;
     assert_eq!(st, StatusCode::OK, "{v}");
     let got: Vec<f64> = v["summary"]["impulse_one_wing_n_s"]
@@ -244,7 +247,15 @@ async fn a_mesh_source_starts_from_its_own_force_model() {
         .iter()
         .map(|x| x.as_f64().unwrap())
         .collect();
-    assert_eq!(got, expected.to_array().to_vec(), "what `wingbeat run` computes");
+    assert_eq!(
+        got,
+        expected.to_array().to_vec(),
+        "what `wingbeat run` computes"
+    );
     // The hovering wing has no downstroke to shade.
-    assert!(v["series"]["downstroke"].as_array().unwrap().iter().all(|d| d == false));
+    assert!(v["series"]["downstroke"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .all(|d| d == false));
 }
