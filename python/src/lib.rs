@@ -333,9 +333,13 @@ fn analyze<'py>(
     result_dict(py, &analysis, weight)
 }
 
-/// Reads an OBJ sequence: returns (positions (frames, vertices, 3) in m, faces, dt).
+/// Reads an animated mesh: an OBJ sequence (directory or pattern), a .pc2
+/// point cache with its `base` OBJ, or a glTF animation (.gltf/.glb, in
+/// glTF's axes mapped to wingbeat's, sampled at `fps` or at its keys' rate).
+/// Returns (positions (frames, vertices, 3) in m, faces, dt).
 #[pyfunction]
-#[pyo3(signature = (path, fps=None, dt=None, units="m", flip_normals=false, periodic=true))]
+#[pyo3(signature = (path, fps=None, dt=None, units="m", flip_normals=false, periodic=true, base=None, animation=None, mesh_name=None))]
+#[allow(clippy::too_many_arguments)]
 fn load_mesh<'py>(
     py: Python<'py>,
     path: &str,
@@ -344,28 +348,65 @@ fn load_mesh<'py>(
     units: &str,
     flip_normals: bool,
     periodic: bool,
+    base: Option<&str>,
+    animation: Option<&str>,
+    mesh_name: Option<&str>,
 ) -> PyResult<(Bound<'py, PyAny>, Vec<Vec<u32>>, f64)> {
-    let dt = match (fps, dt) {
-        (Some(f), None) if f > 0.0 && f.is_finite() => 1.0 / f,
-        (None, Some(d)) if d > 0.0 && d.is_finite() => d,
-        _ => return Err(value_error("give exactly one of fps > 0 or dt > 0")),
-    };
+    let p = std::path::Path::new(path);
+    let ext = p
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let gltf = matches!(ext.as_deref(), Some("gltf" | "glb"));
     let scale = match units {
         "m" => 1.0,
         "cm" => 0.01,
         "mm" => 0.001,
         other => return Err(value_error(format!("units: `{other}` is not m, cm or mm"))),
     };
-    let mesh = wingbeat_formats::sequence::read_obj_sequence(
-        std::path::Path::new(path),
-        &wingbeat_formats::sequence::LoadOptions {
+    if !gltf && (animation.is_some() || mesh_name.is_some()) {
+        return Err(value_error("animation and mesh_name choose within a glTF file"));
+    }
+    let mesh = if gltf {
+        if dt.is_some() {
+            return Err(value_error("a glTF animation is sampled at fps (default: its keys' rate), not dt"));
+        }
+        wingbeat_formats::gltf::read(
+            p,
+            &wingbeat_formats::gltf::GltfOptions {
+                animation: animation.map(wingbeat_formats::gltf::AnimationChoice::parse),
+                mesh_name: mesh_name.map(str::to_string),
+                fps,
+                periodic,
+                scale,
+                flip_normals,
+                axes: wingbeat_formats::gltf::gltf_axes(),
+            },
+        )
+        .map_err(format_error)?
+        .0
+    } else {
+        let dt = match (fps, dt) {
+            (Some(f), None) if f > 0.0 && f.is_finite() => 1.0 / f,
+            (None, Some(d)) if d > 0.0 && d.is_finite() => d,
+            _ => return Err(value_error("give exactly one of fps > 0 or dt > 0")),
+        };
+        let load = wingbeat_formats::sequence::LoadOptions {
             scale,
             flip_normals,
             axes: wingbeat_core::AxisMap::IDENTITY,
             timing: Timing { dt, periodic },
-        },
-    )
-    .map_err(format_error)?;
+        };
+        match (ext.as_deref(), base) {
+            (Some("pc2"), Some(b)) => {
+                wingbeat_formats::pc2::read(p, std::path::Path::new(b), &load).map_err(format_error)?
+            }
+            (Some("pc2"), None) => {
+                return Err(value_error("a .pc2 point cache needs base=\"wing.obj\" for its polygons"))
+            }
+            _ => wingbeat_formats::sequence::read_obj_sequence(p, &load).map_err(format_error)?,
+        }
+    };
+    let dt = mesh.timing.dt;
     let (n, v) = (mesh.frame_count(), mesh.topology.vertex_count());
     let flat: Vec<f64> = mesh
         .flat_positions()
@@ -626,6 +667,90 @@ impl Scenario {
     }
 }
 
+/// A wing driven by stroke, deviation and pitch angles (the scenario's
+/// `[wing]` and `[motion]` sections).
+#[pyclass(module = "wingbeat._wingbeat")]
+struct WingScenario {
+    inner: wingbeat_bird::angle_wing::WingScenario,
+    loaded: wingbeat_bird::angle_wing::WingLoaded,
+}
+
+#[pymethods]
+impl WingScenario {
+    /// The built-in hovering wing (an illustration, not a measured insect).
+    #[staticmethod]
+    fn hover() -> WingScenario {
+        WingScenario {
+            inner: wingbeat_bird::angle_wing::WingScenario::hover(),
+            loaded: Default::default(),
+        }
+    }
+
+    /// A scenario from TOML text (one that names no files).
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<WingScenario> {
+        Ok(WingScenario {
+            inner: wingbeat_bird::angle_wing::WingScenario::from_toml(text).map_err(value_error)?,
+            loaded: Default::default(),
+        })
+    }
+
+    /// A scenario file and the files it names (outline, angle series, table).
+    #[staticmethod]
+    fn load(path: &str) -> PyResult<WingScenario> {
+        let (inner, loaded) =
+            wingbeat_formats::scenario::read_wing_scenario(std::path::Path::new(path))
+                .map_err(format_error)?;
+        Ok(WingScenario { inner, loaded })
+    }
+
+    /// The scenario as TOML text.
+    fn to_toml(&self) -> String {
+        self.inner.to_toml()
+    }
+
+    /// Scenario name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// Runs the wingbeat; returns the result dict (lift ratio when the
+    /// scenario gives a mass).
+    #[pyo3(signature = (per_face=false))]
+    fn run<'py>(&self, py: Python<'py>, per_face: bool) -> PyResult<Bound<'py, PyDict>> {
+        let wing = self.inner.wing(&self.loaded).map_err(value_error)?;
+        let model = self
+            .inner
+            .force_model(self.loaded.table.clone())
+            .map_err(value_error)?;
+        let options = SolveOptions {
+            model,
+            flight_velocity: self.inner.flight_velocity(),
+            per_face,
+        };
+        let a = py.detach(|| wing.analyze(&options)).map_err(value_error)?;
+        result_dict(py, &a, self.inner.weight())
+    }
+
+    /// The posed wing: (positions (frames, vertices, 3) in m, faces, dt).
+    fn mesh<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Vec<Vec<u32>>, f64)> {
+        let mesh = self
+            .inner
+            .wing(&self.loaded)
+            .map_err(value_error)?
+            .to_mesh()
+            .map_err(value_error)?;
+        let (n, v) = (mesh.frame_count(), mesh.topology.vertex_count());
+        let flat: Vec<f64> = mesh.flat_positions().iter().flat_map(|p| p.to_array()).collect();
+        Ok((
+            Array3::from_shape_vec((n, v, 3), flat).expect("shape").into_pyarray(py).into_any(),
+            mesh.topology.faces().map(<[u32]>::to_vec).collect(),
+            mesh.timing.dt,
+        ))
+    }
+}
+
 #[pymodule]
 fn _wingbeat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
@@ -634,5 +759,6 @@ fn _wingbeat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(markers, m)?)?;
     m.add_function(wrap_pyfunction!(_reads_in_place, m)?)?;
     m.add_class::<Scenario>()?;
+    m.add_class::<WingScenario>()?;
     Ok(())
 }

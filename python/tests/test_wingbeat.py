@@ -207,3 +207,28 @@ def test_per_face_npz_from_the_cli_loads_in_numpy_and_equals_the_api(tmp_path):
     np.testing.assert_array_equal(z["force_lift_n"], r.per_face["face_lift_n"])
     np.testing.assert_array_equal(z["counted"], r.per_face["face_counted"])
     assert z["time_s"].shape == (42,) and z["area_m2"].dtype == np.float64
+
+
+def test_wing_scenario_and_gltf_equal_the_cli(tmp_path):
+    out = subprocess.run(
+        [cli(), "run", "--hover", "--json", "--no-plots", "--export-glb", "--out", str(tmp_path)],
+        check=True, capture_output=True, text=True,
+    )
+    s = json.loads(out.stdout)
+    hover = wingbeat.WingScenario.hover()
+    r = hover.run()
+    np.testing.assert_allclose(r.impulse_one_wing_n_s, s["impulse_one_wing_n_s"], rtol=1e-12, atol=1e-15)
+    assert abs(r.lift_ratio - s["lift_ratio"]) <= 1e-12 * abs(s["lift_ratio"])
+    assert wingbeat.WingScenario.from_toml(hover.to_toml()).run().lift_ratio == r.lift_ratio
+    pos, faces, dt = hover.mesh()
+    assert pos.shape == (100, len(set(i for f in faces for i in f)), 3)
+    # The exported GLB reads back to the same positions (single precision).
+    gpos, gfaces, gdt = wingbeat.load_mesh(str(tmp_path / "wing.glb"))
+    assert gpos.shape[0] == pos.shape[0] and abs(gdt - dt) < 1e-9
+    for k in (0, 40, 99):
+        d = np.linalg.norm(gpos[k][:, None, :] - pos[k][None, :, :], axis=2).min(axis=1)
+        assert d.max() < 1e-6
+    with pytest.raises(ValueError, match="not dt"):
+        wingbeat.load_mesh(str(tmp_path / "wing.glb"), dt=0.001)
+    with pytest.raises(ValueError, match="no animation named `glide`"):
+        wingbeat.load_mesh(str(tmp_path / "wing.glb"), animation="glide")

@@ -452,3 +452,41 @@ fn corrupted_files_never_panic() {
         let _ = parse(&good[..n], file(), &o);
     }
 }
+
+#[test]
+fn a_gltf_reads_its_buffer_from_a_file_or_a_data_uri() {
+    use base64::Engine as _;
+    let glb = morph_triangle("LINEAR");
+    let jlen = u32::from_le_bytes(glb[12..16].try_into().unwrap()) as usize;
+    let mut doc: Value = serde_json::from_slice(&glb[20..20 + jlen]).unwrap();
+    let bin = glb[20 + jlen + 8..].to_vec();
+    let (want, _) = parse(&glb, file(), &opts(Some(4.0), false)).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    // A .gltf beside its .bin.
+    doc["buffers"][0]["uri"] = json!("sheet.bin");
+    std::fs::write(tmp.path().join("sheet.bin"), &bin).unwrap();
+    let path = tmp.path().join("sheet.gltf");
+    std::fs::write(&path, serde_json::to_vec(&doc).unwrap()).unwrap();
+    let (got, _) = wingbeat_formats::gltf::read(&path, &opts(Some(4.0), false)).unwrap();
+    assert_eq!(got.flat_positions(), want.flat_positions());
+    // The same buffer inline.
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bin);
+    doc["buffers"][0]["uri"] = json!(format!("data:application/octet-stream;base64,{b64}"));
+    let (got, _) = parse(
+        &serde_json::to_vec(&doc).unwrap(),
+        &path,
+        &opts(Some(4.0), false),
+    )
+    .unwrap();
+    assert_eq!(got.flat_positions(), want.flat_positions());
+    // A missing .bin names it.
+    doc["buffers"][0]["uri"] = json!("gone.bin");
+    let e = parse(
+        &serde_json::to_vec(&doc).unwrap(),
+        &path,
+        &opts(Some(4.0), false),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("gone.bin"), "{e}");
+}

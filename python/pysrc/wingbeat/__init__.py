@@ -19,7 +19,7 @@ import numpy as np
 from . import _wingbeat
 from ._wingbeat import load_markers, load_mesh
 
-__all__ = ["analyze", "load_mesh", "load_markers", "markers", "Scenario", "Result"]
+__all__ = ["analyze", "load_mesh", "load_markers", "markers", "Scenario", "WingScenario", "Result"]
 
 _TERMS = ("lift", "drag", "added_mass", "rotational")
 
@@ -232,6 +232,46 @@ class Scenario:
     def study(self) -> List[Dict[str, Any]]:
         """The thesis's four cases, each with the thesis's lift ratio beside ours."""
         return self._native.study()
+
+
+class WingScenario:
+    """A wing driven by stroke, deviation and pitch angles: a planform
+    (rectangle, semi-ellipse or outline) moved about a hinge, the flight, the
+    air and the model (``wingbeat scenario --hover`` prints one).
+    ``WingScenario.hover()`` is a built-in illustration, not a measured insect."""
+
+    def __init__(self, native: "_wingbeat.WingScenario") -> None:
+        self._native = native
+
+    @staticmethod
+    def hover() -> "WingScenario":
+        """The built-in hovering wing."""
+        return WingScenario(_wingbeat.WingScenario.hover())
+
+    @staticmethod
+    def from_toml(text: str) -> "WingScenario":
+        """A scenario from TOML text that names no files."""
+        return WingScenario(_wingbeat.WingScenario.from_toml(text))
+
+    @staticmethod
+    def load(path: str) -> "WingScenario":
+        """A scenario file and the files it names (outline, angle series)."""
+        return WingScenario(_wingbeat.WingScenario.load(str(path)))
+
+    @property
+    def name(self) -> str:
+        return self._native.name
+
+    def to_toml(self) -> str:
+        return self._native.to_toml()
+
+    def run(self, per_face: bool = False) -> Result:
+        """The wingbeat's forces (a lift ratio when the scenario gives a mass)."""
+        return Result._from(self._native.run(per_face))
+
+    def mesh(self) -> Tuple[np.ndarray, List[List[int]], float]:
+        """The posed wing: (positions (frames, vertices, 3) in m, faces, dt in s)."""
+        return self._native.mesh()
 
 
 _UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}

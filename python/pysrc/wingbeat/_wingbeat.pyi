@@ -29,8 +29,11 @@ def load_mesh(
     units: str = ...,
     flip_normals: bool = ...,
     periodic: bool = ...,
+    base: Optional[str] = ...,
+    animation: Optional[str] = ...,
+    mesh_name: Optional[str] = ...,
 ) -> Tuple[np.ndarray, List[List[int]], float]:
-    """Reads an OBJ sequence: (positions (frames, vertices, 3) in m, faces, dt in s)."""
+    """Reads an OBJ sequence, a .pc2 cache (with base), or a glTF animation: (positions (frames, vertices, 3) in m, faces, dt in s)."""
 
 def load_markers(path: str, names: Optional[Sequence[str]] = ..., fps: Optional[float] = ...) -> Tuple[List[str], float, np.ndarray]:
     """Reads markers (CSV, DLTdv, C3D): (names, dt in s, data (frames, markers, 3), NaN where untracked; file units and axes)."""
@@ -61,3 +64,18 @@ class Scenario:
         """One case (coarse_markers, fine_rigid, fine_bend, fine_twist) or the scenario as written."""
     def study(self) -> List[Dict[str, Any]]:
         """The thesis's four cases beside the thesis's lift ratios."""
+
+class WingScenario:
+    """A wing driven by stroke, deviation and pitch angles."""
+
+    @staticmethod
+    def hover() -> "WingScenario": ...
+    @staticmethod
+    def from_toml(text: str) -> "WingScenario": ...
+    @staticmethod
+    def load(path: str) -> "WingScenario": ...
+    def to_toml(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    def run(self, per_face: bool = ...) -> Dict[str, Any]: ...
+    def mesh(self) -> Tuple[np.ndarray, List[List[int]], float]: ...
