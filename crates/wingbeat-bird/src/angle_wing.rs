@@ -18,7 +18,9 @@ use wingbeat_core::stroke::{AngleDrivenWing, AngleSeries, StrokeKinematics};
 use wingbeat_core::{CoefficientTable, CoreError, ElementRule, ForceModel, Preset, Terms, Weight};
 
 use crate::error::BirdError;
-use crate::scenario::{AirSection, FlightSection, ModelSection, VERSION};
+use crate::scenario::{
+    check_flight_and_air, check_version, AirSection, FlightSection, ModelSection, VERSION,
+};
 
 /// A scenario whose wing is a planform moved by angles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -419,15 +421,7 @@ impl WingScenario {
 
     /// Checks the fields that need no file.
     pub fn validate(&self) -> Result<(), BirdError> {
-        if self.version != VERSION {
-            return Err(BirdError::field(
-                "version",
-                format!(
-                    "this wingbeat reads version {VERSION}, the file says {}",
-                    self.version
-                ),
-            ));
-        }
+        check_version(self.version)?;
         let w = &self.wing;
         match (w.planform, &w.outline) {
             (PlanformKind::Outline, None) => {
@@ -479,26 +473,7 @@ impl WingScenario {
                 ));
             }
         }
-        for (i, v) in self.flight.velocity_m_s.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(BirdError::field(
-                    "flight.velocity_m_s",
-                    format!("component {i} is not a finite number"),
-                ));
-            }
-        }
-        for (name, v) in [
-            ("flight.g_m_s2", self.flight.g_m_s2),
-            ("air.rho_kg_m3", self.air.rho_kg_m3),
-            ("air.mu_kg_m_s", self.air.mu_kg_m_s),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(BirdError::field(
-                    name,
-                    format!("must be a positive number, got {v}"),
-                ));
-            }
-        }
+        check_flight_and_air(&self.flight, &self.air)?;
         let mut loaded = WingLoaded::default();
         for (i, a) in Angle::ALL.into_iter().enumerate() {
             if let AngleSpec::Csv { .. } = self.motion.spec(a) {

@@ -235,6 +235,43 @@ pub struct StudySection {
     pub twist_deg: Keys,
 }
 
+/// The file's version must be this program's.
+pub(crate) fn check_version(version: u32) -> Result<(), BirdError> {
+    if version == VERSION {
+        Ok(())
+    } else {
+        Err(BirdError::field(
+            "version",
+            format!("this wingbeat reads version {VERSION}, the file says {version}"),
+        ))
+    }
+}
+
+/// `[flight]` and `[air]`: a finite velocity, positive g, density and viscosity.
+pub(crate) fn check_flight_and_air(f: &FlightSection, a: &AirSection) -> Result<(), BirdError> {
+    for (i, v) in f.velocity_m_s.iter().enumerate() {
+        if !v.is_finite() {
+            return Err(BirdError::field(
+                "flight.velocity_m_s",
+                format!("component {i} is not a finite number"),
+            ));
+        }
+    }
+    for (name, v) in [
+        ("flight.g_m_s2", f.g_m_s2),
+        ("air.rho_kg_m3", a.rho_kg_m3),
+        ("air.mu_kg_m_s", a.mu_kg_m_s),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(BirdError::field(
+                name,
+                format!("must be a positive number, got {v}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Rounds to 6 decimals, so the printed defaults carry no float noise.
 fn r6(x: f64) -> f64 {
     (x * 1e6).round() / 1e6
@@ -387,15 +424,7 @@ impl Scenario {
 
     /// Checks every value, naming the field that is wrong.
     pub fn validate(&self) -> Result<(), BirdError> {
-        if self.version != VERSION {
-            return Err(BirdError::field(
-                "version",
-                format!(
-                    "this wingbeat reads version {VERSION}, the file says {}",
-                    self.version
-                ),
-            ));
-        }
+        check_version(self.version)?;
         let pos = |name: &str, v: f64| -> Result<(), BirdError> {
             if v.is_finite() && v > 0.0 {
                 Ok(())
@@ -495,17 +524,7 @@ impl Scenario {
         self.wingbeat_curves(&w.bend_deg, &w.twist_deg)?;
         Curve::new("study.bend_deg", &deg_keys(&self.study.bend_deg))?;
         Curve::new("study.twist_deg", &deg_keys(&self.study.twist_deg))?;
-        for (i, v) in self.flight.velocity_m_s.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(BirdError::field(
-                    "flight.velocity_m_s",
-                    format!("component {i} is not a finite number"),
-                ));
-            }
-        }
-        pos("flight.g_m_s2", self.flight.g_m_s2)?;
-        pos("air.rho_kg_m3", self.air.rho_kg_m3)?;
-        pos("air.mu_kg_m_s", self.air.mu_kg_m_s)?;
+        check_flight_and_air(&self.flight, &self.air)?;
         pos("occlusion.distance_m", self.occlusion.distance_m)?;
         self.force_model(None).or_else(|e| match e {
             BirdError::Field { ref field, .. } if field == "model.coefficients" => {

@@ -11,6 +11,17 @@ use wingbeat_viewer::{MeshSource, Source, Viewer};
 
 use crate::args::ServeArgs;
 
+/// A mesh with the flight flags, computed with the default force model.
+fn mesh_source(mesh: wingbeat_core::AnimatedMesh, a: &ServeArgs) -> Result<Source> {
+    let f = crate::analyze::flight(&a.flight, None)?;
+    Ok(Source::Mesh(Box::new(MeshSource {
+        mesh,
+        velocity: f.velocity,
+        weight: f.weight,
+        model: wingbeat_core::ForceModel::default(),
+    })))
+}
+
 pub fn run(a: ServeArgs) -> Result<()> {
     let source = match &a.source {
         None => Source::Bird(
@@ -48,13 +59,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
                     axes: crate::analyze::axes(&a.axes, wingbeat_formats::gltf::gltf_axes())?,
                 },
             )?;
-            let f = crate::analyze::flight(&a.flight, None)?;
-            Source::Mesh(Box::new(MeshSource {
-                mesh,
-                velocity: f.velocity,
-                weight: f.weight,
-                model: wingbeat_core::ForceModel::default(),
-            }))
+            mesh_source(mesh, &a)?
         }
         Some(p) => {
             let Some(fps) = a.fps else {
@@ -75,13 +80,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
                     },
                 },
             )?;
-            let f = crate::analyze::flight(&a.flight, None)?;
-            Source::Mesh(Box::new(MeshSource {
-                mesh,
-                velocity: f.velocity,
-                weight: f.weight,
-                model: wingbeat_core::ForceModel::default(),
-            }))
+            mesh_source(mesh, &a)?
         }
     };
     let ip: IpAddr = a
