@@ -118,7 +118,7 @@ pub fn run(
     let p = out.out.join("angles.csv");
     std::fs::write(&p, angles_csv(&wing)).with_context(|| format!("writing {}", p.display()))?;
     let info = RunInfo {
-        source: format!("{source}: {}", s.name),
+        source: format!("{source} (scenario `{}`)", s.name),
         weight: s.weight(),
         dimensionless: dimensionless(s, &wing),
         assumptions: assumptions(s, &wing, builtin),

@@ -534,5 +534,11 @@ fn build_analysis(
             warnings.ventral_mid_downstroke = Some((k, a.ventral_area / a.area));
         }
     }
-    Analysis::new(timing, faces, flight_velocity, frames, warnings, per_face)
+    let mut a = Analysis::new(timing, faces, flight_velocity, frames, warnings, per_face);
+    // A wing that does not beat up and down (a horizontal stroke plane) has
+    // no downstroke to check, and turns its dorsal side down on purpose.
+    if !a.beats_up_and_down() {
+        a.warnings.ventral_mid_downstroke = None;
+    }
+    a
 }
