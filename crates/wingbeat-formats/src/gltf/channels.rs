@@ -1,0 +1,176 @@
+//! Animation channels: their keys, read and checked, and sampled with STEP,
+//! LINEAR (spherical for rotations) or CUBICSPLINE interpolation.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::DQuat;
+use gltf::animation::util::ReadOutputs;
+use gltf::animation::{Interpolation, Property};
+
+use super::bad;
+use crate::error::FormatError;
+
+/// A channel's keys.
+#[derive(Debug, Clone)]
+pub(super) struct Sampler {
+    interpolation: Interpolation,
+    pub(super) times: Vec<f64>,
+    /// Per key `width` values, or for CUBICSPLINE `3 width` (in-tangent,
+    /// value, out-tangent).
+    values: Vec<f64>,
+    width: usize,
+}
+
+impl Sampler {
+    pub(super) fn at(&self, t: f64, rotation: bool) -> Vec<f64> {
+        let w = self.width;
+        let cubic = self.interpolation == Interpolation::CubicSpline;
+        let stride = if cubic { 3 * w } else { w };
+        let value = |k: usize| {
+            let o = k * stride + if cubic { w } else { 0 };
+            self.values[o..o + w].to_vec()
+        };
+        let n = self.times.len();
+        if n == 1 || t <= self.times[0] {
+            return value(0);
+        }
+        if t >= self.times[n - 1] {
+            return value(n - 1);
+        }
+        let k = self.times.partition_point(|&x| x <= t) - 1;
+        let (t0, t1) = (self.times[k], self.times[k + 1]);
+        let h = t1 - t0;
+        let s = (t - t0) / h;
+        let out = match self.interpolation {
+            Interpolation::Step => value(k),
+            Interpolation::Linear if rotation => {
+                let q = |v: Vec<f64>| DQuat::from_xyzw(v[0], v[1], v[2], v[3]);
+                let r = q(value(k)).slerp(q(value(k + 1)), s);
+                vec![r.x, r.y, r.z, r.w]
+            }
+            Interpolation::Linear => {
+                let (a, b) = (value(k), value(k + 1));
+                a.iter().zip(&b).map(|(a, b)| a + s * (b - a)).collect()
+            }
+            Interpolation::CubicSpline => {
+                let v0 = value(k);
+                let v1 = value(k + 1);
+                let out0 = &self.values[k * stride + 2 * w..k * stride + 3 * w];
+                let in1 = &self.values[(k + 1) * stride..(k + 1) * stride + w];
+                let (s2, s3) = (s * s, s * s * s);
+                (0..w)
+                    .map(|i| {
+                        (2.0 * s3 - 3.0 * s2 + 1.0) * v0[i]
+                            + (s3 - 2.0 * s2 + s) * h * out0[i]
+                            + (-2.0 * s3 + 3.0 * s2) * v1[i]
+                            + (s3 - s2) * h * in1[i]
+                    })
+                    .collect()
+            }
+        };
+        if rotation {
+            let q = DQuat::from_xyzw(out[0], out[1], out[2], out[3]).normalize();
+            vec![q.x, q.y, q.z, q.w]
+        } else {
+            out
+        }
+    }
+}
+
+/// One node's animated properties.
+#[derive(Debug, Clone, Default)]
+pub(super) struct NodeChannels {
+    pub(super) translation: Option<Sampler>,
+    pub(super) rotation: Option<Sampler>,
+    pub(super) scale: Option<Sampler>,
+    pub(super) weights: Option<Sampler>,
+}
+
+/// Every channel of `anim`, by target node, with its keys checked (finite,
+/// increasing, as many values as the keys need).
+pub(super) fn read_channels(
+    anim: &gltf::Animation,
+    anim_name: &str,
+    buffers: &[Vec<u8>],
+    path: &Path,
+) -> Result<HashMap<usize, NodeChannels>, FormatError> {
+    let get = |b: gltf::Buffer| buffers.get(b.index()).map(Vec::as_slice);
+    let mut channels: HashMap<usize, NodeChannels> = HashMap::new();
+    for (ci, ch) in anim.channels().enumerate() {
+        let at = |m: &str| bad(path, format!("animation `{anim_name}`, channel {ci}: {m}"));
+        let r = ch.reader(get);
+        let times: Vec<f64> = r
+            .read_inputs()
+            .ok_or_else(|| at("its key times cannot be read"))?
+            .map(f64::from)
+            .collect();
+        if times.is_empty() || times.iter().any(|t| !t.is_finite()) {
+            return Err(at("key times must be finite and at least one"));
+        }
+        if times.windows(2).any(|w| w[1] <= w[0]) {
+            return Err(at("key times must increase"));
+        }
+        let (values, width, property): (Vec<f64>, usize, Property) = match r
+            .read_outputs()
+            .ok_or_else(|| at("its values cannot be read"))?
+        {
+            ReadOutputs::Translations(it) => (
+                it.flatten().map(f64::from).collect(),
+                3,
+                Property::Translation,
+            ),
+            ReadOutputs::Scales(it) => (it.flatten().map(f64::from).collect(), 3, Property::Scale),
+            ReadOutputs::Rotations(it) => (
+                it.into_f32().flatten().map(f64::from).collect(),
+                4,
+                Property::Rotation,
+            ),
+            ReadOutputs::MorphTargetWeights(it) => {
+                let v: Vec<f64> = it.into_f32().map(f64::from).collect();
+                let keys = times.len()
+                    * if ch.sampler().interpolation() == Interpolation::CubicSpline {
+                        3
+                    } else {
+                        1
+                    };
+                if v.len() % keys != 0 || v.is_empty() {
+                    return Err(at("the number of weights is not a multiple of the keys"));
+                }
+                let w = v.len() / keys;
+                (v, w, Property::MorphTargetWeights)
+            }
+        };
+        let interpolation = ch.sampler().interpolation();
+        let per_key = if interpolation == Interpolation::CubicSpline {
+            3 * width
+        } else {
+            width
+        };
+        if values.len() != times.len() * per_key {
+            return Err(at(&format!(
+                "{} values for {} keys of {} numbers",
+                values.len(),
+                times.len(),
+                per_key
+            )));
+        }
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(at("a value is not a finite number"));
+        }
+        let s = Sampler {
+            interpolation,
+            times,
+            values,
+            width,
+        };
+        let e = channels.entry(ch.target().node().index()).or_default();
+        match property {
+            Property::Translation => e.translation = Some(s),
+            Property::Rotation => e.rotation = Some(s),
+            Property::Scale => e.scale = Some(s),
+            Property::MorphTargetWeights => e.weights = Some(s),
+        }
+    }
+    Ok(channels)
+}

@@ -1,0 +1,381 @@
+//! glTF 2.0 animations (`.gltf` with its buffers, or `.glb`), read with the
+//! `gltf` crate and evaluated here at a chosen frame rate.
+//!
+//! What moves the mesh: the node hierarchy's translation, rotation and scale
+//! channels, a skin (joints, weights `JOINTS_0/WEIGHTS_0` and
+//! `JOINTS_1/WEIGHTS_1`, inverse bind matrices), and morph targets (the
+//! node's `weights` channel, else the node's or the mesh's default
+//! weights), with STEP, LINEAR (spherical for rotations) and CUBICSPLINE
+//! interpolation as the glTF specification defines them. Each primitive
+//! (triangles only) becomes a face group named `mesh/node` (with `#k` for
+//! its k-th primitive when a mesh has several). Vertices that glTF
+//! duplicates with identical inputs (position, joints, weights, morph
+//! offsets) are welded, so neighbouring triangles share their edges.
+//!
+//! Units: glTF is in metres, y up, +z forward, so by default positions map
+//! to wingbeat's x forward, y up, z side as `(z, y, -x)`; another
+//! [`AxisMap`] can be given.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::{DMat4, DQuat, DVec3};
+use rayon::prelude::*;
+use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
+
+use crate::error::FormatError;
+
+mod channels;
+mod checks;
+mod part;
+
+use channels::{read_channels, NodeChannels};
+use checks::{check_accessors, load_buffers, precheck};
+use part::{pose_part, read_part};
+
+/// Which animation of the file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum AnimationChoice {
+    /// By its index (0-based).
+    Index(usize),
+    /// By its name.
+    Name(String),
+}
+
+impl AnimationChoice {
+    /// A number is an index, anything else a name.
+    #[must_use]
+    pub fn parse(s: &str) -> AnimationChoice {
+        s.parse().map_or_else(
+            |_| AnimationChoice::Name(s.to_string()),
+            AnimationChoice::Index,
+        )
+    }
+}
+
+/// How to read a glTF animation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GltfOptions {
+    /// The animation; the first when `None`.
+    pub animation: Option<AnimationChoice>,
+    /// Only the meshes whose mesh or node name is this.
+    pub mesh_name: Option<String>,
+    /// Frames per second to sample at; `None` for the rate of the keys (one
+    /// frame per smallest key interval).
+    pub fps: Option<f64>,
+    /// The animation is one period (the last key's time is the first's, one
+    /// period on); otherwise an open clip whose last frame is the last key.
+    pub periodic: bool,
+    /// Metres per file unit (glTF's unit is the metre).
+    pub scale: f64,
+    /// Reverse every triangle's winding.
+    pub flip_normals: bool,
+    /// File axes to wingbeat's; [`gltf_axes`] for glTF's own convention.
+    pub axes: AxisMap,
+}
+
+/// glTF's convention (y up, +z forward) as an axis map: `(z, y, -x)`.
+#[must_use]
+pub fn gltf_axes() -> AxisMap {
+    AxisMap::from_up_forward("y", "z").expect("a valid axis pair")
+}
+
+/// What was read, for the summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GltfInfo {
+    /// The animation's name (or `animation N`).
+    pub animation: String,
+    /// Frames per second used.
+    pub fps: f64,
+    /// Whether the rate came from the keys rather than the user.
+    pub fps_from_keys: bool,
+    /// Duration of the animation's keys (s).
+    pub duration: f64,
+    /// The face groups, `mesh/node`.
+    pub groups: Vec<String>,
+}
+
+pub(super) fn bad(path: &Path, message: impl Into<String>) -> FormatError {
+    FormatError::content(path, message)
+}
+
+/// Reads a glTF animation into an animated mesh.
+pub fn read(path: &Path, options: &GltfOptions) -> Result<(AnimatedMesh, GltfInfo), FormatError> {
+    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+    parse(&bytes, path, options)
+}
+
+/// Parses glTF or GLB bytes; `path` names the file in errors and locates
+/// external buffers.
+pub fn parse(
+    bytes: &[u8],
+    path: &Path,
+    options: &GltfOptions,
+) -> Result<(AnimatedMesh, GltfInfo), FormatError> {
+    // The gltf crate indexes some fields of a document it has validated
+    // without checking them again; a malformed file that reaches such a
+    // place is reported as a bad file rather than ending the program.
+    std::panic::catch_unwind(|| parse_checked(bytes, path, options)).unwrap_or_else(|_| {
+        Err(bad(
+            path,
+            "not a valid glTF 2.0 file (the glTF reader failed on it)",
+        ))
+    })
+}
+
+fn parse_checked(
+    bytes: &[u8],
+    path: &Path,
+    options: &GltfOptions,
+) -> Result<(AnimatedMesh, GltfInfo), FormatError> {
+    if !(options.scale.is_finite() && options.scale > 0.0) {
+        return Err(bad(
+            path,
+            format!("unit scale must be positive, got {}", options.scale),
+        ));
+    }
+    precheck(bytes, path)?;
+    let g = gltf::Gltf::from_slice(bytes)
+        .map_err(|e| bad(path, format!("not a valid glTF 2.0 file: {e}")))?;
+    let buffers = load_buffers(&g, path)?;
+    check_accessors(&g.document, &buffers, path)?;
+    let doc = &g.document;
+
+    // The animation.
+    let anims: Vec<gltf::Animation> = doc.animations().collect();
+    let names = || {
+        anims
+            .iter()
+            .map(|a| format!("{} ({})", a.index(), a.name().unwrap_or("unnamed")))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if anims.is_empty() {
+        return Err(bad(
+            path,
+            "has no animations; wingbeat needs an animated wing",
+        ));
+    }
+    let anim = match &options.animation {
+        None => anims[0].clone(),
+        Some(AnimationChoice::Index(i)) => anims
+            .get(*i)
+            .cloned()
+            .ok_or_else(|| bad(path, format!("has no animation {i}; it has: {}", names())))?,
+        Some(AnimationChoice::Name(n)) => anims
+            .iter()
+            .find(|a| a.name() == Some(n.as_str()))
+            .cloned()
+            .ok_or_else(|| {
+                bad(
+                    path,
+                    format!("has no animation named `{n}`; it has: {}", names()),
+                )
+            })?,
+    };
+    let anim_name = anim
+        .name()
+        .map_or_else(|| format!("animation {}", anim.index()), str::to_string);
+    let channels = read_channels(&anim, &anim_name, &buffers, path)?;
+    let all = || {
+        channels.values().flat_map(|c| {
+            [&c.translation, &c.rotation, &c.scale, &c.weights]
+                .into_iter()
+                .flatten()
+        })
+    };
+    let t0 = all().map(|s| s.times[0]).fold(f64::INFINITY, f64::min);
+    let t1 = all()
+        .map(|s| s.times[s.times.len() - 1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let duration = t1 - t0;
+    if !(duration > 0.0) {
+        return Err(bad(
+            path,
+            format!("animation `{anim_name}` has no duration: all its keys are at {t0} s"),
+        ));
+    }
+    let (fps, from_keys) = match options.fps {
+        Some(f) if f.is_finite() && f > 0.0 => (f, false),
+        Some(f) => return Err(bad(path, format!("--fps must be positive, got {f}"))),
+        None => {
+            let step = all()
+                .flat_map(|s| s.times.windows(2).map(|w| w[1] - w[0]))
+                .fold(f64::INFINITY, f64::min);
+            (1.0 / step, true)
+        }
+    };
+    let intervals_f = (duration * fps).round().max(1.0);
+    let frames_f = intervals_f + if options.periodic { 0.0 } else { 1.0 };
+    if !(3.0..=1_000_000.0).contains(&frames_f) {
+        let frames = frames_f;
+        return Err(bad(
+            path,
+            format!(
+                "animation `{anim_name}` lasts {duration} s, which at {fps:.3} frames/s {} gives {frames} frames; give --fps for 3 to 1000000",
+                if from_keys { "(the rate of its keys)" } else { "" }
+            ),
+        ));
+    }
+    let (intervals, frames) = (intervals_f as usize, frames_f as usize);
+    let dt = duration / intervals as f64;
+
+    // The scene's node tree.
+    let scene = doc
+        .default_scene()
+        .or_else(|| doc.scenes().next())
+        .ok_or_else(|| bad(path, "has no scene"))?;
+    let n_nodes = doc.nodes().count();
+    let mut parent: Vec<Option<usize>> = vec![None; n_nodes];
+    let mut order: Vec<usize> = Vec::new();
+    let mut stack: Vec<gltf::Node> = scene.nodes().collect();
+    let mut seen = vec![false; n_nodes];
+    while let Some(n) = stack.pop() {
+        if std::mem::replace(&mut seen[n.index()], true) {
+            return Err(bad(
+                path,
+                format!("node {} appears twice in the scene's tree", n.index()),
+            ));
+        }
+        order.push(n.index());
+        for c in n.children() {
+            parent[c.index()] = Some(n.index());
+            stack.push(c);
+        }
+    }
+    let rest: Vec<(DVec3, DQuat, DVec3)> = doc
+        .nodes()
+        .map(|n| {
+            let (t, r, s) = n.transform().decomposed();
+            (
+                DVec3::from_array(t.map(f64::from)),
+                DQuat::from_array(r.map(f64::from)).normalize(),
+                DVec3::from_array(s.map(f64::from)),
+            )
+        })
+        .collect();
+
+    // The primitives.
+    let mut parts = Vec::new();
+    let mut group_names = Vec::new();
+    for &ni in &order {
+        let node = doc.nodes().nth(ni).expect("node index from the document");
+        let Some(mesh) = node.mesh() else { continue };
+        let mesh_name = mesh
+            .name()
+            .map_or_else(|| format!("mesh{}", mesh.index()), str::to_string);
+        let node_name = node
+            .name()
+            .map_or_else(|| format!("node{ni}"), str::to_string);
+        if let Some(want) = &options.mesh_name {
+            if want != &mesh_name && want != &node_name {
+                continue;
+            }
+        }
+        let prims: Vec<gltf::Primitive> = mesh.primitives().collect();
+        for (pi, prim) in prims.iter().enumerate() {
+            let label = if prims.len() > 1 {
+                format!("{mesh_name}/{node_name}#{pi}")
+            } else {
+                format!("{mesh_name}/{node_name}")
+            };
+            parts.push(read_part(&node, &mesh, prim, &buffers, path, &label)?);
+            group_names.push(label);
+        }
+    }
+    if parts.is_empty() {
+        return Err(bad(
+            path,
+            match &options.mesh_name {
+                Some(n) => format!("has no mesh or node named `{n}` in its scene"),
+                None => "has no mesh in its scene".to_string(),
+            },
+        ));
+    }
+
+    // Topology: parts one after another.
+    let mut polygons = Vec::new();
+    let mut groups = Vec::new();
+    let mut offset = 0u32;
+    for (part, name) in parts.iter().zip(&group_names) {
+        let first = polygons.len() as u32;
+        for t in &part.triangles {
+            let mut f = vec![t[0] + offset, t[1] + offset, t[2] + offset];
+            if options.flip_normals {
+                f.reverse();
+            }
+            polygons.push(f);
+        }
+        groups.push((name.clone(), (first..polygons.len() as u32).collect()));
+        offset += part.base.len() as u32;
+    }
+    let topology = Topology::with_groups(offset as usize, &polygons, groups)
+        .map_err(|e| FormatError::core(path, e))?;
+
+    // Pose every frame.
+    let (scale, axes) = (options.scale, options.axes);
+    let positions: Vec<Vec<DVec3>> = (0..frames)
+        .into_par_iter()
+        .map(|k| {
+            let t = t0 + k as f64 * dt;
+            let global = globals(t, &order, &parent, &rest, &channels);
+            let mut out = Vec::with_capacity(offset as usize);
+            for part in &parts {
+                pose_part(part, t, &global, &channels, &mut out);
+            }
+            out.into_iter().map(|p| axes.apply(p * scale)).collect()
+        })
+        .collect();
+    let mesh = AnimatedMesh::new(
+        topology,
+        positions,
+        Timing {
+            dt,
+            periodic: options.periodic,
+        },
+    )
+    .map_err(|e| FormatError::core(path, e))?;
+    Ok((
+        mesh,
+        GltfInfo {
+            animation: anim_name,
+            fps: 1.0 / dt,
+            fps_from_keys: from_keys,
+            duration,
+            groups: group_names,
+        },
+    ))
+}
+
+/// Every node's global matrix at time `t`.
+fn globals(
+    t: f64,
+    order: &[usize],
+    parent: &[Option<usize>],
+    rest: &[(DVec3, DQuat, DVec3)],
+    channels: &HashMap<usize, NodeChannels>,
+) -> Vec<DMat4> {
+    let mut g = vec![DMat4::IDENTITY; rest.len()];
+    // `order` lists every parent before its children.
+    for &n in order {
+        let (mut tr, mut rot, mut sc) = rest[n];
+        if let Some(c) = channels.get(&n) {
+            if let Some(s) = &c.translation {
+                tr = DVec3::from_slice(&s.at(t, false));
+            }
+            if let Some(s) = &c.rotation {
+                let v = s.at(t, true);
+                rot = DQuat::from_xyzw(v[0], v[1], v[2], v[3]);
+            }
+            if let Some(s) = &c.scale {
+                sc = DVec3::from_slice(&s.at(t, false));
+            }
+        }
+        let local = DMat4::from_scale_rotation_translation(sc, rot, tr);
+        g[n] = match parent[n] {
+            Some(p) => g[p] * local,
+            None => local,
+        };
+    }
+    g
+}
