@@ -257,7 +257,8 @@ pub fn write_summary(
 }
 
 /// The wingbeat mean per face of what colours an exported GLB: the total
-/// force per area (N/m^2, counted frames only) or the angle of attack (deg).
+/// force per area (N/m^2) or the size of the angle of attack (deg), over the
+/// frames where the face counts.
 fn face_colouring(
     a: &Analysis,
     by: crate::args::ColorBy,
@@ -266,7 +267,7 @@ fn face_colouring(
     let (quantity, unit) = match by {
         crate::args::ColorBy::None => return None,
         crate::args::ColorBy::Force => ("wingbeat mean of |total force| per area", "N/m^2"),
-        crate::args::ColorBy::Alpha => ("wingbeat mean angle of attack", "deg"),
+        crate::args::ColorBy::Alpha => ("wingbeat mean of |angle of attack|", "deg"),
     };
     let values = (0..pf.faces)
         .map(|f| {
@@ -277,7 +278,9 @@ fn face_colouring(
                     continue;
                 }
                 sum += match by {
-                    crate::args::ColorBy::Alpha => pf.alpha[i].to_degrees(),
+                    // Its magnitude: the sign follows which side is dorsal,
+                    // which a hovering wing turns over every half-stroke.
+                    crate::args::ColorBy::Alpha => pf.alpha[i].abs().to_degrees(),
                     _ => pf.forces[i].total().length() / pf.area[i],
                 };
                 n += 1;

@@ -375,7 +375,7 @@ pub struct AxesArgs {
 pub enum ColorBy {
     /// Wingbeat mean of the total force per area (N/m^2).
     Force,
-    /// Wingbeat mean angle of attack (deg).
+    /// Wingbeat mean of the angle of attack's magnitude (deg).
     Alpha,
     /// No colours.
     None,

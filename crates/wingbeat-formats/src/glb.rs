@@ -229,11 +229,14 @@ pub fn to_glb(mesh: &AnimatedMesh, colouring: Option<&FaceColouring>) -> Result<
         let lo = finite.clone().fold(f64::INFINITY, f64::min);
         let hi = finite.fold(f64::NEG_INFINITY, f64::max);
         let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 0.0) };
-        let span = if hi > lo { hi - lo } else { 1.0 };
+        // Values equal to rounding (a constant field) take the ramp's middle
+        // rather than stretching their noise over the whole ramp.
+        let flat = hi - lo <= 1e-9 * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE);
+        let span = if flat { f64::INFINITY } else { hi - lo };
         let colours: Vec<f32> = tri_face
             .iter()
             .flat_map(|&f| {
-                let c = ramp((c.values[f] - lo) / span);
+                let c = ramp(if flat { 0.5 } else { (c.values[f] - lo) / span });
                 [c, c, c].into_iter().flatten()
             })
             .collect();
