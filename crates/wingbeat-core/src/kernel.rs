@@ -95,6 +95,8 @@ pub(crate) struct Lanes {
     sin_a: Vec<Lane>,
     alpha: Vec<Lane>,
     un: Vec<Lane>,
+    /// Scratch: the corners of the faces at one frame, `[corner][axis][lane]`.
+    corners: Box<[[Lane; 3]; 4]>,
 }
 
 impl Lanes {
@@ -115,6 +117,7 @@ impl Lanes {
             sin_a: z(),
             alpha: z(),
             un: z(),
+            corners: Box::new([[[0.0; LANES]; 3]; 4]),
         }
     }
 }
@@ -232,7 +235,9 @@ fn series_impl(
 /// for which the quad formulas reduce to the triangle's. Empty lanes get zero.
 #[inline(always)]
 fn quads(s: &mut Lanes, l: usize, faces: &[&[u32]], pos: &[DVec3]) {
-    let mut p = [[[0.0; LANES]; 3]; 4];
+    // Every lane below `faces.len()` is written and the rest are zeroed, so
+    // the scratch needs no clearing between calls.
+    let p = &mut *s.corners;
     for (i, f) in faces.iter().enumerate() {
         for (j, corner) in p.iter_mut().enumerate() {
             let v = pos[f[j.min(f.len() - 1)] as usize];
@@ -246,40 +251,57 @@ fn quads(s: &mut Lanes, l: usize, faces: &[&[u32]], pos: &[DVec3]) {
             axis[faces.len()..].fill(0.0);
         }
     }
-    let [p0, p1, p2, p3] = &p;
+    let [p0, p1, p2, p3] = &*s.corners;
+    // One loop over the lanes with plain arithmetic on local arrays (no
+    // closures, which would be compiled apart from the AVX2 path), so that
+    // it vectorises. The arithmetic, and so every bit, is that of
+    // `geometry::polygon` for quads and triangles.
+    let (mut cx, mut cy, mut cz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    let (mut ax, mut ay, mut az) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
     for i in 0..LANES {
-        let d = |a: &[Lane; 3], b: &[Lane; 3]| {
-            [a[0][i] - b[0][i], a[1][i] - b[1][i], a[2][i] - b[2][i]]
-        };
-        let cross = |a: [f64; 3], b: [f64; 3]| {
-            [
-                a[1] * b[2] - a[2] * b[1],
-                a[2] * b[0] - a[0] * b[2],
-                a[0] * b[1] - a[1] * b[0],
-            ]
-        };
-        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-        let e20 = d(p2, p0);
-        let av = cross(e20, d(p3, p1)).map(|x| 0.5 * x);
-        let w1 = dot(cross(d(p1, p0), e20), av);
-        let w2 = dot(cross(e20, d(p3, p0)), av);
+        let (x0, y0, z0) = (p0[0][i], p0[1][i], p0[2][i]);
+        let (x1, y1, z1) = (p1[0][i], p1[1][i], p1[2][i]);
+        let (x2, y2, z2) = (p2[0][i], p2[1][i], p2[2][i]);
+        let (x3, y3, z3) = (p3[0][i], p3[1][i], p3[2][i]);
+        // e20 = p2 - p0, e31 = p3 - p1, e10 = p1 - p0, e30 = p3 - p0.
+        let (ex, ey, ez) = (x2 - x0, y2 - y0, z2 - z0);
+        let (fx, fy, fz) = (x3 - x1, y3 - y1, z3 - z1);
+        let (gx, gy, gz) = (x1 - x0, y1 - y0, z1 - z0);
+        let (hx, hy, hz) = (x3 - x0, y3 - y0, z3 - z0);
+        // Area vector: half of e20 x e31.
+        let vx = 0.5 * (ey * fz - ez * fy);
+        let vy = 0.5 * (ez * fx - ex * fz);
+        let vz = 0.5 * (ex * fy - ey * fx);
+        // Weights of the two triangles (p0 p1 p2) and (p0 p2 p3).
+        let (k1x, k1y, k1z) = (gy * ez - gz * ey, gz * ex - gx * ez, gx * ey - gy * ex);
+        let w1 = k1x * vx + k1y * vy + k1z * vz;
+        let (k2x, k2y, k2z) = (ey * hz - ez * hy, ez * hx - ex * hz, ex * hy - ey * hx);
+        let w2 = k2x * vx + k2y * vy + k2z * vz;
         let w = w1 + w2;
         let ok = w.abs() > 0.0;
         let inv = if ok { 1.0 / w } else { 0.0 };
-        for (k, c) in [&mut s.cx, &mut s.cy, &mut s.cz].into_iter().enumerate() {
-            let (a, b, e, f) = (p0[k][i], p1[k][i], p2[k][i], p3[k][i]);
+        let centroid = |a: f64, b: f64, e: f64, f: f64| {
             let c1 = (a + b + e) / 3.0;
             let c2 = (a + e + f) / 3.0;
-            c[l][i] = if ok {
+            if ok {
                 (c1 * w1 + c2 * w2) * inv
             } else {
                 (a + b + e + f) * 0.25
-            };
-        }
-        s.nx[l][i] = av[0];
-        s.ny[l][i] = av[1];
-        s.nz[l][i] = av[2];
+            }
+        };
+        cx[i] = centroid(x0, x1, x2, x3);
+        cy[i] = centroid(y0, y1, y2, y3);
+        cz[i] = centroid(z0, z1, z2, z3);
+        ax[i] = vx;
+        ay[i] = vy;
+        az[i] = vz;
     }
+    s.cx[l] = cx;
+    s.cy[l] = cy;
+    s.cz[l] = cz;
+    s.nx[l] = ax;
+    s.ny[l] = ay;
+    s.nz[l] = az;
 }
 
 /// Scalar inputs that need more than arithmetic, per lane: `C_L / cos a`,
