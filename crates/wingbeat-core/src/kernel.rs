@@ -97,6 +97,8 @@ pub(crate) struct Lanes {
     un: Vec<Lane>,
     /// Scratch: the corners of the faces at one frame, `[corner][axis][lane]`.
     corners: Box<[[Lane; 3]; 4]>,
+    /// The corners' vertex numbers, `[corner][lane]`.
+    corner_ids: [[u32; LANES]; 4],
 }
 
 impl Lanes {
@@ -118,6 +120,7 @@ impl Lanes {
             alpha: z(),
             un: z(),
             corners: Box::new([[[0.0; LANES]; 3]; 4]),
+            corner_ids: [[0; LANES]; 4],
         }
     }
 }
@@ -146,6 +149,23 @@ pub(crate) struct FrameOut {
     pub all_area: Lane,
     pub vertical_area: Lane,
     pub ventral_area: Lane,
+    /// The lanes' sums (fixed order, see [`sum`]): the 12 force components,
+    /// then area, alpha_area, speed_area, moving_area, power, all_area,
+    /// vertical_area, ventral_area.
+    pub sums: [f64; 20],
+}
+
+/// The finite difference `sum_j w_j c[o_j]` of every lane, plus `shift`.
+/// A function, not a closure, so that it is inlined (and vectorised) in
+/// the AVX2 path; the sum's order is fixed, so both paths give the same bits.
+#[inline(always)]
+fn diff(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64) -> Lane {
+    let (a, b, e) = (&c[o[0]], &c[o[1]], &c[o[2]]);
+    let mut out = [0.0; LANES];
+    for i in 0..LANES {
+        out[i] = w[0] * a[i] + w[1] * b[i] + w[2] * e[i] + shift;
+    }
+    out
 }
 
 /// The body of [`series`] (compiled twice: baseline and AVX2).
@@ -159,9 +179,18 @@ fn series_impl(
 ) {
     let m = faces.len();
     let small = faces.iter().all(|f| f.len() <= 4);
+    if small {
+        // The corners' vertex numbers, once for every frame (a triangle
+        // repeats its last corner).
+        for (i, f) in faces.iter().enumerate() {
+            for j in 0..4 {
+                s.corner_ids[j][i] = f[j.min(f.len() - 1)];
+            }
+        }
+    }
     for (l, pos) in frames.iter().enumerate() {
         if small {
-            quads(s, l, faces, pos);
+            quads(s, l, m, pos);
         } else {
             for (i, face) in faces.iter().enumerate() {
                 let g = geometry::polygon(pos, face);
@@ -198,13 +227,9 @@ fn series_impl(
         let Some(st) = st else { continue };
         let o = st.offsets.map(|o| (l as isize + o) as usize);
         let w = st.weights.map(|w| w * inv_dt);
-        let diff = |c: &[Lane]| -> Lane {
-            let (a, b, e) = (&c[o[0]], &c[o[1]], &c[o[2]]);
-            std::array::from_fn(|i| w[0] * a[i] + w[1] * b[i] + w[2] * e[i])
-        };
-        let ux: Lane = diff(&s.cx).map(|x| x + v.x);
-        let uy: Lane = diff(&s.cy).map(|x| x + v.y);
-        let uz: Lane = diff(&s.cz).map(|x| x + v.z);
+        let ux = diff(&s.cx, o, w, v.x);
+        let uy = diff(&s.cy, o, w, v.y);
+        let uz = diff(&s.cz, o, w, v.z);
         let (nx, ny, nz) = (&s.nx[l], &s.ny[l], &s.nz[l]);
         let mut speed = [0.0; LANES];
         let mut un = [0.0; LANES];
@@ -234,21 +259,19 @@ fn series_impl(
 /// quads, vectorised: a triangle is a quad whose last two corners coincide,
 /// for which the quad formulas reduce to the triangle's. Empty lanes get zero.
 #[inline(always)]
-fn quads(s: &mut Lanes, l: usize, faces: &[&[u32]], pos: &[DVec3]) {
-    // Every lane below `faces.len()` is written and the rest are zeroed, so
-    // the scratch needs no clearing between calls.
+fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
+    // Every lane below `m` (the faces) is written and the rest are zeroed,
+    // so the scratch needs no clearing between calls.
     let p = &mut *s.corners;
-    for (i, f) in faces.iter().enumerate() {
-        for (j, corner) in p.iter_mut().enumerate() {
-            let v = pos[f[j.min(f.len() - 1)] as usize];
+    for (corner, ids) in p.iter_mut().zip(s.corner_ids.iter()) {
+        for (i, &id) in ids[..m].iter().enumerate() {
+            let v = pos[id as usize];
             corner[0][i] = v.x;
             corner[1][i] = v.y;
             corner[2][i] = v.z;
         }
-    }
-    for corner in p.iter_mut() {
         for axis in corner.iter_mut() {
-            axis[faces.len()..].fill(0.0);
+            axis[m..].fill(0.0);
         }
     }
     let [p0, p1, p2, p3] = &*s.corners;
@@ -370,10 +393,7 @@ fn forces_impl(
         _ => (l - 1, l, 1.0),
     };
     let inv_span_dt = 1.0 / (span * p.dt);
-    let diff = |c: &[Lane]| -> Lane {
-        let (a, b, e) = (&c[o[0]], &c[o[1]], &c[o[2]]);
-        std::array::from_fn(|i| w[0] * a[i] + w[1] * b[i] + w[2] * e[i])
-    };
+    let diff = |c: &[Lane]| diff(c, o, w, 0.0);
     let alpha_dot_l = diff(&s.alpha);
     let thesis_pre = p.preset == Preset::Thesis;
     let (gx_l, gy_l, gz_l) = if thesis_pre {
@@ -485,6 +505,17 @@ fn forces_impl(
         out.vertical_area[i] = area * (uy - vy);
         out.ventral_area[i] = if ny < 0.0 { area * cm } else { 0.0 };
     }
+    for j in 0..12 {
+        out.sums[j] = sum(&out.f[j]);
+    }
+    out.sums[12] = sum(&out.area);
+    out.sums[13] = sum(&out.alpha_area);
+    out.sums[14] = sum(&out.speed_area);
+    out.sums[15] = sum(&out.moving_area);
+    out.sums[16] = sum(&out.power);
+    out.sums[17] = sum(&out.all_area);
+    out.sums[18] = sum(&out.vertical_area);
+    out.sums[19] = sum(&out.ventral_area);
 }
 
 /// Fills geometry, velocity and angle of attack for `faces` (at most
@@ -550,7 +581,7 @@ unsafe fn forces_avx2(
 }
 
 /// Sum of a lane in a fixed order (four running sums, then pairs).
-#[inline]
+#[inline(always)]
 pub(crate) fn sum(v: &Lane) -> f64 {
     let mut a = [0.0; 4];
     for c in v.chunks_exact(4) {

@@ -423,19 +423,19 @@ impl Context<'_> {
                     }
                 }
                 kernel::forces(&lanes, l, st, &inp, &params, &mut out);
-                let fv = |j: usize| kernel::sum(&out.f[j]);
+                let fv = |j: usize| out.sums[j];
                 a.forces.lift += DVec3::new(fv(0), fv(1), fv(2));
                 a.forces.drag += DVec3::new(fv(3), fv(4), fv(5));
                 a.forces.added_mass += DVec3::new(fv(6), fv(7), fv(8));
                 a.forces.rotational += DVec3::new(fv(9), fv(10), fv(11));
-                a.area += kernel::sum(&out.area);
-                a.alpha_area += kernel::sum(&out.alpha_area);
-                a.speed_area += kernel::sum(&out.speed_area);
-                a.moving_area += kernel::sum(&out.moving_area);
-                a.power += kernel::sum(&out.power);
-                a.all_area += kernel::sum(&out.all_area);
-                a.vertical_area += kernel::sum(&out.vertical_area);
-                a.ventral_area += kernel::sum(&out.ventral_area);
+                a.area += out.sums[12];
+                a.alpha_area += out.sums[13];
+                a.speed_area += out.sums[14];
+                a.moving_area += out.sums[15];
+                a.power += out.sums[16];
+                a.all_area += out.sums[17];
+                a.vertical_area += out.sums[18];
+                a.ventral_area += out.sums[19];
                 a.counted += inp.counted.iter().filter(|&&c| c > 0.0).count() as u32;
                 for i in 0..m {
                     let g = &mut gacc[(l - w.lo) * ng + self.topology.group_of(g0 + i)];
