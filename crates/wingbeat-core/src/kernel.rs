@@ -59,10 +59,11 @@ const ASIN_TAYLOR: [f64; 27] = [
     0.0020776610325181676,
 ];
 
-/// `asin(s)` for `s` in `[-1, 1]`, branch-free so that it vectorises: the
-/// Taylor series on `|s| <= 1/2`, and `pi/2 - 2 asin(sqrt((1-|s|)/2))`
-/// above, both with `z <= 1/4`, where 27 terms leave an error below 1e-18.
-#[inline(always)]
+/// `asin(s)` for `s` in `[-1, 1]`, one value at a time: the Taylor series
+/// on `|s| <= 1/2`, and `pi/2 - 2 asin(sqrt((1-|s|)/2))` above, both with
+/// `z <= 1/4`, where 27 terms leave an error below 1e-18. The solver uses
+/// [`asin_lanes`], which the tests check equals this bit for bit.
+#[cfg(test)]
 pub(crate) fn asin(s: f64) -> f64 {
     let a = s.abs();
     let big = a > 0.5;
@@ -77,6 +78,38 @@ pub(crate) fn asin(s: f64) -> f64 {
     let r = t * p;
     let r = if big { FRAC_PI_2 - 2.0 * r } else { r };
     r.copysign(s)
+}
+
+/// [`asin`] of every lane, with the polynomial evaluated coefficient by
+/// coefficient across the lanes: independent chains side by side instead
+/// of one long chain per vector. Each lane's operations, and so its bits,
+/// are those of [`asin`].
+#[inline(always)]
+fn asin_lanes(s: &Lane) -> Lane {
+    let mut z = [0.0; LANES];
+    let mut t = [0.0; LANES];
+    let mut big = [false; LANES];
+    for i in 0..LANES {
+        let a = s[i].abs();
+        big[i] = a > 0.5;
+        let z_big = 0.5 * (1.0 - a);
+        z[i] = if big[i] { z_big } else { a * a };
+        let root = z_big.sqrt();
+        t[i] = if big[i] { root } else { a };
+    }
+    let mut p = [ASIN_TAYLOR[26]; LANES];
+    for &c in ASIN_TAYLOR[..26].iter().rev() {
+        for i in 0..LANES {
+            p[i] = p[i] * z[i] + c;
+        }
+    }
+    let mut out = [0.0; LANES];
+    for i in 0..LANES {
+        let r = t[i] * p[i];
+        let r = if big[i] { FRAC_PI_2 - 2.0 * r } else { r };
+        out[i] = r.copysign(s[i]);
+    }
+    out
 }
 
 /// The series of one group of faces over a window, `[local frame][lane]`.
@@ -234,7 +267,6 @@ fn series_impl(
         let mut speed = [0.0; LANES];
         let mut un = [0.0; LANES];
         let mut sin_a = [0.0; LANES];
-        let mut alpha = [0.0; LANES];
         for i in 0..LANES {
             let sp = (ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i]).sqrt();
             let inv_s = if sp > REST_SPEED { 1.0 / sp } else { 0.0 };
@@ -243,8 +275,8 @@ fn series_impl(
             speed[i] = sp;
             un[i] = d;
             sin_a[i] = sa;
-            alpha[i] = asin(sa);
         }
+        let alpha = asin_lanes(&sin_a);
         s.ux[l] = ux;
         s.uy[l] = uy;
         s.uz[l] = uz;
@@ -643,6 +675,11 @@ mod tests {
             worst = worst.max((a - b).abs() / b.abs().max(1e-300));
         }
         assert!(worst < 1e-15, "worst relative error {worst:e}");
+        let lanes: Lane = std::array::from_fn(|i| -1.0 + 2.0 * i as f64 / (LANES - 1) as f64);
+        let v = asin_lanes(&lanes);
+        for i in 0..LANES {
+            assert_eq!(v[i].to_bits(), asin(lanes[i]).to_bits(), "lane {i}");
+        }
         assert_eq!(asin(0.0), 0.0);
         assert_eq!(asin(1.0), FRAC_PI_2);
         assert_eq!(asin(-1.0), -FRAC_PI_2);
