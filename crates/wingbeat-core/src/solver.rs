@@ -248,7 +248,12 @@ fn load_frames<'a>(
                     expected: vertices,
                 });
             }
-            if let Some((vi, p)) = f.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            if !all_finite(&f) {
+                let (vi, p) = f
+                    .iter()
+                    .enumerate()
+                    .find(|(_, p)| !p.is_finite())
+                    .expect("a non-finite vertex");
                 let value = p
                     .to_array()
                     .into_iter()
@@ -263,6 +268,30 @@ fn load_frames<'a>(
             Ok(f)
         })
         .collect()
+}
+
+/// Whether every coordinate is finite: `x - x` is zero for finite `x` and
+/// NaN otherwise, and four running sums of it let the compiler vectorise
+/// the scan.
+fn all_finite(f: &[DVec3]) -> bool {
+    let mut acc = [0.0f64; 4];
+    let flat = f.iter().flat_map(|p| [p.x, p.y, p.z]);
+    let mut chunk = [0.0f64; 4];
+    let mut n = 0;
+    for x in flat {
+        chunk[n] = x - x;
+        n += 1;
+        if n == 4 {
+            for j in 0..4 {
+                acc[j] += chunk[j];
+            }
+            n = 0;
+        }
+    }
+    for j in 0..n {
+        acc[j] += chunk[j];
+    }
+    acc.iter().all(|&a| a == 0.0)
 }
 
 /// Per-frame sums over faces.

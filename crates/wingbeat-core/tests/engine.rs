@@ -753,3 +753,31 @@ fn group_series_add_up_to_the_frame_totals() {
         );
     }
 }
+
+#[test]
+fn the_solver_refuses_a_source_that_poses_a_non_finite_vertex() {
+    let mesh = flapping(3, 4, 12);
+    // map_positions is not checked; the solver checks every frame it reads.
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let target = mesh.positions(7)[5];
+        let broken = mesh.map_positions(|p| {
+            if p == target {
+                DVec3::new(p.x, bad, p.z)
+            } else {
+                p
+            }
+        });
+        let e = analyze(&broken, &options(Preset::Thesis, ElementRule::Square, V)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                CoreError::NonFinite {
+                    frame: 7,
+                    vertex: 5,
+                    ..
+                }
+            ),
+            "{bad}: {e}"
+        );
+    }
+}
