@@ -273,6 +273,8 @@ fn load_frames<'a>(
 /// Whether every coordinate is finite: `x - x` is zero for finite `x` and
 /// NaN otherwise, and four running sums of it let the compiler vectorise
 /// the scan.
+// `x - x` is the point: it is not zero exactly when `x` is not finite.
+#[allow(clippy::eq_op)]
 fn all_finite(f: &[DVec3]) -> bool {
     let mut acc = [0.0f64; 4];
     let flat = f.iter().flat_map(|p| [p.x, p.y, p.z]);
