@@ -406,6 +406,13 @@ impl Context<'_> {
             ids.extend((g0..g1).map(|f| self.topology.face(f)));
             let m = ids.len();
             kernel::series(&mut lanes, &ids, frames, stencils, &params);
+            // The lanes' face groups, once for all frames; a single group
+            // (the usual case) is summed lane-wide.
+            let mut lane_group = [0usize; LANES];
+            for (i, g) in lane_group.iter_mut().enumerate().take(m) {
+                *g = self.topology.group_of(g0 + i);
+            }
+            let one_group = lane_group[..m].iter().all(|&g| g == lane_group[0]);
             if self.options.per_face {
                 group_records.clear();
                 group_records.resize(m * out_len, FaceRecord::default());
@@ -468,11 +475,19 @@ impl Context<'_> {
                 a.vertical_area += out.sums[18];
                 a.ventral_area += out.sums[19];
                 a.counted += inp.counted.iter().filter(|&&c| c > 0.0).count() as u32;
-                for i in 0..m {
-                    let g = &mut gacc[(l - w.lo) * ng + self.topology.group_of(g0 + i)];
-                    g[0] += out.area[i];
-                    g[1] += out.alpha_area[i];
-                    g[2] += out.moving_area[i];
+                let row = (l - w.lo) * ng;
+                if one_group {
+                    let g = &mut gacc[row + lane_group[0]];
+                    g[0] += out.sums[12];
+                    g[1] += out.sums[13];
+                    g[2] += out.sums[15];
+                } else {
+                    for i in 0..m {
+                        let g = &mut gacc[row + lane_group[i]];
+                        g[0] += out.area[i];
+                        g[1] += out.alpha_area[i];
+                        g[2] += out.moving_area[i];
+                    }
                 }
                 if self.options.per_face {
                     for i in 0..m {
