@@ -203,13 +203,18 @@ fn diff(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64) -> Lane {
 
 /// The body of [`series`] (compiled twice: baseline and AVX2).
 #[inline(always)]
+// `x - x` is the point: it is zero exactly when `x` is finite.
+#[allow(clippy::eq_op)]
 fn series_impl(
     s: &mut Lanes,
     faces: &[&[u32]],
     frames: &[std::borrow::Cow<'_, [DVec3]>],
     stencils: &[Option<Stencil>],
     p: &KernelParams<'_>,
-) {
+) -> bool {
+    // Every corner enters its face's centroid, so a non-finite position
+    // makes a centroid lane non-finite: `x - x` is then NaN, else zero.
+    let mut check = [0.0; LANES];
     let m = faces.len();
     let small = faces.iter().all(|f| f.len() <= 4);
     if small {
@@ -242,6 +247,10 @@ fn series_impl(
                 s.ny[l][i] = 0.0;
                 s.nz[l][i] = 0.0;
             }
+        }
+        let (cx, cy, cz) = (&s.cx[l], &s.cy[l], &s.cz[l]);
+        for i in 0..LANES {
+            check[i] += (cx[i] - cx[i]) + (cy[i] - cy[i]) + (cz[i] - cz[i]);
         }
         let (nx, ny, nz, area) = (&mut s.nx[l], &mut s.ny[l], &mut s.nz[l], &mut s.area[l]);
         for i in 0..LANES {
@@ -285,6 +294,7 @@ fn series_impl(
         s.sin_a[l] = sin_a;
         s.alpha[l] = alpha;
     }
+    check.iter().all(|&c| c == 0.0)
 }
 
 /// Area vectors (into the normal lanes) and centroids of triangles and
@@ -559,14 +569,13 @@ pub(crate) fn series(
     frames: &[std::borrow::Cow<'_, [DVec3]>],
     stencils: &[Option<Stencil>],
     p: &KernelParams<'_>,
-) {
+) -> bool {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor supports AVX2, checked just above.
-        unsafe { series_avx2(s, faces, frames, stencils, p) };
-        return;
+        return unsafe { series_avx2(s, faces, frames, stencils, p) };
     }
-    series_impl(s, faces, frames, stencils, p);
+    series_impl(s, faces, frames, stencils, p)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -577,8 +586,8 @@ unsafe fn series_avx2(
     frames: &[std::borrow::Cow<'_, [DVec3]>],
     stencils: &[Option<Stencil>],
     p: &KernelParams<'_>,
-) {
-    series_impl(s, faces, frames, stencils, p);
+) -> bool {
+    series_impl(s, faces, frames, stencils, p)
 }
 
 /// The four terms for every lane at local frame `l` with stencil `st`.

@@ -95,6 +95,9 @@ pub fn analyze(mesh: &AnimatedMesh, options: &SolveOptions) -> Result<Analysis, 
 }
 
 /// Analyses any frame source, optionally counting only the faces `mask` marks.
+/// A non-finite position that a face uses is refused (`CoreError::NonFinite`,
+/// naming the first such frame and vertex); vertices no face uses do not
+/// matter and are not checked.
 pub fn analyze_with(
     topology: &Topology,
     source: &dyn FrameSource,
@@ -157,6 +160,11 @@ pub fn analyze_with(
                 )
             })
             .collect();
+        // Every position a face uses went through the kernel, which reports
+        // whether all were finite; only then is the window searched.
+        if results.iter().any(|r| !r.finite) {
+            return Err(first_non_finite(&frames, &window));
+        }
         for (c, r) in results.into_iter().enumerate() {
             for (i, a) in r.frames.iter().enumerate() {
                 totals[b0 + i].add(a);
@@ -248,52 +256,29 @@ fn load_frames<'a>(
                     expected: vertices,
                 });
             }
-            if !all_finite(&f) {
-                let (vi, p) = f
-                    .iter()
-                    .enumerate()
-                    .find(|(_, p)| !p.is_finite())
-                    .expect("a non-finite vertex");
-                let value = p
-                    .to_array()
-                    .into_iter()
-                    .find(|x| !x.is_finite())
-                    .unwrap_or(f64::NAN);
-                return Err(CoreError::NonFinite {
-                    frame: k,
-                    vertex: vi,
-                    value,
-                });
-            }
             Ok(f)
         })
         .collect()
 }
 
-/// Whether every coordinate is finite: `x - x` is zero for finite `x` and
-/// NaN otherwise, and four running sums of it let the compiler vectorise
-/// the scan.
-// `x - x` is the point: it is not zero exactly when `x` is not finite.
-#[allow(clippy::eq_op)]
-fn all_finite(f: &[DVec3]) -> bool {
-    let mut acc = [0.0f64; 4];
-    let flat = f.iter().flat_map(|p| [p.x, p.y, p.z]);
-    let mut chunk = [0.0f64; 4];
-    let mut n = 0;
-    for x in flat {
-        chunk[n] = x - x;
-        n += 1;
-        if n == 4 {
-            for j in 0..4 {
-                acc[j] += chunk[j];
-            }
-            n = 0;
+/// The first non-finite coordinate of the window's frames, in frame order:
+/// the error a block reports when its kernel met a non-finite position.
+fn first_non_finite(frames: &[Cow<'_, [DVec3]>], window: &Window) -> CoreError {
+    for (l, f) in frames.iter().enumerate() {
+        if let Some((vertex, p)) = f.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            let value = p
+                .to_array()
+                .into_iter()
+                .find(|x| !x.is_finite())
+                .unwrap_or(f64::NAN);
+            return CoreError::NonFinite {
+                frame: window.frame(l),
+                vertex,
+                value,
+            };
         }
     }
-    for j in 0..n {
-        acc[j] += chunk[j];
-    }
-    acc.iter().all(|&a| a == 0.0)
+    unreachable!("the kernel saw a non-finite position, so a frame has one")
 }
 
 /// Per-frame sums over faces.
@@ -354,6 +339,8 @@ struct ChunkResult {
     groups: Vec<[f64; 3]>,
     /// `[face_in_chunk * block_frames + frame_in_block]`, when per-face output is on.
     faces: Vec<FaceRecord>,
+    /// Every position the chunk's faces use in the window is finite.
+    finite: bool,
 }
 
 struct Context<'a> {
@@ -400,12 +387,13 @@ impl Context<'_> {
         let mut out = FrameOut::default();
         let mut ids: Vec<&[u32]> = Vec::with_capacity(LANES);
         let mut group_records: Vec<FaceRecord> = Vec::new();
+        let mut finite = true;
         for g0 in faces.clone().step_by(LANES) {
             let g1 = (g0 + LANES).min(faces.end);
             ids.clear();
             ids.extend((g0..g1).map(|f| self.topology.face(f)));
             let m = ids.len();
-            kernel::series(&mut lanes, &ids, frames, stencils, &params);
+            finite &= kernel::series(&mut lanes, &ids, frames, stencils, &params);
             // The lanes' face groups, once for all frames; a single group
             // (the usual case) is summed lane-wide.
             let mut lane_group = [0usize; LANES];
@@ -520,6 +508,7 @@ impl Context<'_> {
             frames: acc,
             groups: gacc,
             faces: records,
+            finite,
         }
     }
 }
