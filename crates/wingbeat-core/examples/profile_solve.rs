@@ -1,7 +1,7 @@
 //! Runs the solver on a 20,000-face x 400-frame synthetic wing once, for
 //! profiling and memory measurement:
 //!
-//!     cargo run --release -p wingbeat-core --example profile_solve [faces_nc faces_ns frames] [posed]
+//!     cargo run --release -p wingbeat-core --example profile_solve [faces_nc faces_ns frames] [posed|strip]
 use std::time::Instant;
 
 use wingbeat_core::synthetic::FlappingWing;
@@ -12,11 +12,16 @@ fn main() {
     let num = |i: usize, d: usize| a.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
     let (nc, ns, frames) = (num(1, 100), num(2, 200), num(3, 400));
     let posed = a.get(4).is_some_and(|s| s == "posed");
+    let strip = a.get(4).is_some_and(|s| s == "strip");
     let wing = FlappingWing::blackbird_like(nc, ns, frames).unwrap();
-    let o = SolveOptions {
+    let mut o = SolveOptions {
         flight_velocity: DVec3::new(4.36, 0.0, 0.0),
         ..SolveOptions::default()
     };
+    if strip {
+        o.model.preset = wingbeat_core::Preset::ThinPlate;
+        o.model.element = wingbeat_core::ElementRule::Strip;
+    }
     let t = Instant::now();
     let r = if posed {
         analyze_with(&wing.topology, &wing, wing.timing(), &o, None).unwrap()
