@@ -319,8 +319,8 @@ fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
     let [p0, p1, p2, p3] = &*s.corners;
     // One loop over the lanes with plain arithmetic on local arrays (no
     // closures, which would be compiled apart from the AVX2 path), so that
-    // it vectorises. The arithmetic, and so every bit, is that of
-    // `geometry::polygon` for quads and triangles.
+    // it vectorises. These are the quad formulas of `geometry::polygon`
+    // (with the centroid multiplied by 1/w rather than divided by w).
     let (mut cx, mut cy, mut cz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
     let (mut ax, mut ay, mut az) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
     for i in 0..LANES {
