@@ -20,7 +20,7 @@ pub struct Cli {
 // Parsed once per process: the size of the largest variant does not matter.
 #[allow(clippy::large_enum_variant)]
 pub enum Command {
-    /// Analyse an animated wing mesh (one OBJ file per frame).
+    /// Analyse an animated wing mesh: OBJ frames, a PC2 point cache or a glTF animation.
     Analyze(AnalyzeArgs),
     /// Run a scenario: the digital bird (the built-in blackbird when no
     /// file is given) and, if its study is on, the thesis's four cases; or
@@ -34,7 +34,7 @@ pub enum Command {
     Markers(MarkersArgs),
     /// The wing in 3-D in the browser, with its forces and controls that
     /// recompute on the server: a scenario (the built-in blackbird when no
-    /// file is given) or an OBJ sequence.
+    /// file is given), a glTF animation or an OBJ sequence.
     Serve(ServeArgs),
 }
 
