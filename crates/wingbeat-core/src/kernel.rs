@@ -201,6 +201,43 @@ fn diff(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64) -> Lane {
     out
 }
 
+/// Asks the processor to bring the vertices `ids` of `pos` into cache: the
+/// whole run between the smallest and largest when it spans at most 64
+/// cache lines (a compact group of faces), else each vertex.
+#[inline(always)]
+fn prefetch(pos: &[DVec3], ids: &[u32]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let Some(&first) = ids.first() else { return };
+        let (lo, hi) = ids
+            .iter()
+            .fold((first, first), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        let (lo, hi) = (lo as usize, hi as usize);
+        if hi >= pos.len() {
+            return;
+        }
+        let run = &pos[lo..=hi];
+        let bytes = std::mem::size_of_val(run);
+        if bytes <= 64 * 64 {
+            let base = run.as_ptr().cast::<i8>();
+            for off in (0..bytes).step_by(64) {
+                // SAFETY: `off < bytes`, so the address is inside `run`; a
+                // prefetch only hints the cache and reads nothing.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(base.add(off)) };
+            }
+        } else {
+            for &v in ids {
+                let p: *const DVec3 = &pos[v as usize];
+                // SAFETY: as above, for one vertex in `pos`.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(p.cast::<i8>()) };
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (pos, ids);
+}
+
 /// The body of [`series`] (compiled twice: baseline and AVX2).
 #[inline(always)]
 // `x - x` is the point: it is zero exactly when `x` is finite.
@@ -211,6 +248,7 @@ fn series_impl(
     frames: &[std::borrow::Cow<'_, [DVec3]>],
     stencils: &[Option<Stencil>],
     p: &KernelParams<'_>,
+    next: &[u32],
 ) -> bool {
     // Every corner enters its face's centroid, so a non-finite position
     // makes a centroid lane non-finite: `x - x` is then NaN, else zero.
@@ -227,6 +265,7 @@ fn series_impl(
         }
     }
     for (l, pos) in frames.iter().enumerate() {
+        prefetch(pos, next);
         if small {
             quads(s, l, m, pos);
         } else {
@@ -569,13 +608,14 @@ pub(crate) fn series(
     frames: &[std::borrow::Cow<'_, [DVec3]>],
     stencils: &[Option<Stencil>],
     p: &KernelParams<'_>,
+    next: &[u32],
 ) -> bool {
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor supports AVX2, checked just above.
-        return unsafe { series_avx2(s, faces, frames, stencils, p) };
+        return unsafe { series_avx2(s, faces, frames, stencils, p, next) };
     }
-    series_impl(s, faces, frames, stencils, p)
+    series_impl(s, faces, frames, stencils, p, next)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -586,8 +626,9 @@ unsafe fn series_avx2(
     frames: &[std::borrow::Cow<'_, [DVec3]>],
     stencils: &[Option<Stencil>],
     p: &KernelParams<'_>,
+    next: &[u32],
 ) -> bool {
-    series_impl(s, faces, frames, stencils, p)
+    series_impl(s, faces, frames, stencils, p, next)
 }
 
 /// The four terms for every lane at local frame `l` with stencil `st`.

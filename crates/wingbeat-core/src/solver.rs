@@ -388,12 +388,18 @@ impl Context<'_> {
         let mut ids: Vec<&[u32]> = Vec::with_capacity(LANES);
         let mut group_records: Vec<FaceRecord> = Vec::new();
         let mut finite = true;
+        let mut next_ids: Vec<u32> = Vec::with_capacity(4 * LANES);
         for g0 in faces.clone().step_by(LANES) {
             let g1 = (g0 + LANES).min(faces.end);
             ids.clear();
             ids.extend((g0..g1).map(|f| self.topology.face(f)));
             let m = ids.len();
-            finite &= kernel::series(&mut lanes, &ids, frames, stencils, &params);
+            // The next group's vertices, to fetch ahead while this one is
+            // computed (frames are read in the same order for every group).
+            next_ids.clear();
+            let ahead = g1..(g1 + LANES).min(faces.end);
+            next_ids.extend(ahead.flat_map(|f| self.topology.face(f).iter().copied()));
+            finite &= kernel::series(&mut lanes, &ids, frames, stencils, &params, &next_ids);
             // The lanes' face groups, once for all frames; a single group
             // (the usual case) is summed lane-wide.
             let mut lane_group = [0usize; LANES];
