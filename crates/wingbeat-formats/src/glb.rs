@@ -127,6 +127,19 @@ impl BinBuilder {
         self.accessors.len() - 1
     }
 
+    /// Appends raw bytes as a buffer view of their own (for sparse
+    /// accessors); returns the view index.
+    pub fn raw_view(&mut self, bytes: &[u8]) -> usize {
+        let offset = self.bin.len();
+        self.bin.extend_from_slice(bytes);
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        self.views
+            .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()}));
+        self.views.len() - 1
+    }
+
     /// Appends `u32` indices; returns the accessor index.
     pub fn indices(&mut self, data: &[u32]) -> usize {
         let offset = self.bin.len();

@@ -431,10 +431,19 @@ fn gltf_axes_map_y_up_z_forward_to_ours() {
 
 #[test]
 fn corrupted_files_never_panic() {
-    let good = hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "CUBICSPLINE", true);
+    for good in [
+        hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "CUBICSPLINE", true),
+        sparse_morph_triangle([0, 1]),
+    ] {
+        corrupt(&good);
+    }
+}
+
+fn corrupt(good: &[u8]) {
+    let good = good.to_vec();
     let o = opts(Some(8.0), false);
-    // Every byte of the binary chunk and a stride through the JSON, each
-    // set to a few values; truncation at every length in steps.
+    // Every third byte, each set to a few values; truncation at every
+    // seventh length.
     let mut seed = 12345u64;
     for i in (0..good.len()).step_by(3) {
         for v in [0u8, 0xff, 0x7f] {
@@ -489,4 +498,50 @@ fn a_gltf_reads_its_buffer_from_a_file_or_a_data_uri() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("gone.bin"), "{e}");
+}
+
+/// The morph triangle with its first target as a sparse accessor without a
+/// buffer view (zeros, with two vertices set), as Blender writes shape keys.
+fn sparse_morph_triangle(indices: [u16; 2]) -> Vec<u8> {
+    let dense = morph_triangle("LINEAR");
+    let jlen = u32::from_le_bytes(dense[12..16].try_into().unwrap()) as usize;
+    let mut doc: Value = serde_json::from_slice(&dense[20..20 + jlen]).unwrap();
+    let mut b = BinBuilder::default();
+    b.bin = dense[20 + jlen + 8..].to_vec();
+    b.views = doc["bufferViews"].as_array().unwrap().clone();
+    b.accessors = doc["accessors"].as_array().unwrap().clone();
+    let iv = b.raw_view(&[indices[0].to_le_bytes(), indices[1].to_le_bytes()].concat());
+    let vals: Vec<u8> = [0.0f32, 0.02, 0.0, 0.0, 0.04, 0.0]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let vv = b.raw_view(&vals);
+    b.accessors.push(json!({
+        "componentType": 5126, "count": 3, "type": "VEC3",
+        "min": [0.0, 0.0, 0.0], "max": [0.0, 0.04, 0.0],
+        "sparse": {"count": 2, "indices": {"bufferView": iv, "componentType": 5123}, "values": {"bufferView": vv}},
+    }));
+    doc["meshes"][0]["primitives"][0]["targets"][0]["POSITION"] = json!(b.accessors.len() - 1);
+    doc["bufferViews"] = json!(b.views);
+    doc["accessors"] = json!(b.accessors);
+    doc["buffers"][0]["byteLength"] = json!(b.bin.len());
+    glb_bytes(&doc, &b.bin)
+}
+
+#[test]
+fn sparse_morph_targets_read_as_their_dense_equivalent() {
+    let o = opts(Some(4.0), false);
+    let (dense, _) = parse(&morph_triangle("LINEAR"), file(), &o).unwrap();
+    let (sparse, _) = parse(&sparse_morph_triangle([0, 1]), file(), &o).unwrap();
+    assert_eq!(sparse.flat_positions(), dense.flat_positions());
+    // Indices out of order or past the end are refused, not misread.
+    for bad in [[1, 0], [0, 3]] {
+        let e = parse(&sparse_morph_triangle(bad), file(), &o)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("sparse index 1") && e.contains("must increase"),
+            "{bad:?}: {e}"
+        );
+    }
 }

@@ -166,41 +166,77 @@ pub(super) fn check_accessors(
             ));
         }
     }
-    for a in doc.accessors() {
-        if a.sparse().is_some() {
-            return Err(bad(
-                path,
-                format!(
-                    "accessor {} is sparse, which wingbeat does not read",
-                    a.index()
-                ),
-            ));
-        }
-        let Some(view) = a.view() else {
-            return Err(bad(
-                path,
-                format!("accessor {} has no buffer view", a.index()),
-            ));
-        };
-        let size = a.size();
+    // `count` items of `size` bytes from `offset` in `view` every `stride`.
+    let fits = |view: &gltf::buffer::View, offset: usize, count: usize, size: usize| {
         let stride = view.stride().unwrap_or(size);
-        let need = if a.count() == 0 {
-            Some(0)
-        } else {
-            (a.count() - 1)
-                .checked_mul(stride)
-                .and_then(|x| x.checked_add(size))
-                .and_then(|x| x.checked_add(a.offset()))
-        };
-        if need.is_none_or(|n| n > view.length()) {
-            return Err(bad(
-                path,
-                format!(
-                    "accessor {} runs past the end of buffer view {}",
-                    a.index(),
-                    view.index()
-                ),
-            ));
+        (count - 1)
+            .checked_mul(stride)
+            .and_then(|x| x.checked_add(size))
+            .and_then(|x| x.checked_add(offset))
+            .is_some_and(|n| n <= view.length())
+    };
+    for a in doc.accessors() {
+        let at = |m: String| bad(path, format!("accessor {} {m}", a.index()));
+        if a.count() == 0 {
+            return Err(at("has no elements".into()));
+        }
+        match a.view() {
+            Some(view) => {
+                if !fits(&view, a.offset(), a.count(), a.size()) {
+                    return Err(at(format!(
+                        "runs past the end of buffer view {}",
+                        view.index()
+                    )));
+                }
+            }
+            // Only a sparse accessor may leave out its view (its base is zeros).
+            None if a.sparse().is_some() => {}
+            None => return Err(at("has no buffer view".into())),
+        }
+        if let Some(sp) = a.sparse() {
+            let n = sp.count();
+            if n == 0 || n > a.count() {
+                return Err(at(format!(
+                    "has {n} sparse values for {} elements",
+                    a.count()
+                )));
+            }
+            let (iv, vv) = (sp.indices().view(), sp.values().view());
+            let index_size = sp.indices().index_type().size();
+            if !fits(&iv, sp.indices().offset(), n, index_size) {
+                return Err(at(format!(
+                    "its sparse indices run past the end of buffer view {}",
+                    iv.index()
+                )));
+            }
+            if !fits(&vv, sp.values().offset(), n, a.size()) {
+                return Err(at(format!(
+                    "its sparse values run past the end of buffer view {}",
+                    vv.index()
+                )));
+            }
+            // The reader merges the values in index order, so the indices
+            // must increase and stay below the element count.
+            let data = &buffers[iv.buffer().index()];
+            let stride = iv.stride().unwrap_or(index_size);
+            let start = iv.offset() + sp.indices().offset();
+            let mut last: Option<u64> = None;
+            for k in 0..n {
+                let o = start + k * stride;
+                let b = &data[o..o + index_size];
+                let i = match index_size {
+                    1 => u64::from(b[0]),
+                    2 => u64::from(u16::from_le_bytes([b[0], b[1]])),
+                    _ => u64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+                };
+                if i >= a.count() as u64 || last.is_some_and(|l| i <= l) {
+                    return Err(at(format!(
+                        "has sparse index {k} = {i}; the indices must increase and stay below {}",
+                        a.count()
+                    )));
+                }
+                last = Some(i);
+            }
         }
     }
     Ok(())

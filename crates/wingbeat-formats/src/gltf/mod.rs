@@ -11,6 +11,8 @@
 //! its k-th primitive when a mesh has several). Vertices that glTF
 //! duplicates with identical inputs (position, joints, weights, morph
 //! offsets) are welded, so neighbouring triangles share their edges.
+//! Accessors may be sparse (as Blender writes shape keys), with or without a
+//! base buffer view.
 //!
 //! Units: glTF is in metres, y up, +z forward, so by default positions map
 //! to wingbeat's x forward, y up, z side as `(z, y, -x)`; another
