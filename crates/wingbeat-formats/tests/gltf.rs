@@ -506,10 +506,11 @@ fn sparse_morph_triangle(indices: [u16; 2]) -> Vec<u8> {
     let dense = morph_triangle("LINEAR");
     let jlen = u32::from_le_bytes(dense[12..16].try_into().unwrap()) as usize;
     let mut doc: Value = serde_json::from_slice(&dense[20..20 + jlen]).unwrap();
-    let mut b = BinBuilder::default();
-    b.bin = dense[20 + jlen + 8..].to_vec();
-    b.views = doc["bufferViews"].as_array().unwrap().clone();
-    b.accessors = doc["accessors"].as_array().unwrap().clone();
+    let mut b = BinBuilder {
+        bin: dense[20 + jlen + 8..].to_vec(),
+        views: doc["bufferViews"].as_array().unwrap().clone(),
+        accessors: doc["accessors"].as_array().unwrap().clone(),
+    };
     let iv = b.raw_view(&[indices[0].to_le_bytes(), indices[1].to_le_bytes()].concat());
     let vals: Vec<u8> = [0.0f32, 0.02, 0.0, 0.0, 0.04, 0.0]
         .iter()
