@@ -474,6 +474,9 @@ impl WingScenario {
             }
         }
         check_flight_and_air(&self.flight, &self.air)?;
+        // The motion's own numbers, with a constant stand-in for each angle
+        // read from a file (the file's samples are checked when it is
+        // loaded, by `wing`).
         let mut loaded = WingLoaded::default();
         for (i, a) in Angle::ALL.into_iter().enumerate() {
             if let AngleSpec::Csv { .. } = self.motion.spec(a) {
