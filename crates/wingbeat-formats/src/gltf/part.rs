@@ -18,10 +18,10 @@ pub(super) struct Part {
     /// Morph offsets per target, per vertex.
     targets: Vec<Vec<DVec3>>,
     default_weights: Vec<f64>,
-    /// Per vertex: (joint node index, weight) pairs, when skinned.
+    /// Per vertex: (joint slot, weight) pairs, when skinned.
     skin: Option<Vec<Vec<(usize, f64)>>>,
-    /// Inverse bind matrix per joint node index, when skinned.
-    inverse_bind: HashMap<usize, DMat4>,
+    /// The skin's joints: node index and inverse bind matrix, by slot.
+    joints: Vec<(usize, DMat4)>,
     pub(super) triangles: Vec<[u32; 3]>,
 }
 
@@ -81,7 +81,7 @@ pub(super) fn read_part(
         || vec![0.0; targets.len()],
         |w| w.iter().map(|&x| f64::from(x)).collect(),
     );
-    let mut inverse_bind = HashMap::new();
+    let mut joint_list = Vec::new();
     let skin = match node.skin() {
         None => None,
         Some(sk) => {
@@ -95,9 +95,7 @@ pub(super) fn read_part(
             if ibms.len() < joints.len() {
                 return Err(at("the skin has fewer inverse bind matrices than joints"));
             }
-            for (j, m) in joints.iter().zip(&ibms) {
-                inverse_bind.insert(*j, *m);
-            }
+            joint_list = joints.iter().copied().zip(ibms.iter().copied()).collect();
             let mut per_vertex: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
             for set in 0..2 {
                 let (Some(js), Some(ws)) = (r.read_joints(set), r.read_weights(set)) else {
@@ -112,17 +110,17 @@ pub(super) fn read_part(
                         if w == 0.0 {
                             continue;
                         }
-                        let node = *joints.get(j[c] as usize).ok_or_else(|| {
-                            at(&format!(
-                                "vertex {v} names joint {} of a skin with {}",
-                                j[c],
+                        let slot = j[c] as usize;
+                        if slot >= joints.len() {
+                            return Err(at(&format!(
+                                "vertex {v} names joint {slot} of a skin with {}",
                                 joints.len()
-                            ))
-                        })?;
+                            )));
+                        }
                         if !w.is_finite() || w < 0.0 {
                             return Err(at(&format!("vertex {v} has weight {w}")));
                         }
-                        per_vertex[v].push((node, w));
+                        per_vertex[v].push((slot, w));
                     }
                 }
             }
@@ -184,7 +182,7 @@ pub(super) fn read_part(
             .collect(),
         default_weights,
         skin: skin.map(|s| keep.iter().map(|&v| s[v].clone()).collect()),
-        inverse_bind,
+        joints: joint_list,
         triangles,
     })
 }
@@ -202,10 +200,10 @@ pub(super) fn pose_part(
         .get(&part.node)
         .and_then(|c| c.weights.as_ref())
         .map_or_else(|| part.default_weights.clone(), |s| s.at(t, false));
-    let joint_mats: HashMap<usize, DMat4> = part
-        .inverse_bind
+    let joint_mats: Vec<DMat4> = part
+        .joints
         .iter()
-        .map(|(&j, ib)| (j, global[j] * *ib))
+        .map(|&(node, ib)| global[node] * ib)
         .collect();
     for (v, &b) in part.base.iter().enumerate() {
         let mut p = b;
@@ -216,7 +214,7 @@ pub(super) fn pose_part(
             Some(skin) => {
                 let mut m = DMat4::ZERO;
                 for &(j, w) in &skin[v] {
-                    m += joint_mats[&j] * w;
+                    m += joint_mats[j] * w;
                 }
                 m.transform_point3(p)
             }
