@@ -205,10 +205,18 @@ pub(super) fn pose_part(
         .iter()
         .map(|&(node, ib)| global[node] * ib)
         .collect();
+    // Only the targets that are on at this time (an exported animation turns
+    // on one target per frame out of hundreds).
+    let active: Vec<(&Vec<DVec3>, f64)> = part
+        .targets
+        .iter()
+        .zip(weights.iter().copied())
+        .filter(|&(_, w)| w != 0.0)
+        .collect();
     for (v, &b) in part.base.iter().enumerate() {
         let mut p = b;
-        for (target, w) in part.targets.iter().zip(&weights) {
-            p += target[v] * *w;
+        for &(target, w) in &active {
+            p += target[v] * w;
         }
         let q = match &part.skin {
             Some(skin) => {
