@@ -432,6 +432,24 @@ impl LaneInputs {
 /// Coefficients for frame `l` of every lane (the element size and the
 /// counted flags are set by the caller).
 pub(crate) fn coefficients(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneInputs) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2, checked just above.
+        unsafe { coefficients_avx2(s, l, p, out) };
+        return;
+    }
+    coefficients_impl(s, l, p, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn coefficients_avx2(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneInputs) {
+    coefficients_impl(s, l, p, out);
+}
+
+/// The body of [`coefficients`] (compiled twice: baseline and AVX2).
+#[inline(always)]
+fn coefficients_impl(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneInputs) {
     let sin_a = &s.sin_a[l];
     match p.coefficients {
         CoefficientModel::Thesis {
@@ -586,17 +604,60 @@ fn forces_impl(
         out.vertical_area[i] = area * (uy - vy);
         out.ventral_area[i] = if ny < 0.0 { area * cm } else { 0.0 };
     }
-    for j in 0..12 {
-        out.sums[j] = sum(&out.f[j]);
+}
+
+/// The lanes that [`FrameOut::sums`] sums, in its order.
+fn summed(out: &FrameOut) -> [&Lane; 20] {
+    let f = &out.f;
+    [
+        &f[0],
+        &f[1],
+        &f[2],
+        &f[3],
+        &f[4],
+        &f[5],
+        &f[6],
+        &f[7],
+        &f[8],
+        &f[9],
+        &f[10],
+        &f[11],
+        &out.area,
+        &out.alpha_area,
+        &out.speed_area,
+        &out.moving_area,
+        &out.power,
+        &out.all_area,
+        &out.vertical_area,
+        &out.ventral_area,
+    ]
+}
+
+/// [`FrameOut::sums`], one lane at a time.
+fn lane_sums(out: &mut FrameOut) {
+    let sums = summed(out).map(sum);
+    out.sums = sums;
+}
+
+/// [`FrameOut::sums`] with AVX2: the same four running sums per lane array,
+/// four at a time in one register, then the same pairs, so the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lane_sums_avx2(out: &mut FrameOut) {
+    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_setzero_pd, _mm256_storeu_pd};
+    let mut sums = [0.0; 20];
+    for (k, v) in summed(out).into_iter().enumerate() {
+        let mut acc = _mm256_setzero_pd();
+        for c in v.chunks_exact(4) {
+            // SAFETY: `c` has four f64s to read.
+            acc = _mm256_add_pd(acc, unsafe { _mm256_loadu_pd(c.as_ptr()) });
+        }
+        let mut a = [0.0; 4];
+        // SAFETY: `a` has room for four f64s.
+        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), acc) };
+        sums[k] = (a[0] + a[1]) + (a[2] + a[3]);
     }
-    out.sums[12] = sum(&out.area);
-    out.sums[13] = sum(&out.alpha_area);
-    out.sums[14] = sum(&out.speed_area);
-    out.sums[15] = sum(&out.moving_area);
-    out.sums[16] = sum(&out.power);
-    out.sums[17] = sum(&out.all_area);
-    out.sums[18] = sum(&out.vertical_area);
-    out.sums[19] = sum(&out.ventral_area);
+    out.sums = sums;
 }
 
 /// Fills geometry, velocity and angle of attack for `faces` (at most
@@ -643,10 +704,14 @@ pub(crate) fn forces(
     #[cfg(target_arch = "x86_64")]
     if std::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor supports AVX2, checked just above.
-        unsafe { forces_avx2(s, l, st, inp, p, out) };
+        unsafe {
+            forces_avx2(s, l, st, inp, p, out);
+            lane_sums_avx2(out);
+        }
         return;
     }
     forces_impl(s, l, st, inp, p, out);
+    lane_sums(out);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -679,6 +744,23 @@ pub(crate) fn sum(v: &Lane) -> f64 {
 /// square elements. Strip chords are filled by the caller; this returns the
 /// square value as the fallback.
 pub(crate) fn square_c2l(s: &Lanes, l: usize, out: &mut Lane) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor supports AVX2, checked just above.
+        unsafe { square_c2l_avx2(s, l, out) };
+        return;
+    }
+    square_c2l_impl(s, l, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn square_c2l_avx2(s: &Lanes, l: usize, out: &mut Lane) {
+    square_c2l_impl(s, l, out);
+}
+
+#[inline(always)]
+fn square_c2l_impl(s: &Lanes, l: usize, out: &mut Lane) {
     for i in 0..LANES {
         let a = s.area[l][i];
         out[i] = a * a.sqrt();
@@ -714,6 +796,31 @@ pub(crate) fn state(s: &Lanes, l: usize, i: usize) -> (f64, f64, f64, DVec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lane_sums_are_the_same_bits_with_avx2() {
+        let mut out = FrameOut::default();
+        let mut x = 0.3f64;
+        let mut next = || {
+            x = (x * 3.9 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9);
+            (x - 0.5) * 10f64.powi((x * 20.0) as i32 - 10)
+        };
+        for f in out.f.iter_mut() {
+            *f = std::array::from_fn(|_| next());
+        }
+        out.area = std::array::from_fn(|_| next());
+        out.power = std::array::from_fn(|_| next());
+        lane_sums(&mut out);
+        let scalar = out.sums;
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            out.sums = [0.0; 20];
+            // SAFETY: AVX2 is present, checked just above.
+            unsafe { lane_sums_avx2(&mut out) };
+            assert_eq!(scalar.map(f64::to_bits), out.sums.map(f64::to_bits));
+        }
+        assert_eq!(scalar[16], sum(&out.power));
+    }
 
     #[test]
     fn polynomial_asin_matches_the_library_to_a_few_ulp() {
