@@ -784,6 +784,21 @@ pub(crate) fn centroid(s: &Lanes, l: usize, i: usize) -> DVec3 {
 }
 
 /// Area, speed, angle of attack and unit normal of lane `i` at frame `l`.
+/// Faces counted at local frame `l` when nothing is masked and the elements
+/// are square: `counted[i]` is 1 for the first `m` lanes with an area.
+/// Returns (faces with no area, counted faces at rest).
+pub(crate) fn count_plain(s: &Lanes, l: usize, m: usize, counted: &mut Lane) -> (u32, u32) {
+    let (area, speed) = (&s.area[l], &s.speed[l]);
+    let (mut zero, mut rest) = (0u32, 0u32);
+    for i in 0..m {
+        let has = area[i] != 0.0;
+        counted[i] = if has { 1.0 } else { 0.0 };
+        zero += u32::from(!has);
+        rest += u32::from(has && !(speed[i] > REST_SPEED));
+    }
+    (zero, rest)
+}
+
 pub(crate) fn state(s: &Lanes, l: usize, i: usize) -> (f64, f64, f64, DVec3) {
     (
         s.area[l][i],

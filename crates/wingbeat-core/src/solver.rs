@@ -418,7 +418,13 @@ impl Context<'_> {
                 kernel::coefficients(&lanes, l, &params, &mut inp);
                 kernel::square_c2l(&lanes, l, &mut inp.c2l);
                 inp.counted = [0.0; LANES];
-                for i in 0..m {
+                let plain = self.mask.is_none() && params.element == ElementRule::Square;
+                if plain {
+                    let (zero, rest) = kernel::count_plain(&lanes, l, m, &mut inp.counted);
+                    a.zero_area += zero;
+                    a.at_rest += rest;
+                }
+                for i in (0..m).filter(|_| !plain) {
                     let f = g0 + i;
                     let (area, speed, _, _) = kernel::state(&lanes, l, i);
                     if area == 0.0 {
