@@ -781,3 +781,69 @@ fn the_solver_refuses_a_source_that_poses_a_non_finite_vertex() {
         );
     }
 }
+
+#[test]
+fn faces_without_area_or_speed_are_counted_the_same_on_every_path() {
+    // A flapping plate with its first face collapsed to a point, hovering
+    // (no flight speed).
+    let mesh = flapping(3, 4, 20);
+    let first = mesh.topology.face(0).to_vec();
+    let mut frames: Vec<Vec<DVec3>> = (0..mesh.frame_count())
+        .map(|k| mesh.positions(k).to_vec())
+        .collect();
+    // ... and its last face held still, so that it is at rest.
+    let last = mesh.topology.face(mesh.topology.face_count() - 1).to_vec();
+    let still: Vec<DVec3> = last
+        .iter()
+        .map(|&v| mesh.positions(0)[v as usize])
+        .collect();
+    for f in frames.iter_mut() {
+        let p0 = f[first[0] as usize];
+        for &v in &first[1..] {
+            f[v as usize] = p0;
+        }
+        for (&v, &p) in last.iter().zip(&still) {
+            f[v as usize] = p;
+        }
+    }
+    let degenerate = AnimatedMesh::new(mesh.topology.clone(), frames, mesh.timing).unwrap();
+    let run = |element| {
+        analyze(
+            &degenerate,
+            &options(Preset::ThinPlate, element, DVec3::ZERO),
+        )
+        .unwrap()
+        .warnings
+    };
+    let (square, strip) = (run(ElementRule::Square), run(ElementRule::Strip));
+    // Collapsing face 0 also shrinks its neighbours, so only its 20 frames
+    // are exactly without area.
+    assert_eq!(square.zero_area_face_frames, 20);
+    assert_eq!(square.zero_area_face_frames, strip.zero_area_face_frames);
+    assert_eq!(square.rest_face_frames, 20, "the still face at every frame");
+    assert_eq!(square.rest_face_frames, strip.rest_face_frames);
+    // A mask that hides nothing takes the general path; the counts agree.
+    let all = FaceMask::new(20, mesh.topology.face_count(), true);
+    let masked = analyze_with(
+        &degenerate.topology,
+        &degenerate,
+        degenerate.timing,
+        &options(Preset::ThinPlate, ElementRule::Square, DVec3::ZERO),
+        Some(&all),
+    )
+    .unwrap();
+    assert_eq!(
+        masked.warnings.zero_area_face_frames,
+        square.zero_area_face_frames
+    );
+    assert_eq!(masked.warnings.rest_face_frames, square.rest_face_frames);
+    assert_eq!(
+        masked.total_impulse(),
+        analyze(
+            &degenerate,
+            &options(Preset::ThinPlate, ElementRule::Square, DVec3::ZERO)
+        )
+        .unwrap()
+        .total_impulse()
+    );
+}
