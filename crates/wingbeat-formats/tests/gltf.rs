@@ -407,6 +407,16 @@ fn bad_files_are_clear_errors_that_name_the_file() {
     }));
     assert!(e.contains("membrane/wing") && e.contains("mode"), "{e}");
     let e = err(&edit(&good, |d| {
+        d["accessors"][0]["componentType"] = json!(5122);
+        d["accessors"][0]["normalized"] = json!(true);
+    }));
+    assert!(
+        e.contains("membrane/wing") && e.contains("not quantized"),
+        "{e}"
+    );
+    let e = err(&edit(&good, |d| d["accessors"][4]["type"] = json!("MAT3")));
+    assert!(e.contains("inverse bind matrices"), "{e}");
+    let e = err(&edit(&good, |d| {
         d["buffers"][0]["byteLength"] = json!(1_000_000)
     }));
     assert!(e.contains("buffer 0 has"), "{e}");

@@ -111,6 +111,20 @@ pub(super) fn read_channels(
         if times.windows(2).any(|w| w[1] <= w[0]) {
             return Err(at("key times must increase"));
         }
+        // Translations and scales are floats by the specification; rotations
+        // and weights may also be normalised integers, which the reader casts.
+        let out = ch.sampler().output();
+        if matches!(
+            ch.target().property(),
+            Property::Translation | Property::Scale
+        ) && out.data_type() != gltf::accessor::DataType::F32
+        {
+            return Err(at(&format!(
+                "its values (accessor {}) are {:?}; translations and scales are 32-bit floats",
+                out.index(),
+                out.data_type()
+            )));
+        }
         let (values, width, property): (Vec<f64>, usize, Property) = match r
             .read_outputs()
             .ok_or_else(|| at("its values cannot be read"))?

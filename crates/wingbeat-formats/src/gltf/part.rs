@@ -41,6 +41,25 @@ pub(super) fn read_part(
             prim.mode()
         )));
     }
+    // Positions must be three floats (quantized positions, from
+    // KHR_mesh_quantization, are not read), in the base and every target.
+    let float3 = |a: gltf::Accessor| {
+        a.data_type() == gltf::accessor::DataType::F32
+            && a.dimensions() == gltf::accessor::Dimensions::Vec3
+    };
+    let mut position_accessors: Vec<gltf::Accessor> =
+        prim.get(&gltf::Semantic::Positions).into_iter().collect();
+    for t in prim.morph_targets() {
+        position_accessors.extend(t.positions());
+    }
+    if let Some(a) = position_accessors.into_iter().find(|a| !float3(a.clone())) {
+        return Err(at(&format!(
+            "positions (accessor {}) are {:?} {:?}; wingbeat reads three 32-bit floats (not quantized positions)",
+            a.index(),
+            a.dimensions(),
+            a.data_type()
+        )));
+    }
     let r = prim.reader(get);
     let raw: Vec<DVec3> = r
         .read_positions()
@@ -86,6 +105,16 @@ pub(super) fn read_part(
         None => None,
         Some(sk) => {
             let joints: Vec<usize> = sk.joints().map(|j| j.index()).collect();
+            if let Some(a) = sk.inverse_bind_matrices() {
+                if a.data_type() != gltf::accessor::DataType::F32
+                    || a.dimensions() != gltf::accessor::Dimensions::Mat4
+                {
+                    return Err(at(&format!(
+                        "the skin's inverse bind matrices (accessor {}) are not 4x4 32-bit floats",
+                        a.index()
+                    )));
+                }
+            }
             let ibms: Vec<DMat4> = match sk.reader(get).read_inverse_bind_matrices() {
                 Some(it) => it
                     .map(|m| DMat4::from_cols_array_2d(&m.map(|c| c.map(f64::from))))
