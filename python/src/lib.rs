@@ -364,11 +364,15 @@ fn load_mesh<'py>(
         other => return Err(value_error(format!("units: `{other}` is not m, cm or mm"))),
     };
     if !gltf && (animation.is_some() || mesh_name.is_some()) {
-        return Err(value_error("animation and mesh_name choose within a glTF file"));
+        return Err(value_error(
+            "animation and mesh_name choose within a glTF file",
+        ));
     }
     let mesh = if gltf {
         if dt.is_some() {
-            return Err(value_error("a glTF animation is sampled at fps (default: its keys' rate), not dt"));
+            return Err(value_error(
+                "a glTF animation is sampled at fps (default: its keys' rate), not dt",
+            ));
         }
         wingbeat_formats::gltf::read(
             p,
@@ -398,15 +402,26 @@ fn load_mesh<'py>(
         };
         match (ext.as_deref(), base) {
             (Some("pc2"), Some(b)) => {
-                wingbeat_formats::pc2::read(p, std::path::Path::new(b), &load).map_err(format_error)?
+                wingbeat_formats::pc2::read(p, std::path::Path::new(b), &load)
+                    .map_err(format_error)?
             }
             (Some("pc2"), None) => {
-                return Err(value_error("a .pc2 point cache needs base=\"wing.obj\" for its polygons"))
+                return Err(value_error(
+                    "a .pc2 point cache needs base=\"wing.obj\" for its polygons",
+                ))
             }
             _ => wingbeat_formats::sequence::read_obj_sequence(p, &load).map_err(format_error)?,
         }
     };
-    let dt = mesh.timing.dt;
+    Ok(mesh_tuple(py, &mesh))
+}
+
+/// An animated mesh as Python sees it: (positions (frames, vertices, 3) in
+/// m, faces, dt in s).
+fn mesh_tuple<'py>(
+    py: Python<'py>,
+    mesh: &wingbeat_core::AnimatedMesh,
+) -> (Bound<'py, PyAny>, Vec<Vec<u32>>, f64) {
     let (n, v) = (mesh.frame_count(), mesh.topology.vertex_count());
     let flat: Vec<f64> = mesh
         .flat_positions()
@@ -417,11 +432,11 @@ fn load_mesh<'py>(
         .expect("shape")
         .into_pyarray(py)
         .into_any();
-    Ok((
+    (
         arr,
         mesh.topology.faces().map(<[u32]>::to_vec).collect(),
-        dt,
-    ))
+        mesh.timing.dt,
+    )
 }
 
 /// Reads a marker file (CSV, DLTdv, C3D): returns (names, dt, data (frames, markers, 3) with NaN where untracked), in the file's units and axes.
@@ -741,13 +756,7 @@ impl WingScenario {
             .map_err(value_error)?
             .to_mesh()
             .map_err(value_error)?;
-        let (n, v) = (mesh.frame_count(), mesh.topology.vertex_count());
-        let flat: Vec<f64> = mesh.flat_positions().iter().flat_map(|p| p.to_array()).collect();
-        Ok((
-            Array3::from_shape_vec((n, v, 3), flat).expect("shape").into_pyarray(py).into_any(),
-            mesh.topology.faces().map(<[u32]>::to_vec).collect(),
-            mesh.timing.dt,
-        ))
+        Ok(mesh_tuple(py, &mesh))
     }
 }
 

@@ -13,7 +13,7 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use wingbeat_core::curves::Curve;
-use wingbeat_core::planform::{OutlineStation, Planform, PlanformShape};
+use wingbeat_core::planform::{check_resolution, OutlineStation, Planform, PlanformShape};
 use wingbeat_core::stroke::{AngleDrivenWing, AngleSeries, StrokeKinematics};
 use wingbeat_core::{CoefficientTable, CoreError, ElementRule, ForceModel, Preset, Terms, Weight};
 
@@ -454,17 +454,7 @@ impl WingScenario {
                 self.planform(None)?;
             }
         }
-        for (name, n) in [
-            ("wing.chordwise", w.chordwise),
-            ("wing.spanwise", w.spanwise),
-        ] {
-            if !(1..=1000).contains(&n) {
-                return Err(BirdError::field(
-                    name,
-                    format!("must be 1..1000 panels, got {n}"),
-                ));
-            }
-        }
+        check_resolution(w.chordwise, w.spanwise)?;
         if let Some(b) = &self.body {
             if !(b.mass_kg.is_finite() && b.mass_kg > 0.0) {
                 return Err(BirdError::field(

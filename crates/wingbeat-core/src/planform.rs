@@ -235,14 +235,7 @@ impl Planform {
         chordwise: usize,
         spanwise: usize,
     ) -> Result<(Topology, Vec<DVec3>), CoreError> {
-        for (name, n) in [("wing.chordwise", chordwise), ("wing.spanwise", spanwise)] {
-            if !(1..=1000).contains(&n) {
-                return Err(CoreError::field(
-                    name,
-                    format!("must be 1..1000 panels, got {n}"),
-                ));
-            }
-        }
+        check_resolution(chordwise, spanwise)?;
         let mut pos = Vec::new();
         // First vertex and vertex count of each station's row.
         let mut rows: Vec<(usize, usize)> = Vec::with_capacity(spanwise + 1);
@@ -287,6 +280,20 @@ impl Planform {
         }
         Ok((Topology::new(pos.len(), &faces)?, pos))
     }
+}
+
+/// A tessellation's panel counts: 1 to 1000 each way (named as the scenario
+/// fields `wing.chordwise` and `wing.spanwise`).
+pub fn check_resolution(chordwise: usize, spanwise: usize) -> Result<(), CoreError> {
+    for (name, n) in [("wing.chordwise", chordwise), ("wing.spanwise", spanwise)] {
+        if !(1..=1000).contains(&n) {
+            return Err(CoreError::field(
+                name,
+                format!("must be 1..1000 panels, got {n}"),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn positive(name: &str, v: f64) -> Result<(), CoreError> {

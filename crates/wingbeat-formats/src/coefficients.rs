@@ -8,6 +8,18 @@ use wingbeat_core::CoefficientTable;
 
 use crate::error::FormatError;
 
+/// The table a scenario's `model.coefficients` names, relative to `base`:
+/// none for a model name, else the CSV file read.
+pub fn scenario_table(
+    coefficients: &str,
+    base: &Path,
+) -> Result<Option<CoefficientTable>, FormatError> {
+    Ok(match coefficients {
+        "thesis" | "dickinson-1999" | "stalled-plate" | "attached-plate" => None,
+        rel => Some(read_table(&base.join(rel))?),
+    })
+}
+
 /// Parses a coefficient table from CSV text; `path` names it in errors.
 pub fn parse_table(text: &str, path: &Path) -> Result<CoefficientTable, FormatError> {
     let mut reader = csv::ReaderBuilder::new()

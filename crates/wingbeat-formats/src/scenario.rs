@@ -63,10 +63,7 @@ pub fn load_wing_references(s: &WingScenario, base: &Path) -> Result<WingLoaded,
             loaded.series[i] = Some(read_angle_series(&p, column)?);
         }
     }
-    loaded.table = match s.model.coefficients.as_str() {
-        "thesis" | "dickinson-1999" | "stalled-plate" | "attached-plate" => None,
-        rel => Some(crate::coefficients::read_table(&base.join(rel))?),
-    };
+    loaded.table = crate::coefficients::scenario_table(&s.model.coefficients, base)?;
     Ok(loaded)
 }
 

@@ -231,10 +231,7 @@ pub fn load_references(s: &Scenario, base: &Path) -> Result<Loaded, FormatError>
             None => None,
         });
     }
-    let table = match s.model.coefficients.as_str() {
-        "thesis" | "dickinson-1999" | "stalled-plate" | "attached-plate" => None,
-        rel => Some(crate::coefficients::read_table(&base.join(rel))?),
-    };
+    let table = crate::coefficients::scenario_table(&s.model.coefficients, base)?;
     Ok(Loaded { scans, table })
 }
 
