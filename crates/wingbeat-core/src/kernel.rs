@@ -201,19 +201,25 @@ fn diff(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64) -> Lane {
     out
 }
 
+/// The smallest and largest of `ids`, found once per group for
+/// [`prefetch`], which uses them in every frame.
+fn id_span(ids: &[u32]) -> Option<(usize, usize)> {
+    let &first = ids.first()?;
+    let (lo, hi) = ids
+        .iter()
+        .fold((first, first), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    Some((lo as usize, hi as usize))
+}
+
 /// Asks the processor to bring the vertices `ids` of `pos` into cache: the
-/// whole run between the smallest and largest when it spans at most 64
-/// cache lines (a compact group of faces), else each vertex.
+/// whole run between the smallest and largest (`span`) when it covers at
+/// most 64 cache lines (a compact group of faces), else each vertex.
 #[inline(always)]
-fn prefetch(pos: &[DVec3], ids: &[u32]) {
+fn prefetch(pos: &[DVec3], ids: &[u32], span: Option<(usize, usize)>) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let Some(&first) = ids.first() else { return };
-        let (lo, hi) = ids
-            .iter()
-            .fold((first, first), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-        let (lo, hi) = (lo as usize, hi as usize);
+        let Some((lo, hi)) = span else { return };
         if hi >= pos.len() {
             return;
         }
@@ -235,7 +241,7 @@ fn prefetch(pos: &[DVec3], ids: &[u32]) {
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = (pos, ids);
+    let _ = (pos, ids, span);
 }
 
 /// The body of [`series`] (compiled twice: baseline and AVX2).
@@ -264,8 +270,9 @@ fn series_impl(
             }
         }
     }
+    let span = id_span(next);
     for (l, pos) in frames.iter().enumerate() {
-        prefetch(pos, next);
+        prefetch(pos, next, span);
         if small {
             quads(s, l, m, pos);
         } else {
