@@ -240,6 +240,8 @@ impl Window {
     }
 }
 
+/// The window's frames, each checked for its vertex count; the kernel
+/// checks the positions it uses for finiteness.
 fn load_frames<'a>(
     source: &'a dyn FrameSource,
     window: &Window,
