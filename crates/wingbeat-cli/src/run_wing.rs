@@ -69,7 +69,8 @@ fn dimensionless(s: &WingScenario, wing: &AngleDrivenWing) -> DimensionlessInput
             wing.mean_speed_at_r2()
         }),
         chord: Some(wing.planform.mean_chord),
-        amplitude: (hi - lo > 0.0).then_some(hi - lo),
+        // The Strouhal number is of forward flight: a hovering wing has none.
+        amplitude: (speed > 0.0 && hi - lo > 0.0).then_some(hi - lo),
         frequency: Some(k.frequency),
     }
 }

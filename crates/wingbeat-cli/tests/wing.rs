@@ -58,6 +58,16 @@ fn the_printed_hover_scenario_runs_to_the_library_numbers() {
         assumed.contains("Hovering") && assumed.contains("1.6 g"),
         "{assumed}"
     );
+    // Its back stroke turns the dorsal side down on purpose: no winding warning.
+    let warnings = sum["warnings"].to_string();
+    assert!(!warnings.contains("winding"), "{warnings}");
+    // Hovering: a Reynolds number on the r2 speed, and no Strouhal number.
+    assert!(sum["dimensionless"]["reynolds"].as_f64().unwrap() > 0.0);
+    assert!(
+        sum["dimensionless"]["strouhal"].is_null(),
+        "{}",
+        sum["dimensionless"]
+    );
     // angles.csv has a row per frame and the documented first row.
     let angles = std::fs::read_to_string(out.join("angles.csv")).unwrap();
     assert_eq!(angles.lines().count(), 101);
