@@ -27,10 +27,24 @@ fn main() {
         analyze_with(&wing.topology, &wing, wing.timing(), &o, None).unwrap()
     } else {
         let mesh = wing.to_mesh().unwrap();
-        let t2 = Instant::now();
-        let r = analyze(&mesh, &o).unwrap();
-        eprintln!("solve only: {:.3} s", t2.elapsed().as_secs_f64());
-        r
+        // REPEAT=n solves n times and reports the fastest (a shared
+        // machine's noise is mostly slow outliers).
+        let repeat: usize = std::env::var("REPEAT")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(1);
+        let mut best = f64::INFINITY;
+        let mut r = None;
+        for _ in 0..repeat.max(1) {
+            let t2 = Instant::now();
+            r = Some(analyze(&mesh, &o).unwrap());
+            best = best.min(t2.elapsed().as_secs_f64());
+        }
+        eprintln!(
+            "solve only: {best:.5} s ({:.1} ns per face-frame)",
+            best * 1e9 / (nc * ns * frames) as f64
+        );
+        r.unwrap()
     };
     let ff = (nc * ns * frames) as f64;
     let s = t.elapsed().as_secs_f64();

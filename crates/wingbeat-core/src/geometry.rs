@@ -69,11 +69,12 @@ pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
             let a2 = (p2 - p0).cross(p3 - p0);
             let w1 = a1.dot(area_vector);
             let w2 = a2.dot(area_vector);
-            let c1 = (p0 + p1 + p2) / 3.0;
-            let c2 = (p0 + p2 + p3) / 3.0;
+            // The triangles' centroids are their corner sums over 3.
+            let s1 = p0 + p1 + p2;
+            let s2 = p0 + p2 + p3;
             let w = w1 + w2;
             let centroid = if w.abs() > 0.0 {
-                (c1 * w1 + c2 * w2) / w
+                (s1 * w1 + s2 * w2) * (1.0 / (3.0 * w))
             } else {
                 (p0 + p1 + p2 + p3) * 0.25
             };

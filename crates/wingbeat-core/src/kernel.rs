@@ -1,5 +1,10 @@
-//! The inner loop: [`LANES`] faces at a time over a window of frames, as
+//! The inner loop: [`LANES`] faces at a time, frame after frame, as
 //! structure-of-arrays so that the compiler vectorises it.
+//!
+//! A group's series live in a ring of [`RING`] frames, small enough to stay
+//! in the first-level cache: the solver computes the geometry of frame `l`,
+//! then the kinematics of frame `l - 2` (whose differences reach at most two
+//! frames either way), then the forces of frame `l - 4`.
 //!
 //! The blade-element frame needs no normalisation for the thesis terms: for
 //! unit `n` and `x_v` with `d = n . x_v = -sin(alpha)`, the vectors
@@ -24,8 +29,48 @@ use crate::geometry::{self, DEGENERATE_AREA};
 use crate::kinematics::{Stencil, REST_SPEED};
 use crate::model::{ElementRule, Preset};
 
-/// Faces evaluated together.
+/// The instruction sets the solver's inner loops are compiled for; the
+/// fastest the processor has is chosen at run time. Every choice does the
+/// same IEEE operations in the same order, so gives the same bits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Simd {
+    /// Whatever the target guarantees (SSE2 on x86-64).
+    Baseline,
+    /// 256-bit vectors.
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    /// 512-bit vectors.
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+}
+
+impl Simd {
+    /// Every choice this processor can run, slowest first.
+    pub(crate) fn available() -> Vec<Simd> {
+        let mut v = vec![Simd::Baseline];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                v.push(Simd::Avx2);
+                if std::is_x86_feature_detected!("avx512f") {
+                    v.push(Simd::Avx512);
+                }
+            }
+        }
+        v
+    }
+
+    /// The fastest choice this processor can run.
+    pub(crate) fn detect() -> Simd {
+        *Simd::available()
+            .last()
+            .expect("the baseline is always there")
+    }
+}
+
+/// Faces evaluated together (a multiple of 8, for [`sum`]).
 pub(crate) const LANES: usize = 32;
+const _: () = assert!(LANES.is_multiple_of(8));
 type Lane = [f64; LANES];
 
 /// Taylor coefficients of `asin(t)/t` in `z = t^2`: `(2n)! / (4^n (n!)^2 (2n+1))`.
@@ -85,7 +130,7 @@ pub(crate) fn asin(s: f64) -> f64 {
 /// of one long chain per vector. Each lane's operations, and so its bits,
 /// are those of [`asin`].
 #[inline(always)]
-fn asin_lanes(s: &Lane) -> Lane {
+fn asin_lanes(s: &Lane, out: &mut Lane) {
     let mut z = [0.0; LANES];
     let mut t = [0.0; LANES];
     let mut big = [false; LANES];
@@ -103,16 +148,25 @@ fn asin_lanes(s: &Lane) -> Lane {
             p[i] = p[i] * z[i] + c;
         }
     }
-    let mut out = [0.0; LANES];
     for i in 0..LANES {
         let r = t[i] * p[i];
         let r = if big[i] { FRAC_PI_2 - 2.0 * r } else { r };
         out[i] = r.copysign(s[i]);
     }
-    out
 }
 
-/// The series of one group of faces over a window, `[local frame][lane]`.
+/// Frames kept per group: the geometry of frames `l-7..=l` and the
+/// kinematics of `l-9..=l-2` while frame `l` is computed (a power of two).
+pub(crate) const RING: usize = 8;
+
+/// The ring slot of local frame `l`.
+#[inline(always)]
+pub(crate) fn slot(l: usize) -> usize {
+    l % RING
+}
+
+/// The series of one group of faces over the last [`RING`] frames,
+/// `[slot(local frame)][lane]`.
 pub(crate) struct Lanes {
     cx: Vec<Lane>,
     cy: Vec<Lane>,
@@ -125,6 +179,8 @@ pub(crate) struct Lanes {
     uy: Vec<Lane>,
     uz: Vec<Lane>,
     speed: Vec<Lane>,
+    /// `1/|U|` (s/m), or zero at rest.
+    inv_speed: Vec<Lane>,
     sin_a: Vec<Lane>,
     alpha: Vec<Lane>,
     un: Vec<Lane>,
@@ -132,11 +188,20 @@ pub(crate) struct Lanes {
     corners: Box<[[Lane; 3]; 4]>,
     /// The corners' vertex numbers, `[corner][lane]`.
     corner_ids: [[u32; LANES]; 4],
+    /// The largest of `corner_ids` in the first `m` lanes.
+    max_id: usize,
+    /// Faces in the group (the first `m` lanes).
+    m: usize,
+    /// Every face of the group is a triangle or a quad.
+    small: bool,
+    /// `x - x` summed over every centroid coordinate computed: zero exactly
+    /// when all were finite.
+    check: Lane,
 }
 
 impl Lanes {
-    pub(crate) fn new(len: usize) -> Lanes {
-        let z = || vec![[0.0; LANES]; len];
+    pub(crate) fn new() -> Lanes {
+        let z = || vec![[0.0; LANES]; RING];
         Lanes {
             cx: z(),
             cy: z(),
@@ -149,12 +214,43 @@ impl Lanes {
             uy: z(),
             uz: z(),
             speed: z(),
+            inv_speed: z(),
             sin_a: z(),
             alpha: z(),
             un: z(),
             corners: Box::new([[[0.0; LANES]; 3]; 4]),
             corner_ids: [[0; LANES]; 4],
+            max_id: 0,
+            m: 0,
+            small: true,
+            check: [0.0; LANES],
         }
+    }
+
+    /// Starts a group of `faces` (at most [`LANES`]; the other lanes stay
+    /// empty, with zero area).
+    pub(crate) fn begin(&mut self, faces: &[&[u32]]) {
+        self.m = faces.len();
+        self.small = faces.iter().all(|f| f.len() <= 4);
+        if self.small {
+            // The corners' vertex numbers, once for every frame (a triangle
+            // repeats its last corner).
+            self.max_id = 0;
+            for (i, f) in faces.iter().enumerate() {
+                for j in 0..4 {
+                    let id = f[j.min(f.len() - 1)];
+                    self.corner_ids[j][i] = id;
+                    self.max_id = self.max_id.max(id as usize);
+                }
+            }
+        }
+        self.check = [0.0; LANES];
+    }
+
+    /// Whether every position the group's faces used since [`Lanes::begin`]
+    /// was finite.
+    pub(crate) fn finite(&self) -> bool {
+        self.check.iter().all(|&c| c == 0.0)
     }
 }
 
@@ -193,17 +289,31 @@ pub(crate) struct FrameOut {
 /// the AVX2 path; the sum's order is fixed, so both paths give the same bits.
 #[inline(always)]
 fn diff(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64) -> Lane {
-    let (a, b, e) = (&c[o[0]], &c[o[1]], &c[o[2]]);
     let mut out = [0.0; LANES];
-    for i in 0..LANES {
-        out[i] = w[0] * a[i] + w[1] * b[i] + w[2] * e[i] + shift;
-    }
+    diff_into(c, o, w, shift, &mut out);
     out
+}
+
+/// [`diff`] into `out`.
+#[inline(always)]
+fn diff_into(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64, out: &mut Lane) {
+    let (a, b, e) = (&c[o[0]], &c[o[1]], &c[o[2]]);
+    if w[2] == 0.0 {
+        // The central difference: its third term is `0 e`, which adds
+        // nothing (finiteness is checked on the centroids).
+        for i in 0..LANES {
+            out[i] = w[0] * a[i] + w[1] * b[i] + shift;
+        }
+    } else {
+        for i in 0..LANES {
+            out[i] = w[0] * a[i] + w[1] * b[i] + w[2] * e[i] + shift;
+        }
+    }
 }
 
 /// The smallest and largest of `ids`, found once per group for
 /// [`prefetch`], which uses them in every frame.
-fn id_span(ids: &[u32]) -> Option<(usize, usize)> {
+pub(crate) fn id_span(ids: &[u32]) -> Option<(usize, usize)> {
     let &first = ids.first()?;
     let (lo, hi) = ids
         .iter()
@@ -215,7 +325,7 @@ fn id_span(ids: &[u32]) -> Option<(usize, usize)> {
 /// whole run between the smallest and largest (`span`) when it covers at
 /// most 64 cache lines (a compact group of faces), else each vertex.
 #[inline(always)]
-fn prefetch(pos: &[DVec3], ids: &[u32], span: Option<(usize, usize)>) {
+pub(crate) fn prefetch(pos: &[DVec3], ids: &[u32], span: Option<(usize, usize)>) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
@@ -244,116 +354,99 @@ fn prefetch(pos: &[DVec3], ids: &[u32], span: Option<(usize, usize)>) {
     let _ = (pos, ids, span);
 }
 
-/// The body of [`series`] (compiled twice: baseline and AVX2).
+/// Area, unit normal and centroid of the group's faces (as given to
+/// [`Lanes::begin`]) at local frame `l`, whose positions are `pos`.
 #[inline(always)]
 // `x - x` is the point: it is zero exactly when `x` is finite.
 #[allow(clippy::eq_op)]
-fn series_impl(
-    s: &mut Lanes,
-    faces: &[&[u32]],
-    frames: &[std::borrow::Cow<'_, [DVec3]>],
-    stencils: &[Option<Stencil>],
-    p: &KernelParams<'_>,
-    next: &[u32],
-) -> bool {
+pub(crate) fn geometry(s: &mut Lanes, faces: &[&[u32]], l: usize, pos: &[DVec3]) {
+    let k = slot(l);
+    let m = s.m;
+    if s.small {
+        quads(s, k, m, pos);
+    } else {
+        for (i, face) in faces.iter().enumerate() {
+            let g = geometry::polygon(pos, face);
+            s.cx[k][i] = g.centroid.x;
+            s.cy[k][i] = g.centroid.y;
+            s.cz[k][i] = g.centroid.z;
+            s.nx[k][i] = g.area_vector.x;
+            s.ny[k][i] = g.area_vector.y;
+            s.nz[k][i] = g.area_vector.z;
+        }
+        for i in m..LANES {
+            s.cx[k][i] = 0.0;
+            s.cy[k][i] = 0.0;
+            s.cz[k][i] = 0.0;
+            s.nx[k][i] = 0.0;
+            s.ny[k][i] = 0.0;
+            s.nz[k][i] = 0.0;
+        }
+    }
     // Every corner enters its face's centroid, so a non-finite position
     // makes a centroid lane non-finite: `x - x` is then NaN, else zero.
-    let mut check = [0.0; LANES];
-    let m = faces.len();
-    let small = faces.iter().all(|f| f.len() <= 4);
-    if small {
-        // The corners' vertex numbers, once for every frame (a triangle
-        // repeats its last corner).
-        for (i, f) in faces.iter().enumerate() {
-            for j in 0..4 {
-                s.corner_ids[j][i] = f[j.min(f.len() - 1)];
-            }
-        }
+    let (cx, cy, cz, check) = (&s.cx[k], &s.cy[k], &s.cz[k], &mut s.check);
+    for i in 0..LANES {
+        check[i] += (cx[i] - cx[i]) + (cy[i] - cy[i]) + (cz[i] - cz[i]);
     }
-    let span = id_span(next);
-    for (l, pos) in frames.iter().enumerate() {
-        prefetch(pos, next, span);
-        if small {
-            quads(s, l, m, pos);
-        } else {
-            for (i, face) in faces.iter().enumerate() {
-                let g = geometry::polygon(pos, face);
-                s.cx[l][i] = g.centroid.x;
-                s.cy[l][i] = g.centroid.y;
-                s.cz[l][i] = g.centroid.z;
-                s.nx[l][i] = g.area_vector.x;
-                s.ny[l][i] = g.area_vector.y;
-                s.nz[l][i] = g.area_vector.z;
-            }
-            for i in m..LANES {
-                s.cx[l][i] = 0.0;
-                s.cy[l][i] = 0.0;
-                s.cz[l][i] = 0.0;
-                s.nx[l][i] = 0.0;
-                s.ny[l][i] = 0.0;
-                s.nz[l][i] = 0.0;
-            }
-        }
-        let (cx, cy, cz) = (&s.cx[l], &s.cy[l], &s.cz[l]);
-        for i in 0..LANES {
-            check[i] += (cx[i] - cx[i]) + (cy[i] - cy[i]) + (cz[i] - cz[i]);
-        }
-        let (nx, ny, nz, area) = (&mut s.nx[l], &mut s.ny[l], &mut s.nz[l], &mut s.area[l]);
-        for i in 0..LANES {
-            let a = (nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]).sqrt();
-            let ok = a > DEGENERATE_AREA;
-            let inv = if ok { 1.0 / a } else { 0.0 };
-            nx[i] *= inv;
-            ny[i] *= inv;
-            nz[i] *= inv;
-            area[i] = if ok { a } else { 0.0 };
-        }
+    let (nx, ny, nz, area) = (&mut s.nx[k], &mut s.ny[k], &mut s.nz[k], &mut s.area[k]);
+    for i in 0..LANES {
+        let a = (nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]).sqrt();
+        let ok = a > DEGENERATE_AREA;
+        let inv = if ok { 1.0 / a } else { 0.0 };
+        nx[i] *= inv;
+        ny[i] *= inv;
+        nz[i] *= inv;
+        area[i] = if ok { a } else { 0.0 };
     }
-    let inv_dt = 1.0 / p.dt;
-    let v = p.flight_velocity;
-    for (l, st) in stencils.iter().enumerate() {
-        let Some(st) = st else { continue };
-        let o = st.offsets.map(|o| (l as isize + o) as usize);
-        let w = st.weights.map(|w| w * inv_dt);
-        let ux = diff(&s.cx, o, w, v.x);
-        let uy = diff(&s.cy, o, w, v.y);
-        let uz = diff(&s.cz, o, w, v.z);
-        let (nx, ny, nz) = (&s.nx[l], &s.ny[l], &s.nz[l]);
-        let mut speed = [0.0; LANES];
-        let mut un = [0.0; LANES];
-        let mut sin_a = [0.0; LANES];
-        for i in 0..LANES {
-            let sp = (ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i]).sqrt();
-            let inv_s = if sp > REST_SPEED { 1.0 / sp } else { 0.0 };
-            let d = nx[i] * ux[i] + ny[i] * uy[i] + nz[i] * uz[i];
-            let sa = (-d * inv_s).clamp(-1.0, 1.0);
-            speed[i] = sp;
-            un[i] = d;
-            sin_a[i] = sa;
-        }
-        let alpha = asin_lanes(&sin_a);
-        s.ux[l] = ux;
-        s.uy[l] = uy;
-        s.uz[l] = uz;
-        s.speed[l] = speed;
-        s.un[l] = un;
-        s.sin_a[l] = sin_a;
-        s.alpha[l] = alpha;
-    }
-    check.iter().all(|&c| c == 0.0)
 }
 
-/// Area vectors (into the normal lanes) and centroids of triangles and
-/// quads, vectorised: a triangle is a quad whose last two corners coincide,
+/// Velocity, speed and angle of attack at local frame `l` from the
+/// geometry of the frames its stencil `st` reaches.
+#[inline(always)]
+pub(crate) fn kinematics(s: &mut Lanes, l: usize, st: Stencil, p: &KernelParams<'_>) {
+    let k = slot(l);
+    let inv_dt = 1.0 / p.dt;
+    let v = p.flight_velocity;
+    let o = st.offsets.map(|o| slot((l as isize + o) as usize));
+    let w = st.weights.map(|w| w * inv_dt);
+    diff_into(&s.cx, o, w, v.x, &mut s.ux[k]);
+    diff_into(&s.cy, o, w, v.y, &mut s.uy[k]);
+    diff_into(&s.cz, o, w, v.z, &mut s.uz[k]);
+    let (nx, ny, nz) = (&s.nx[k], &s.ny[k], &s.nz[k]);
+    let (ux, uy, uz) = (&s.ux[k], &s.uy[k], &s.uz[k]);
+    let (speed, inv_speed, un, sin_a) = (
+        &mut s.speed[k],
+        &mut s.inv_speed[k],
+        &mut s.un[k],
+        &mut s.sin_a[k],
+    );
+    for i in 0..LANES {
+        let sp = (ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i]).sqrt();
+        let inv_s = if sp > REST_SPEED { 1.0 / sp } else { 0.0 };
+        let d = nx[i] * ux[i] + ny[i] * uy[i] + nz[i] * uz[i];
+        let sa = (-d * inv_s).clamp(-1.0, 1.0);
+        speed[i] = sp;
+        inv_speed[i] = inv_s;
+        un[i] = d;
+        sin_a[i] = sa;
+    }
+    asin_lanes(&s.sin_a[k], &mut s.alpha[k]);
+}
+
+/// Area vectors (into the normal lanes of slot `l`) and centroids of
+/// triangles and quads, vectorised: a triangle is a quad whose last two corners coincide,
 /// for which the quad formulas reduce to the triangle's. Empty lanes get zero.
 #[inline(always)]
 fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
     // Every lane below `m` (the faces) is written and the rest are zeroed,
     // so the scratch needs no clearing between calls.
     let p = &mut *s.corners;
+    assert!(s.max_id < pos.len(), "a face's vertex is not in the frame");
     for (corner, ids) in p.iter_mut().zip(s.corner_ids.iter()) {
         for (i, &id) in ids[..m].iter().enumerate() {
-            let v = pos[id as usize];
+            // SAFETY: `id <= max_id < pos.len()`, checked just above.
+            let v = unsafe { *pos.get_unchecked(id as usize) };
             corner[0][i] = v.x;
             corner[1][i] = v.y;
             corner[2][i] = v.z;
@@ -365,10 +458,9 @@ fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
     let [p0, p1, p2, p3] = &*s.corners;
     // One loop over the lanes with plain arithmetic on local arrays (no
     // closures, which would be compiled apart from the AVX2 path), so that
-    // it vectorises. These are the quad formulas of `geometry::polygon`
-    // (with the centroid multiplied by 1/w rather than divided by w).
-    let (mut cx, mut cy, mut cz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    let (mut ax, mut ay, mut az) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    // it vectorises. These are the quad formulas of `geometry::polygon`.
+    let (cx, cy, cz) = (&mut s.cx[l], &mut s.cy[l], &mut s.cz[l]);
+    let (ax, ay, az) = (&mut s.nx[l], &mut s.ny[l], &mut s.nz[l]);
     for i in 0..LANES {
         let (x0, y0, z0) = (p0[0][i], p0[1][i], p0[2][i]);
         let (x1, y1, z1) = (p1[0][i], p1[1][i], p1[2][i]);
@@ -390,12 +482,13 @@ fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
         let w2 = k2x * vx + k2y * vy + k2z * vz;
         let w = w1 + w2;
         let ok = w.abs() > 0.0;
-        let inv = if ok { 1.0 / w } else { 0.0 };
+        // One division for the three coordinates: the triangles' centroids
+        // are their corner sums over 3, so the weighted mean is
+        // `(s1 w1 + s2 w2) / (3 w)`.
+        let inv = if ok { 1.0 / (3.0 * w) } else { 0.0 };
         let centroid = |a: f64, b: f64, e: f64, f: f64| {
-            let c1 = (a + b + e) / 3.0;
-            let c2 = (a + e + f) / 3.0;
             if ok {
-                (c1 * w1 + c2 * w2) * inv
+                ((a + b + e) * w1 + (a + e + f) * w2) * inv
             } else {
                 (a + b + e + f) * 0.25
             }
@@ -407,12 +500,6 @@ fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
         ay[i] = vy;
         az[i] = vz;
     }
-    s.cx[l] = cx;
-    s.cy[l] = cy;
-    s.cz[l] = cz;
-    s.nx[l] = ax;
-    s.ny[l] = ay;
-    s.nz[l] = az;
 }
 
 /// Scalar inputs that need more than arithmetic, per lane: `C_L / cos a`,
@@ -438,25 +525,9 @@ impl LaneInputs {
 
 /// Coefficients for frame `l` of every lane (the element size and the
 /// counted flags are set by the caller).
-pub(crate) fn coefficients(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneInputs) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor supports AVX2, checked just above.
-        unsafe { coefficients_avx2(s, l, p, out) };
-        return;
-    }
-    coefficients_impl(s, l, p, out);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn coefficients_avx2(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneInputs) {
-    coefficients_impl(s, l, p, out);
-}
-
-/// The body of [`coefficients`] (compiled twice: baseline and AVX2).
 #[inline(always)]
-fn coefficients_impl(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneInputs) {
+pub(crate) fn coefficients(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneInputs) {
+    let l = slot(l);
     let sin_a = &s.sin_a[l];
     match p.coefficients {
         CoefficientModel::Thesis {
@@ -480,9 +551,24 @@ fn coefficients_impl(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneIn
     }
 }
 
+/// The four terms for every lane at local frame `l` with stencil `st`,
+/// and their sums over the lanes.
+#[inline(always)]
+pub(crate) fn forces(
+    s: &Lanes,
+    l: usize,
+    st: Stencil,
+    inp: &LaneInputs,
+    p: &KernelParams<'_>,
+    out: &mut FrameOut,
+) {
+    terms(s, l, st, inp, p, out);
+    lane_sums(out);
+}
+
 /// The four terms for every lane at local frame `l` with stencil `st`.
 #[inline(always)]
-fn forces_impl(
+fn terms(
     s: &Lanes,
     l: usize,
     st: Stencil,
@@ -491,35 +577,40 @@ fn forces_impl(
     out: &mut FrameOut,
 ) {
     let inv_dt = 1.0 / p.dt;
-    let o = st.offsets.map(|o| (l as isize + o) as usize);
+    let o = st.offsets.map(|o| slot((l as isize + o) as usize));
     let w = st.weights.map(|w| w * inv_dt);
     let (na, nb, span) = match st.offsets {
         [-1, 1, _] => (l - 1, l + 1, 2.0),
         [0, 1, 2] => (l, l + 1, 1.0),
         _ => (l - 1, l, 1.0),
     };
+    let (na, nb, l) = (slot(na), slot(nb), slot(l));
     let inv_span_dt = 1.0 / (span * p.dt);
-    let diff = |c: &[Lane]| diff(c, o, w, 0.0);
-    let alpha_dot_l = diff(&s.alpha);
+    let alpha_dot_l = diff(&s.alpha, o, w, 0.0);
     let thesis_pre = p.preset == Preset::Thesis;
     let (gx_l, gy_l, gz_l) = if thesis_pre {
-        (diff(&s.ux), diff(&s.uy), diff(&s.uz))
+        (
+            diff(&s.ux, o, w, 0.0),
+            diff(&s.uy, o, w, 0.0),
+            diff(&s.uz, o, w, 0.0),
+        )
     } else {
         ([0.0; LANES], [0.0; LANES], [0.0; LANES])
     };
     let dun_l = if thesis_pre {
         [0.0; LANES]
     } else {
-        diff(&s.un)
+        diff(&s.un, o, w, 0.0)
     };
     let (nax, nay, naz) = (&s.nx[na], &s.ny[na], &s.nz[na]);
     let (nbx, nby, nbz) = (&s.nx[nb], &s.ny[nb], &s.nz[nb]);
     let (ar, uxl, uyl, uzl) = (&s.area[l], &s.ux[l], &s.uy[l], &s.uz[l]);
-    let (nxl, nyl, nzl, spl, sal, all) = (
+    let (nxl, nyl, nzl, spl, isl, sal, all) = (
         &s.nx[l],
         &s.ny[l],
         &s.nz[l],
         &s.speed[l],
+        &s.inv_speed[l],
         &s.sin_a[l],
         &s.alpha[l],
     );
@@ -534,23 +625,26 @@ fn forces_impl(
     let vy = p.flight_velocity.y;
     for i in 0..LANES {
         let area = ar[i];
+        // A face that does not count has no force: its area and element
+        // size are zeroed (which, times 1, changes no bit of the others).
         let cm = inp.counted[i];
+        let am = area * cm;
         let (ux, uy, uz) = (uxl[i], uyl[i], uzl[i]);
         let (nx, ny, nz) = (nxl[i], nyl[i], nzl[i]);
         let speed = spl[i];
         let moving = speed > REST_SPEED;
         let mv = if moving { 1.0 } else { 0.0 };
-        let inv_s = if moving { 1.0 / speed } else { 0.0 };
+        let inv_s = isl[i];
         let (xx, xy, xz) = (ux * inv_s, uy * inv_s, uz * inv_s);
         let sa = sal[i];
         let ca = (1.0 - sa * sa).max(0.0).sqrt();
         let inv_c = if ca > 1e-300 { 1.0 / ca } else { 0.0 };
         // n + sin(a) x_v: relative up times cos(a).
         let (yx, yy, yz) = (nx + sa * xx, ny + sa * xy, nz + sa * xz);
-        let q = 0.5 * p.rho * speed * speed * area;
+        let q = 0.5 * p.rho * speed * speed * am;
         let lift = on_l * mv * inp.cl_over_cos[i] * q;
         let drag = -on_d * inp.cd[i] * q;
-        let c2l = inp.c2l[i];
+        let c2l = inp.c2l[i] * cm;
         let alpha_dot = alpha_dot_l[i];
         let rot = on_r * p.c_rot * p.rho * speed * alpha_dot * c2l;
         let (rx, ry, rz) = if thesis {
@@ -597,19 +691,19 @@ fn forces_impl(
             rz,
         ];
         for (j, v) in f.iter().enumerate() {
-            out.f[j][i] = v * cm;
+            out.f[j][i] = *v;
         }
-        let fx = (f[0] + f[3] + f[6] + f[9]) * cm;
-        let fy = (f[1] + f[4] + f[7] + f[10]) * cm;
-        let fz = (f[2] + f[5] + f[8] + f[11]) * cm;
-        out.area[i] = area * cm;
-        out.alpha_area[i] = area * cm * mv * all[i];
-        out.speed_area[i] = area * cm * speed;
-        out.moving_area[i] = area * cm * mv;
+        let fx = f[0] + f[3] + f[6] + f[9];
+        let fy = f[1] + f[4] + f[7] + f[10];
+        let fz = f[2] + f[5] + f[8] + f[11];
+        out.area[i] = am;
+        out.alpha_area[i] = am * mv * all[i];
+        out.speed_area[i] = am * speed;
+        out.moving_area[i] = am * mv;
         out.power[i] = -(fx * ux + fy * uy + fz * uz);
         out.all_area[i] = area;
         out.vertical_area[i] = area * (uy - vy);
-        out.ventral_area[i] = if ny < 0.0 { area * cm } else { 0.0 };
+        out.ventral_area[i] = if ny < 0.0 { am } else { 0.0 };
     }
 }
 
@@ -640,134 +734,95 @@ fn summed(out: &FrameOut) -> [&Lane; 20] {
     ]
 }
 
-/// [`FrameOut::sums`], one lane at a time.
+/// [`FrameOut::sums`], one lane array at a time.
+#[inline(always)]
 fn lane_sums(out: &mut FrameOut) {
-    let sums = summed(out).map(sum);
-    out.sums = sums;
+    // One array at a time, written out: as a loop over the arrays the
+    // compiler vectorises across them, with a gather per element.
+    let [a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18, a19] =
+        summed(out);
+    out.sums = [
+        sum(a0),
+        sum(a1),
+        sum(a2),
+        sum(a3),
+        sum(a4),
+        sum(a5),
+        sum(a6),
+        sum(a7),
+        sum(a8),
+        sum(a9),
+        sum(a10),
+        sum(a11),
+        sum(a12),
+        sum(a13),
+        sum(a14),
+        sum(a15),
+        sum(a16),
+        sum(a17),
+        sum(a18),
+        sum(a19),
+    ];
 }
 
-/// [`FrameOut::sums`] with AVX2: the same four running sums per lane array,
-/// four at a time in one register, then the same pairs, so the same bits.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn lane_sums_avx2(out: &mut FrameOut) {
-    use std::arch::x86_64::{_mm256_add_pd, _mm256_loadu_pd, _mm256_setzero_pd, _mm256_storeu_pd};
-    let mut sums = [0.0; 20];
-    for (k, v) in summed(out).into_iter().enumerate() {
-        let mut acc = _mm256_setzero_pd();
-        for c in v.chunks_exact(4) {
-            // SAFETY: `c` has four f64s to read.
-            acc = _mm256_add_pd(acc, unsafe { _mm256_loadu_pd(c.as_ptr()) });
-        }
-        let mut a = [0.0; 4];
-        // SAFETY: `a` has room for four f64s.
-        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), acc) };
-        sums[k] = (a[0] + a[1]) + (a[2] + a[3]);
-    }
-    out.sums = sums;
-}
-
-/// Fills geometry, velocity and angle of attack for `faces` (at most
-/// [`LANES`]; the rest of the lanes stay empty, with zero area). Uses AVX2
-/// where the processor has it (the same operations, so the same bits).
-pub(crate) fn series(
-    s: &mut Lanes,
-    faces: &[&[u32]],
-    frames: &[std::borrow::Cow<'_, [DVec3]>],
-    stencils: &[Option<Stencil>],
-    p: &KernelParams<'_>,
-    next: &[u32],
-) -> bool {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor supports AVX2, checked just above.
-        return unsafe { series_avx2(s, faces, frames, stencils, p, next) };
-    }
-    series_impl(s, faces, frames, stencils, p, next)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn series_avx2(
-    s: &mut Lanes,
-    faces: &[&[u32]],
-    frames: &[std::borrow::Cow<'_, [DVec3]>],
-    stencils: &[Option<Stencil>],
-    p: &KernelParams<'_>,
-    next: &[u32],
-) -> bool {
-    series_impl(s, faces, frames, stencils, p, next)
-}
-
-/// The four terms for every lane at local frame `l` with stencil `st`.
-pub(crate) fn forces(
-    s: &Lanes,
-    l: usize,
-    st: Stencil,
-    inp: &LaneInputs,
-    p: &KernelParams<'_>,
-    out: &mut FrameOut,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor supports AVX2, checked just above.
-        unsafe {
-            forces_avx2(s, l, st, inp, p, out);
-            lane_sums_avx2(out);
-        }
-        return;
-    }
-    forces_impl(s, l, st, inp, p, out);
-    lane_sums(out);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn forces_avx2(
-    s: &Lanes,
-    l: usize,
-    st: Stencil,
-    inp: &LaneInputs,
-    p: &KernelParams<'_>,
-    out: &mut FrameOut,
-) {
-    forces_impl(s, l, st, inp, p, out);
-}
-
-/// Sum of a lane in a fixed order (four running sums, then pairs).
+/// Sum of a lane in a fixed order: eight running sums (sum `j` takes
+/// elements `j`, `j + 8`, ...), then pairs.
 #[inline(always)]
 pub(crate) fn sum(v: &Lane) -> f64 {
-    let mut a = [0.0; 4];
-    for c in v.chunks_exact(4) {
-        a[0] += c[0];
-        a[1] += c[1];
-        a[2] += c[2];
-        a[3] += c[3];
+    // Written with SSE2 (every x86-64 has it) because, left to itself, the
+    // compiler vectorises the twenty sums of a frame across one another,
+    // with a shuffle for every element. Same order, so same bits.
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_add_pd, _mm_loadu_pd, _mm_setzero_pd, _mm_storeu_pd};
+        let p = v.as_ptr();
+        // SAFETY: SSE2 is part of x86-64; each load reads two f64s at
+        // `8c + 2j <= LANES - 2`, inside `v`.
+        unsafe {
+            let mut a = [_mm_setzero_pd(); 4];
+            for c in 0..LANES / 8 {
+                for (j, a) in a.iter_mut().enumerate() {
+                    *a = _mm_add_pd(*a, _mm_loadu_pd(p.add(8 * c + 2 * j)));
+                }
+            }
+            // Lanes of `t`: s0 + s4, s1 + s5; of `u`: s2 + s6, s3 + s7.
+            let t = _mm_add_pd(a[0], a[2]);
+            let u = _mm_add_pd(a[1], a[3]);
+            let mut r = [0.0; 2];
+            _mm_storeu_pd(r.as_mut_ptr(), _mm_add_pd(t, u));
+            r[0] + r[1]
+        }
     }
-    (a[0] + a[1]) + (a[2] + a[3])
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let mut a = [0.0; 8];
+        for c in v.chunks_exact(8) {
+            for j in 0..8 {
+                a[j] += c[j];
+            }
+        }
+        ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
+    }
+}
+
+/// [`sum`] one element at a time, for the tests.
+#[cfg(test)]
+fn sum_scalar(v: &Lane) -> f64 {
+    let mut a = [0.0; 8];
+    for c in v.chunks_exact(8) {
+        for j in 0..8 {
+            a[j] += c[j];
+        }
+    }
+    ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
 }
 
 /// The element size `c^2 l` (m^3) of every lane at frame `l`: `A^(3/2)` for
 /// square elements. Strip chords are filled by the caller; this returns the
 /// square value as the fallback.
-pub(crate) fn square_c2l(s: &Lanes, l: usize, out: &mut Lane) {
-    #[cfg(target_arch = "x86_64")]
-    if std::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor supports AVX2, checked just above.
-        unsafe { square_c2l_avx2(s, l, out) };
-        return;
-    }
-    square_c2l_impl(s, l, out);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn square_c2l_avx2(s: &Lanes, l: usize, out: &mut Lane) {
-    square_c2l_impl(s, l, out);
-}
-
 #[inline(always)]
-fn square_c2l_impl(s: &Lanes, l: usize, out: &mut Lane) {
+pub(crate) fn square_c2l(s: &Lanes, l: usize, out: &mut Lane) {
+    let l = slot(l);
     for i in 0..LANES {
         let a = s.area[l][i];
         out[i] = a * a.sqrt();
@@ -775,7 +830,9 @@ fn square_c2l_impl(s: &Lanes, l: usize, out: &mut Lane) {
 }
 
 /// The chord direction `x_BE` of lane `i` at frame `l`, or zero.
+#[inline(always)]
 pub(crate) fn chord_direction(s: &Lanes, l: usize, i: usize) -> DVec3 {
+    let l = slot(l);
     let speed = s.speed[l][i];
     if !(speed > REST_SPEED) {
         return DVec3::ZERO;
@@ -786,15 +843,20 @@ pub(crate) fn chord_direction(s: &Lanes, l: usize, i: usize) -> DVec3 {
 }
 
 /// The centroid of lane `i` at frame `l`.
+#[inline(always)]
 pub(crate) fn centroid(s: &Lanes, l: usize, i: usize) -> DVec3 {
+    let l = slot(l);
     DVec3::new(s.cx[l][i], s.cy[l][i], s.cz[l][i])
 }
 
 /// Area, speed, angle of attack and unit normal of lane `i` at frame `l`.
 /// Faces counted at local frame `l` when nothing is masked and the elements
-/// are square: `counted[i]` is 1 for the first `m` lanes with an area.
-/// Returns (faces with no area, counted faces at rest).
+/// are square: `counted[i]` is 1 for the first `m` lanes with an area (the
+/// others must be zero already). Returns (faces with no area, counted faces
+/// at rest).
+#[inline(always)]
 pub(crate) fn count_plain(s: &Lanes, l: usize, m: usize, counted: &mut Lane) -> (u32, u32) {
+    let l = slot(l);
     let (area, speed) = (&s.area[l], &s.speed[l]);
     let (mut zero, mut rest) = (0u32, 0u32);
     for i in 0..m {
@@ -806,7 +868,9 @@ pub(crate) fn count_plain(s: &Lanes, l: usize, m: usize, counted: &mut Lane) -> 
     (zero, rest)
 }
 
+#[inline(always)]
 pub(crate) fn state(s: &Lanes, l: usize, i: usize) -> (f64, f64, f64, DVec3) {
+    let l = slot(l);
     (
         s.area[l][i],
         s.speed[l][i],
@@ -820,28 +884,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn lane_sums_are_the_same_bits_with_avx2() {
-        let mut out = FrameOut::default();
+    fn lane_sum_is_the_same_bits_as_one_element_at_a_time() {
         let mut x = 0.3f64;
-        let mut next = || {
-            x = (x * 3.9 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9);
-            (x - 0.5) * 10f64.powi((x * 20.0) as i32 - 10)
-        };
-        for f in out.f.iter_mut() {
-            *f = std::array::from_fn(|_| next());
+        for _ in 0..100 {
+            let v: Lane = std::array::from_fn(|_| {
+                x = (x * 3.9 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9);
+                (x - 0.5) * 10f64.powi((x * 20.0) as i32 - 10)
+            });
+            assert_eq!(sum(&v).to_bits(), sum_scalar(&v).to_bits());
         }
-        out.area = std::array::from_fn(|_| next());
-        out.power = std::array::from_fn(|_| next());
-        lane_sums(&mut out);
-        let scalar = out.sums;
-        #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            out.sums = [0.0; 20];
-            // SAFETY: AVX2 is present, checked just above.
-            unsafe { lane_sums_avx2(&mut out) };
-            assert_eq!(scalar.map(f64::to_bits), out.sums.map(f64::to_bits));
-        }
-        assert_eq!(scalar[16], sum(&out.power));
+        let ones = [1.0; LANES];
+        assert_eq!(sum(&ones), LANES as f64);
     }
 
     #[test]
@@ -855,7 +908,8 @@ mod tests {
         }
         assert!(worst < 1e-15, "worst relative error {worst:e}");
         let lanes: Lane = std::array::from_fn(|i| -1.0 + 2.0 * i as f64 / (LANES - 1) as f64);
-        let v = asin_lanes(&lanes);
+        let mut v = [0.0; LANES];
+        asin_lanes(&lanes, &mut v);
         for i in 0..LANES {
             assert_eq!(v[i].to_bits(), asin(lanes[i]).to_bits(), "lane {i}");
         }

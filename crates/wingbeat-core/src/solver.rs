@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use crate::analysis::{Analysis, FrameTotals, PerFaceFields, TermVectors, Warnings};
 use crate::error::CoreError;
-use crate::kernel::{self, FrameOut, KernelParams, LaneInputs, Lanes, LANES};
+use crate::kernel::{self, FrameOut, KernelParams, LaneInputs, Lanes, Simd, LANES};
 use crate::kinematics::{Stencil, REST_SPEED};
 use crate::mesh::{AnimatedMesh, FrameSource, Timing, Topology};
 use crate::model::{ElementRule, ForceModel};
@@ -105,6 +105,18 @@ pub fn analyze_with(
     options: &SolveOptions,
     mask: Option<&FaceMask>,
 ) -> Result<Analysis, CoreError> {
+    solve(topology, source, timing, options, mask, Simd::detect())
+}
+
+/// [`analyze_with`] on the instruction set `simd`.
+fn solve(
+    topology: &Topology,
+    source: &dyn FrameSource,
+    timing: Timing,
+    options: &SolveOptions,
+    mask: Option<&FaceMask>,
+    simd: Simd,
+) -> Result<Analysis, CoreError> {
     timing.validate()?;
     options.model.validate()?;
     let n = source.frame_count();
@@ -136,6 +148,7 @@ pub fn analyze_with(
         options,
         mask,
         adjacency: adjacency.as_ref(),
+        simd,
     };
     let mut totals = vec![Accum::default(); n];
     let ng = topology.groups().len();
@@ -351,6 +364,7 @@ struct Context<'a> {
     options: &'a SolveOptions,
     mask: Option<&'a FaceMask>,
     adjacency: Option<&'a Adjacency>,
+    simd: Simd,
 }
 
 impl Context<'_> {
@@ -368,7 +382,52 @@ impl Context<'_> {
         }
     }
 
+    /// The faces `faces` over the block `w`, with the loops compiled for
+    /// the chosen instruction set.
     fn chunk(
+        &self,
+        faces: std::ops::Range<usize>,
+        w: &Window,
+        frames: &[Cow<'_, [DVec3]>],
+        stencils: &[Option<Stencil>],
+    ) -> ChunkResult {
+        match self.simd {
+            Simd::Baseline => self.chunk_impl(faces, w, frames, stencils),
+            // SAFETY: `Simd::available` chose these only where the
+            // processor has the instructions.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => unsafe { self.chunk_avx2(faces, w, frames, stencils) },
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { self.chunk_avx512(faces, w, frames, stencils) },
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn chunk_avx2(
+        &self,
+        faces: std::ops::Range<usize>,
+        w: &Window,
+        frames: &[Cow<'_, [DVec3]>],
+        stencils: &[Option<Stencil>],
+    ) -> ChunkResult {
+        self.chunk_impl(faces, w, frames, stencils)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f")]
+    unsafe fn chunk_avx512(
+        &self,
+        faces: std::ops::Range<usize>,
+        w: &Window,
+        frames: &[Cow<'_, [DVec3]>],
+        stencils: &[Option<Stencil>],
+    ) -> ChunkResult {
+        self.chunk_impl(faces, w, frames, stencils)
+    }
+
+    #[inline(always)]
+    fn chunk_impl(
         &self,
         faces: std::ops::Range<usize>,
         w: &Window,
@@ -384,7 +443,7 @@ impl Context<'_> {
             records.reserve(faces.len() * out_len);
         }
         let params = self.params();
-        let mut lanes = Lanes::new(w.len);
+        let mut lanes = Lanes::new();
         let mut inp = LaneInputs::new();
         let mut out = FrameOut::default();
         let mut ids: Vec<&[u32]> = Vec::with_capacity(LANES);
@@ -401,7 +460,8 @@ impl Context<'_> {
             next_ids.clear();
             let ahead = g1..(g1 + LANES).min(faces.end);
             next_ids.extend(ahead.flat_map(|f| self.topology.face(f).iter().copied()));
-            finite &= kernel::series(&mut lanes, &ids, frames, stencils, &params, &next_ids);
+            let span = kernel::id_span(&next_ids);
+            lanes.begin(&ids);
             // The lanes' face groups, once for all frames; a single group
             // (the usual case) is summed lane-wide.
             let mut lane_group = [0usize; LANES];
@@ -413,7 +473,22 @@ impl Context<'_> {
                 group_records.clear();
                 group_records.resize(m * out_len, FaceRecord::default());
             }
-            for l in w.lo..w.hi {
+            // Frame by frame through the ring: the geometry of `t`, the
+            // kinematics of `t - 2`, the forces of `t - 4`.
+            for t in 0..w.len + 4 {
+                if t < w.len {
+                    kernel::prefetch(&frames[t], &next_ids, span);
+                    kernel::geometry(&mut lanes, &ids, t, &frames[t]);
+                }
+                if let Some(st) = t
+                    .checked_sub(2)
+                    .and_then(|j| stencils.get(j).copied().flatten())
+                {
+                    kernel::kinematics(&mut lanes, t - 2, st, &params);
+                }
+                let Some(l) = t.checked_sub(4).filter(|l| (w.lo..w.hi).contains(l)) else {
+                    continue;
+                };
                 let a = &mut acc[l - w.lo];
                 let k = w.frame(l);
                 let st = stencils[l].expect("output frames have a full stencil");
@@ -516,6 +591,7 @@ impl Context<'_> {
                     }
                 }
             }
+            finite &= lanes.finite();
             records.extend_from_slice(&group_records);
         }
         ChunkResult {
@@ -590,4 +666,110 @@ fn build_analysis(
         a.warnings.ventral_mid_downstroke = None;
     }
     a
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::coefficients::{CoefficientModel, FitCoefficients};
+    use crate::model::Preset;
+    use crate::synthetic::FlappingWing;
+
+    /// The flapping wing's vertices with mixed polygons (triangles, quads,
+    /// hexagons made of two quads) in two face groups, so that every path
+    /// of the inner loop is taken.
+    fn mixed_wing(periodic: bool) -> AnimatedMesh {
+        let wing = FlappingWing::blackbird_like(9, 13, 24).unwrap();
+        let mesh = wing.to_mesh().unwrap();
+        let t = &mesh.topology;
+        let nc = 9;
+        let mut polygons = Vec::new();
+        let mut f = 0;
+        while f < t.face_count() {
+            let q = t.face(f);
+            if f % 11 == 5 && (f + 1) % nc != 0 {
+                // This quad and the next in its row, as one hexagon.
+                let r = t.face(f + 1);
+                polygons.push(vec![q[0], q[1], r[1], r[2], q[2], q[3]]);
+                f += 2;
+                continue;
+            }
+            if f % 3 == 0 {
+                polygons.push(vec![q[0], q[1], q[2]]);
+                polygons.push(vec![q[0], q[2], q[3]]);
+            } else {
+                polygons.push(q.to_vec());
+            }
+            f += 1;
+        }
+        let half = polygons.len() as u32 / 2;
+        let groups = vec![
+            ("inner".to_string(), (0..half).collect()),
+            ("outer".to_string(), (half..polygons.len() as u32).collect()),
+        ];
+        let topology = Topology::with_groups(t.vertex_count(), &polygons, groups).unwrap();
+        let frames = (0..mesh.frame_count())
+            .map(|k| mesh.frame(k).into_owned())
+            .collect();
+        let timing = Timing {
+            periodic,
+            ..mesh.timing
+        };
+        AnimatedMesh::new(topology, frames, timing).unwrap()
+    }
+
+    #[test]
+    fn every_instruction_set_gives_the_same_bits() {
+        let levels = Simd::available();
+        let fit = CoefficientModel::Fit(FitCoefficients::dickinson_1999());
+        let mut cases = Vec::new();
+        for periodic in [true, false] {
+            let mesh = mixed_wing(periodic);
+            let nf = mesh.topology.face_count();
+            let n = mesh.frame_count();
+            let mut mask = FaceMask::new(n, nf, true);
+            for k in 0..n {
+                for f in (k % 5..nf).step_by(5) {
+                    mask.set(k, f, false);
+                }
+            }
+            let mut thin = SolveOptions {
+                flight_velocity: DVec3::new(4.0, -0.3, 0.1),
+                per_face: true,
+                ..SolveOptions::default()
+            };
+            thin.model.preset = Preset::ThinPlate;
+            thin.model.element = ElementRule::Strip;
+            thin.model.coefficients = fit.clone();
+            let thesis = SolveOptions {
+                flight_velocity: DVec3::new(4.0, 0.0, 0.0),
+                per_face: true,
+                ..SolveOptions::default()
+            };
+            cases.push((mesh.clone(), thesis.clone(), None));
+            cases.push((mesh.clone(), thesis, Some(mask.clone())));
+            cases.push((mesh, thin, Some(mask)));
+        }
+        for (mesh, options, mask) in &cases {
+            let run = |simd| {
+                let a = solve(
+                    &mesh.topology,
+                    mesh,
+                    mesh.timing,
+                    options,
+                    mask.as_ref(),
+                    simd,
+                )
+                .unwrap();
+                // Debug prints each f64 exactly (shortest round trip), so
+                // equal text is equal bits.
+                format!("{a:?}")
+            };
+            let base = run(Simd::Baseline);
+            assert!(base.contains("counted_faces"), "{}", &base[..200]);
+            for &simd in &levels[1..] {
+                assert!(run(simd) == base, "{simd:?} differs from the baseline");
+            }
+        }
+    }
 }

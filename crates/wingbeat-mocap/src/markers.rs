@@ -28,7 +28,7 @@ impl MarkerSet {
                 message: format!("the frame interval must be positive, got {dt} s"),
             });
         }
-        if names.is_empty() || data.len() % names.len() != 0 {
+        if names.is_empty() || !data.len().is_multiple_of(names.len()) {
             return Err(MocapError::Parameter {
                 name: "markers",
                 message: "no markers, or a ragged table".into(),

@@ -148,7 +148,7 @@ pub(super) fn read_channels(
                     } else {
                         1
                     };
-                if v.len() % keys != 0 || v.is_empty() {
+                if !v.len().is_multiple_of(keys) || v.is_empty() {
                     return Err(at("the number of weights is not a multiple of the keys"));
                 }
                 let w = v.len() / keys;

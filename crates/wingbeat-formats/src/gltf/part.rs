@@ -74,7 +74,7 @@ pub(super) fn read_part(
         Some(i) => i.into_u32().collect(),
         None => (0..n as u32).collect(),
     };
-    if indices.len() % 3 != 0 {
+    if !indices.len().is_multiple_of(3) {
         return Err(at(&format!(
             "{} indices do not make whole triangles",
             indices.len()
