@@ -286,7 +286,8 @@ pub(crate) struct FrameOut {
 
 /// The finite difference `sum_j w_j c[o_j]` of every lane, plus `shift`.
 /// A function, not a closure, so that it is inlined (and vectorised) in
-/// the AVX2 path; the sum's order is fixed, so both paths give the same bits.
+/// each instruction set's copy of the loop; the sum's order is fixed, so
+/// every copy gives the same bits.
 #[inline(always)]
 fn diff(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64) -> Lane {
     let mut out = [0.0; LANES];
@@ -456,9 +457,10 @@ fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
         }
     }
     let [p0, p1, p2, p3] = &*s.corners;
-    // One loop over the lanes with plain arithmetic on local arrays (no
-    // closures, which would be compiled apart from the AVX2 path), so that
-    // it vectorises. These are the quad formulas of `geometry::polygon`.
+    // One loop over the lanes with plain arithmetic (no closures called
+    // through a pointer, which would be compiled apart from the vector
+    // paths), so that it vectorises. These are the quad formulas of
+    // `geometry::polygon`.
     let (cx, cy, cz) = (&mut s.cx[l], &mut s.cy[l], &mut s.cz[l]);
     let (ax, ay, az) = (&mut s.nx[l], &mut s.ny[l], &mut s.nz[l]);
     for i in 0..LANES {
