@@ -30,16 +30,19 @@ use crate::kinematics::{Stencil, REST_SPEED};
 use crate::model::{ElementRule, Preset};
 
 /// The instruction sets the solver's inner loops are compiled for; the
-/// fastest the processor has is chosen at run time. Every choice does the
-/// same IEEE operations in the same order, so gives the same bits.
+/// fastest the processor has is chosen at run time. The vector choices use
+/// fused multiply-add and give the same bits as each other; the x86-64
+/// baseline rounds each product separately, so it agrees with them to
+/// rounding, not bit for bit (a test checks both).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Simd {
-    /// Whatever the target guarantees (SSE2 on x86-64).
+    /// Whatever the target guarantees: SSE2 on x86-64, without fused
+    /// multiply-add; on AArch64, whose baseline has it, with.
     Baseline,
-    /// 256-bit vectors.
+    /// 256-bit vectors, with fused multiply-add.
     #[cfg(target_arch = "x86_64")]
     Avx2,
-    /// 512-bit vectors.
+    /// 512-bit vectors, with fused multiply-add.
     #[cfg(target_arch = "x86_64")]
     Avx512,
 }
@@ -50,7 +53,7 @@ impl Simd {
         let mut v = vec![Simd::Baseline];
         #[cfg(target_arch = "x86_64")]
         {
-            if std::is_x86_feature_detected!("avx2") {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
                 v.push(Simd::Avx2);
                 if std::is_x86_feature_detected!("avx512f") {
                     v.push(Simd::Avx512);
@@ -71,6 +74,19 @@ impl Simd {
 /// Faces evaluated together (a multiple of 8, for [`sum`]).
 pub(crate) const LANES: usize = 32;
 const _: () = assert!(LANES.is_multiple_of(8));
+
+/// `a b + c`: with `FMA` fused (one rounding), else two roundings. The
+/// vector copies of the loops are compiled with fused multiply-add, the
+/// baseline without (where it is not an instruction, it is a slow library
+/// call).
+#[inline(always)]
+fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FMA {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
 type Lane = [f64; LANES];
 
 /// Taylor coefficients of `asin(t)/t` in `z = t^2`: `(2n)! / (4^n (n!)^2 (2n+1))`.
@@ -109,7 +125,7 @@ const ASIN_TAYLOR: [f64; 27] = [
 /// `z <= 1/4`, where 27 terms leave an error below 1e-18. The solver uses
 /// [`asin_lanes`], which the tests check equals this bit for bit.
 #[cfg(test)]
-pub(crate) fn asin(s: f64) -> f64 {
+pub(crate) fn asin<const FMA: bool>(s: f64) -> f64 {
     let a = s.abs();
     let big = a > 0.5;
     let z_big = 0.5 * (1.0 - a);
@@ -118,7 +134,7 @@ pub(crate) fn asin(s: f64) -> f64 {
     let t = if big { root } else { a };
     let mut p = ASIN_TAYLOR[26];
     for &c in ASIN_TAYLOR[..26].iter().rev() {
-        p = p * z + c;
+        p = madd::<FMA>(p, z, c);
     }
     let r = t * p;
     let r = if big { FRAC_PI_2 - 2.0 * r } else { r };
@@ -130,7 +146,7 @@ pub(crate) fn asin(s: f64) -> f64 {
 /// of one long chain per vector. Each lane's operations, and so its bits,
 /// are those of [`asin`].
 #[inline(always)]
-fn asin_lanes(s: &Lane, out: &mut Lane) {
+fn asin_lanes<const FMA: bool>(s: &Lane, out: &mut Lane) {
     let mut z = [0.0; LANES];
     let mut t = [0.0; LANES];
     let mut big = [false; LANES];
@@ -145,7 +161,7 @@ fn asin_lanes(s: &Lane, out: &mut Lane) {
     let mut p = [ASIN_TAYLOR[26]; LANES];
     for &c in ASIN_TAYLOR[..26].iter().rev() {
         for i in 0..LANES {
-            p[i] = p[i] * z[i] + c;
+            p[i] = madd::<FMA>(p[i], z[i], c);
         }
     }
     for i in 0..LANES {
@@ -284,30 +300,32 @@ pub(crate) struct FrameOut {
     pub sums: [f64; 20],
 }
 
-/// The finite difference `sum_j w_j c[o_j]` of every lane, plus `shift`.
+/// The finite difference `sum_j w_j c[o_j]` of every lane, plus `shift`
+/// (summed from the last term to the first).
 /// A function, not a closure, so that it is inlined (and vectorised) in
 /// each instruction set's copy of the loop; the sum's order is fixed, so
 /// every copy gives the same bits.
 #[inline(always)]
-fn diff(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64) -> Lane {
+fn diff<const FMA: bool>(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64) -> Lane {
     let mut out = [0.0; LANES];
-    diff_into(c, o, w, shift, &mut out);
+    diff_into::<FMA>(c, o, w, shift, &mut out);
     out
 }
 
 /// [`diff`] into `out`.
 #[inline(always)]
-fn diff_into(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64, out: &mut Lane) {
+fn diff_into<const FMA: bool>(c: &[Lane], o: [usize; 3], w: [f64; 3], shift: f64, out: &mut Lane) {
     let (a, b, e) = (&c[o[0]], &c[o[1]], &c[o[2]]);
     if w[2] == 0.0 {
         // The central difference: its third term is `0 e`, which adds
         // nothing (finiteness is checked on the centroids).
         for i in 0..LANES {
-            out[i] = w[0] * a[i] + w[1] * b[i] + shift;
+            out[i] = madd::<FMA>(w[0], a[i], madd::<FMA>(w[1], b[i], shift));
         }
     } else {
         for i in 0..LANES {
-            out[i] = w[0] * a[i] + w[1] * b[i] + w[2] * e[i] + shift;
+            let t = madd::<FMA>(w[2], e[i], shift);
+            out[i] = madd::<FMA>(w[0], a[i], madd::<FMA>(w[1], b[i], t));
         }
     }
 }
@@ -360,11 +378,11 @@ pub(crate) fn prefetch(pos: &[DVec3], ids: &[u32], span: Option<(usize, usize)>)
 #[inline(always)]
 // `x - x` is the point: it is zero exactly when `x` is finite.
 #[allow(clippy::eq_op)]
-pub(crate) fn geometry(s: &mut Lanes, faces: &[&[u32]], l: usize, pos: &[DVec3]) {
+pub(crate) fn geometry<const FMA: bool>(s: &mut Lanes, faces: &[&[u32]], l: usize, pos: &[DVec3]) {
     let k = slot(l);
     let m = s.m;
     if s.small {
-        quads(s, k, m, pos);
+        quads::<FMA>(s, k, m, pos);
     } else {
         for (i, face) in faces.iter().enumerate() {
             let g = geometry::polygon(pos, face);
@@ -392,7 +410,7 @@ pub(crate) fn geometry(s: &mut Lanes, faces: &[&[u32]], l: usize, pos: &[DVec3])
     }
     let (nx, ny, nz, area) = (&mut s.nx[k], &mut s.ny[k], &mut s.nz[k], &mut s.area[k]);
     for i in 0..LANES {
-        let a = (nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]).sqrt();
+        let a = madd::<FMA>(nx[i], nx[i], madd::<FMA>(ny[i], ny[i], nz[i] * nz[i])).sqrt();
         let ok = a > DEGENERATE_AREA;
         let inv = if ok { 1.0 / a } else { 0.0 };
         nx[i] *= inv;
@@ -405,15 +423,20 @@ pub(crate) fn geometry(s: &mut Lanes, faces: &[&[u32]], l: usize, pos: &[DVec3])
 /// Velocity, speed and angle of attack at local frame `l` from the
 /// geometry of the frames its stencil `st` reaches.
 #[inline(always)]
-pub(crate) fn kinematics(s: &mut Lanes, l: usize, st: Stencil, p: &KernelParams<'_>) {
+pub(crate) fn kinematics<const FMA: bool>(
+    s: &mut Lanes,
+    l: usize,
+    st: Stencil,
+    p: &KernelParams<'_>,
+) {
     let k = slot(l);
     let inv_dt = 1.0 / p.dt;
     let v = p.flight_velocity;
     let o = st.offsets.map(|o| slot((l as isize + o) as usize));
     let w = st.weights.map(|w| w * inv_dt);
-    diff_into(&s.cx, o, w, v.x, &mut s.ux[k]);
-    diff_into(&s.cy, o, w, v.y, &mut s.uy[k]);
-    diff_into(&s.cz, o, w, v.z, &mut s.uz[k]);
+    diff_into::<FMA>(&s.cx, o, w, v.x, &mut s.ux[k]);
+    diff_into::<FMA>(&s.cy, o, w, v.y, &mut s.uy[k]);
+    diff_into::<FMA>(&s.cz, o, w, v.z, &mut s.uz[k]);
     let (nx, ny, nz) = (&s.nx[k], &s.ny[k], &s.nz[k]);
     let (ux, uy, uz) = (&s.ux[k], &s.uy[k], &s.uz[k]);
     let (speed, inv_speed, un, sin_a) = (
@@ -423,23 +446,23 @@ pub(crate) fn kinematics(s: &mut Lanes, l: usize, st: Stencil, p: &KernelParams<
         &mut s.sin_a[k],
     );
     for i in 0..LANES {
-        let sp = (ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i]).sqrt();
+        let sp = madd::<FMA>(ux[i], ux[i], madd::<FMA>(uy[i], uy[i], uz[i] * uz[i])).sqrt();
         let inv_s = if sp > REST_SPEED { 1.0 / sp } else { 0.0 };
-        let d = nx[i] * ux[i] + ny[i] * uy[i] + nz[i] * uz[i];
+        let d = madd::<FMA>(nx[i], ux[i], madd::<FMA>(ny[i], uy[i], nz[i] * uz[i]));
         let sa = (-d * inv_s).clamp(-1.0, 1.0);
         speed[i] = sp;
         inv_speed[i] = inv_s;
         un[i] = d;
         sin_a[i] = sa;
     }
-    asin_lanes(&s.sin_a[k], &mut s.alpha[k]);
+    asin_lanes::<FMA>(&s.sin_a[k], &mut s.alpha[k]);
 }
 
 /// Area vectors (into the normal lanes of slot `l`) and centroids of
 /// triangles and quads, vectorised: a triangle is a quad whose last two corners coincide,
 /// for which the quad formulas reduce to the triangle's. Empty lanes get zero.
 #[inline(always)]
-fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
+fn quads<const FMA: bool>(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
     // Every lane below `m` (the faces) is written and the rest are zeroed,
     // so the scratch needs no clearing between calls.
     let p = &mut *s.corners;
@@ -477,11 +500,12 @@ fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
         let vx = 0.5 * (ey * fz - ez * fy);
         let vy = 0.5 * (ez * fx - ex * fz);
         let vz = 0.5 * (ex * fy - ey * fx);
-        // Weights of the two triangles (p0 p1 p2) and (p0 p2 p3).
+        // Weights of the two triangles (p0 p1 p2) and (p0 p2 p3). The cross
+        // products are not fused, so that parallel edges give exactly zero.
         let (k1x, k1y, k1z) = (gy * ez - gz * ey, gz * ex - gx * ez, gx * ey - gy * ex);
-        let w1 = k1x * vx + k1y * vy + k1z * vz;
+        let w1 = madd::<FMA>(k1x, vx, madd::<FMA>(k1y, vy, k1z * vz));
         let (k2x, k2y, k2z) = (ey * hz - ez * hy, ez * hx - ex * hz, ex * hy - ey * hx);
-        let w2 = k2x * vx + k2y * vy + k2z * vz;
+        let w2 = madd::<FMA>(k2x, vx, madd::<FMA>(k2y, vy, k2z * vz));
         let w = w1 + w2;
         let ok = w.abs() > 0.0;
         // One division for the three coordinates: the triangles' centroids
@@ -490,7 +514,7 @@ fn quads(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
         let inv = if ok { 1.0 / (3.0 * w) } else { 0.0 };
         let centroid = |a: f64, b: f64, e: f64, f: f64| {
             if ok {
-                ((a + b + e) * w1 + (a + e + f) * w2) * inv
+                madd::<FMA>(a + b + e, w1, (a + e + f) * w2) * inv
             } else {
                 (a + b + e + f) * 0.25
             }
@@ -556,7 +580,7 @@ pub(crate) fn coefficients(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut 
 /// The four terms for every lane at local frame `l` with stencil `st`,
 /// and their sums over the lanes.
 #[inline(always)]
-pub(crate) fn forces(
+pub(crate) fn forces<const FMA: bool>(
     s: &Lanes,
     l: usize,
     st: Stencil,
@@ -564,13 +588,13 @@ pub(crate) fn forces(
     p: &KernelParams<'_>,
     out: &mut FrameOut,
 ) {
-    terms(s, l, st, inp, p, out);
+    terms::<FMA>(s, l, st, inp, p, out);
     lane_sums(out);
 }
 
 /// The four terms for every lane at local frame `l` with stencil `st`.
 #[inline(always)]
-fn terms(
+fn terms<const FMA: bool>(
     s: &Lanes,
     l: usize,
     st: Stencil,
@@ -588,13 +612,13 @@ fn terms(
     };
     let (na, nb, l) = (slot(na), slot(nb), slot(l));
     let inv_span_dt = 1.0 / (span * p.dt);
-    let alpha_dot_l = diff(&s.alpha, o, w, 0.0);
+    let alpha_dot_l = diff::<FMA>(&s.alpha, o, w, 0.0);
     let thesis_pre = p.preset == Preset::Thesis;
     let (gx_l, gy_l, gz_l) = if thesis_pre {
         (
-            diff(&s.ux, o, w, 0.0),
-            diff(&s.uy, o, w, 0.0),
-            diff(&s.uz, o, w, 0.0),
+            diff::<FMA>(&s.ux, o, w, 0.0),
+            diff::<FMA>(&s.uy, o, w, 0.0),
+            diff::<FMA>(&s.uz, o, w, 0.0),
         )
     } else {
         ([0.0; LANES], [0.0; LANES], [0.0; LANES])
@@ -602,7 +626,7 @@ fn terms(
     let dun_l = if thesis_pre {
         [0.0; LANES]
     } else {
-        diff(&s.un, o, w, 0.0)
+        diff::<FMA>(&s.un, o, w, 0.0)
     };
     let (nax, nay, naz) = (&s.nx[na], &s.ny[na], &s.nz[na]);
     let (nbx, nby, nbz) = (&s.nx[nb], &s.ny[nb], &s.nz[nb]);
@@ -639,10 +663,14 @@ fn terms(
         let inv_s = isl[i];
         let (xx, xy, xz) = (ux * inv_s, uy * inv_s, uz * inv_s);
         let sa = sal[i];
-        let ca = (1.0 - sa * sa).max(0.0).sqrt();
+        let ca = madd::<FMA>(-sa, sa, 1.0).max(0.0).sqrt();
         let inv_c = if ca > 1e-300 { 1.0 / ca } else { 0.0 };
         // n + sin(a) x_v: relative up times cos(a).
-        let (yx, yy, yz) = (nx + sa * xx, ny + sa * xy, nz + sa * xz);
+        let (yx, yy, yz) = (
+            madd::<FMA>(sa, xx, nx),
+            madd::<FMA>(sa, xy, ny),
+            madd::<FMA>(sa, xz, nz),
+        );
         let q = 0.5 * p.rho * speed * speed * am;
         let lift = on_l * mv * inp.cl_over_cos[i] * q;
         let drag = -on_d * inp.cd[i] * q;
@@ -657,7 +685,7 @@ fn terms(
         };
         let (ax, ay, az) = if thesis {
             let (gx, gy, gz) = (gx_l[i], gy_l[i], gz_l[i]);
-            let acc = (gx * gx + gy * gy + gz * gz).sqrt();
+            let acc = madd::<FMA>(gx, gx, madd::<FMA>(gy, gy, gz * gz)).sqrt();
             // (n(a) x n(b)) . (x_v x n)
             let (pax, pay, paz) = (nax[i], nay[i], naz[i]);
             let (pbx, pby, pbz) = (nbx[i], nby[i], nbz[i]);
@@ -667,12 +695,13 @@ fn terms(
                 pax * pby - pay * pbx,
             );
             let (zx, zy, zz) = (xy * nz - xz * ny, xz * nx - xx * nz, xx * ny - xy * nx);
-            let omega_term = speed * (kx * zx + ky * zy + kz * zz) * inv_span_dt;
+            let dot = madd::<FMA>(kx, zx, madd::<FMA>(ky, zy, kz * zz));
+            let omega_term = speed * dot * inv_span_dt;
             let k = -FRAC_PI_4 * p.rho * c2l * on_a;
             (
-                k * (acc * (xx + sa * nx) - omega_term * nx),
-                k * (acc * (xy + sa * ny) - omega_term * ny),
-                k * (acc * (xz + sa * nz) - omega_term * nz),
+                k * madd::<FMA>(acc, madd::<FMA>(sa, nx, xx), -(omega_term * nx)),
+                k * madd::<FMA>(acc, madd::<FMA>(sa, ny, xy), -(omega_term * ny)),
+                k * madd::<FMA>(acc, madd::<FMA>(sa, nz, xz), -(omega_term * nz)),
             )
         } else {
             let k = -FRAC_PI_4 * p.rho * c2l * on_a * dun_l[i];
@@ -702,7 +731,7 @@ fn terms(
         out.alpha_area[i] = am * mv * all[i];
         out.speed_area[i] = am * speed;
         out.moving_area[i] = am * mv;
-        out.power[i] = -(fx * ux + fy * uy + fz * uz);
+        out.power[i] = -madd::<FMA>(fx, ux, madd::<FMA>(fy, uy, fz * uz));
         out.all_area[i] = area;
         out.vertical_area[i] = area * (uy - vy);
         out.ventral_area[i] = if ny < 0.0 { am } else { 0.0 };
@@ -901,23 +930,28 @@ mod tests {
 
     #[test]
     fn polynomial_asin_matches_the_library_to_a_few_ulp() {
-        let mut worst: f64 = 0.0;
-        let n = 200_001;
-        for k in 0..n {
-            let s = -1.0 + 2.0 * k as f64 / (n - 1) as f64;
-            let (a, b) = (asin(s), s.asin());
-            worst = worst.max((a - b).abs() / b.abs().max(1e-300));
+        fn check<const FMA: bool>() {
+            let mut worst: f64 = 0.0;
+            let n = 200_001;
+            for k in 0..n {
+                let s = -1.0 + 2.0 * k as f64 / (n - 1) as f64;
+                let (a, b) = (asin::<FMA>(s), s.asin());
+                worst = worst.max((a - b).abs() / b.abs().max(1e-300));
+            }
+            assert!(worst < 1e-15, "FMA {FMA}: worst relative error {worst:e}");
+            let lanes: Lane = std::array::from_fn(|i| -1.0 + 2.0 * i as f64 / (LANES - 1) as f64);
+            let mut v = [0.0; LANES];
+            asin_lanes::<FMA>(&lanes, &mut v);
+            for i in 0..LANES {
+                let want = asin::<FMA>(lanes[i]);
+                assert_eq!(v[i].to_bits(), want.to_bits(), "FMA {FMA}: lane {i}");
+            }
+            assert_eq!(asin::<FMA>(0.0), 0.0);
+            assert_eq!(asin::<FMA>(1.0), FRAC_PI_2);
+            assert_eq!(asin::<FMA>(-1.0), -FRAC_PI_2);
+            assert!(asin::<FMA>(1e-300) > 0.0);
         }
-        assert!(worst < 1e-15, "worst relative error {worst:e}");
-        let lanes: Lane = std::array::from_fn(|i| -1.0 + 2.0 * i as f64 / (LANES - 1) as f64);
-        let mut v = [0.0; LANES];
-        asin_lanes(&lanes, &mut v);
-        for i in 0..LANES {
-            assert_eq!(v[i].to_bits(), asin(lanes[i]).to_bits(), "lane {i}");
-        }
-        assert_eq!(asin(0.0), 0.0);
-        assert_eq!(asin(1.0), FRAC_PI_2);
-        assert_eq!(asin(-1.0), -FRAC_PI_2);
-        assert!(asin(1e-300) > 0.0);
+        check::<false>();
+        check::<true>();
     }
 }

@@ -392,7 +392,9 @@ impl Context<'_> {
         stencils: &[Option<Stencil>],
     ) -> ChunkResult {
         match self.simd {
-            Simd::Baseline => self.chunk_impl(faces, w, frames, stencils),
+            Simd::Baseline => {
+                self.chunk_impl::<{ cfg!(target_arch = "aarch64") }>(faces, w, frames, stencils)
+            }
             // SAFETY: `Simd::available` chose these only where the
             // processor has the instructions.
             #[cfg(target_arch = "x86_64")]
@@ -403,7 +405,7 @@ impl Context<'_> {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
+    #[target_feature(enable = "avx2,fma")]
     unsafe fn chunk_avx2(
         &self,
         faces: std::ops::Range<usize>,
@@ -411,11 +413,11 @@ impl Context<'_> {
         frames: &[Cow<'_, [DVec3]>],
         stencils: &[Option<Stencil>],
     ) -> ChunkResult {
-        self.chunk_impl(faces, w, frames, stencils)
+        self.chunk_impl::<true>(faces, w, frames, stencils)
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,avx512f")]
+    #[target_feature(enable = "avx2,fma,avx512f")]
     unsafe fn chunk_avx512(
         &self,
         faces: std::ops::Range<usize>,
@@ -423,11 +425,12 @@ impl Context<'_> {
         frames: &[Cow<'_, [DVec3]>],
         stencils: &[Option<Stencil>],
     ) -> ChunkResult {
-        self.chunk_impl(faces, w, frames, stencils)
+        self.chunk_impl::<true>(faces, w, frames, stencils)
     }
 
+    /// The chunk's loops, with fused multiply-add when `FMA`.
     #[inline(always)]
-    fn chunk_impl(
+    fn chunk_impl<const FMA: bool>(
         &self,
         faces: std::ops::Range<usize>,
         w: &Window,
@@ -478,13 +481,13 @@ impl Context<'_> {
             for t in 0..w.len + 4 {
                 if t < w.len {
                     kernel::prefetch(&frames[t], &next_ids, span);
-                    kernel::geometry(&mut lanes, &ids, t, &frames[t]);
+                    kernel::geometry::<FMA>(&mut lanes, &ids, t, &frames[t]);
                 }
                 if let Some(st) = t
                     .checked_sub(2)
                     .and_then(|j| stencils.get(j).copied().flatten())
                 {
-                    kernel::kinematics(&mut lanes, t - 2, st, &params);
+                    kernel::kinematics::<FMA>(&mut lanes, t - 2, st, &params);
                 }
                 let Some(l) = t.checked_sub(4).filter(|l| (w.lo..w.hi).contains(l)) else {
                     continue;
@@ -537,7 +540,7 @@ impl Context<'_> {
                         }
                     }
                 }
-                kernel::forces(&lanes, l, st, &inp, &params, &mut out);
+                kernel::forces::<FMA>(&lanes, l, st, &inp, &params, &mut out);
                 let fv = |j: usize| out.sums[j];
                 a.forces.lift += DVec3::new(fv(0), fv(1), fv(2));
                 a.forces.drag += DVec3::new(fv(3), fv(4), fv(5));
@@ -671,6 +674,7 @@ fn build_analysis(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::TermVectors;
     use crate::coefficients::{CoefficientModel, FitCoefficients};
     use crate::model::Preset;
     use crate::synthetic::FlappingWing;
@@ -719,7 +723,7 @@ mod tests {
     }
 
     #[test]
-    fn every_instruction_set_gives_the_same_bits() {
+    fn instruction_sets_agree() {
         let levels = Simd::available();
         let fit = CoefficientModel::Fit(FitCoefficients::dickinson_1999());
         let mut cases = Vec::new();
@@ -752,7 +756,7 @@ mod tests {
         }
         for (mesh, options, mask) in &cases {
             let run = |simd| {
-                let a = solve(
+                solve(
                     &mesh.topology,
                     mesh,
                     mesh.timing,
@@ -760,16 +764,76 @@ mod tests {
                     mask.as_ref(),
                     simd,
                 )
-                .unwrap();
-                // Debug prints each f64 exactly (shortest round trip), so
-                // equal text is equal bits.
-                format!("{a:?}")
+                .unwrap()
             };
             let base = run(Simd::Baseline);
-            assert!(base.contains("counted_faces"), "{}", &base[..200]);
-            for &simd in &levels[1..] {
-                assert!(run(simd) == base, "{simd:?} differs from the baseline");
+            assert!(base.frames.iter().all(|f| f.counted_faces > 0));
+            let vector: Vec<Analysis> = levels[1..].iter().map(|&l| run(l)).collect();
+            // The vector choices: the same bits. Debug prints each f64
+            // exactly (shortest round trip), so equal text is equal bits.
+            for (v, l) in vector.iter().zip(&levels[1..]).skip(1) {
+                assert!(
+                    format!("{v:?}") == format!("{:?}", vector[0]),
+                    "{l:?} differs from {:?}",
+                    levels[1]
+                );
+            }
+            // The baseline rounds products separately where the vector
+            // copies fuse them: the same to rounding.
+            for v in &vector {
+                agree_to_rounding(&base, v);
             }
         }
+    }
+
+    /// Every per-frame and per-face value of `a` and `b` within 1e-12 of
+    /// the largest of its kind, and the counts equal.
+    fn agree_to_rounding(a: &Analysis, b: &Analysis) {
+        fn close(what: &str, x: &[f64], y: &[f64]) {
+            assert_eq!(x.len(), y.len(), "{what}");
+            let scale = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                assert!(
+                    (p - q).abs() <= 1e-12 * scale,
+                    "{what}[{i}]: {p:e} vs {q:e} (scale {scale:e})"
+                );
+            }
+        }
+        fn terms(t: &[TermVectors]) -> Vec<f64> {
+            t.iter()
+                .flat_map(|t| [t.lift, t.drag, t.added_mass, t.rotational])
+                .flat_map(|v| v.to_array())
+                .collect()
+        }
+        let frames =
+            |a: &Analysis, f: fn(&FrameTotals) -> f64| a.frames.iter().map(f).collect::<Vec<_>>();
+        close("area", &frames(a, |f| f.area), &frames(b, |f| f.area));
+        close(
+            "alpha",
+            &frames(a, |f| f.mean_alpha),
+            &frames(b, |f| f.mean_alpha),
+        );
+        close(
+            "speed",
+            &frames(a, |f| f.mean_speed),
+            &frames(b, |f| f.mean_speed),
+        );
+        close("power", &frames(a, |f| f.power), &frames(b, |f| f.power));
+        let forces = |a: &Analysis| terms(&a.frames.iter().map(|f| f.forces).collect::<Vec<_>>());
+        close("forces", &forces(a), &forces(b));
+        close("impulse", &terms(&[a.impulse]), &terms(&[b.impulse]));
+        let counts = |a: &Analysis| {
+            a.frames
+                .iter()
+                .map(|f| (f.counted_faces, f.downstroke))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(counts(a), counts(b));
+        assert_eq!(a.warnings, b.warnings);
+        let (pa, pb) = (a.per_face.as_ref().unwrap(), b.per_face.as_ref().unwrap());
+        assert_eq!(pa.counted, pb.counted);
+        close("per-face area", &pa.area, &pb.area);
+        close("per-face alpha", &pa.alpha, &pb.alpha);
+        close("per-face forces", &terms(&pa.forces), &terms(&pb.forces));
     }
 }
