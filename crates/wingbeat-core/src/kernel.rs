@@ -580,7 +580,7 @@ pub(crate) fn coefficients(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut 
 /// The four terms for every lane at local frame `l` with stencil `st`,
 /// and their sums over the lanes.
 #[inline(always)]
-pub(crate) fn forces<const FMA: bool>(
+pub(crate) fn forces<const FMA: bool, const W: u8>(
     s: &Lanes,
     l: usize,
     st: Stencil,
@@ -589,7 +589,7 @@ pub(crate) fn forces<const FMA: bool>(
     out: &mut FrameOut,
 ) {
     terms::<FMA>(s, l, st, inp, p, out);
-    lane_sums(out);
+    lane_sums::<W>(out);
 }
 
 /// The four terms for every lane at local frame `l` with stencil `st`.
@@ -767,33 +767,77 @@ fn summed(out: &FrameOut) -> [&Lane; 20] {
 
 /// [`FrameOut::sums`], one lane array at a time.
 #[inline(always)]
-fn lane_sums(out: &mut FrameOut) {
+fn lane_sums<const W: u8>(out: &mut FrameOut) {
     // One array at a time, written out: as a loop over the arrays the
     // compiler vectorises across them, with a gather per element.
     let [a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18, a19] =
         summed(out);
     out.sums = [
-        sum(a0),
-        sum(a1),
-        sum(a2),
-        sum(a3),
-        sum(a4),
-        sum(a5),
-        sum(a6),
-        sum(a7),
-        sum(a8),
-        sum(a9),
-        sum(a10),
-        sum(a11),
-        sum(a12),
-        sum(a13),
-        sum(a14),
-        sum(a15),
-        sum(a16),
-        sum(a17),
-        sum(a18),
-        sum(a19),
+        sum_wide::<W>(a0),
+        sum_wide::<W>(a1),
+        sum_wide::<W>(a2),
+        sum_wide::<W>(a3),
+        sum_wide::<W>(a4),
+        sum_wide::<W>(a5),
+        sum_wide::<W>(a6),
+        sum_wide::<W>(a7),
+        sum_wide::<W>(a8),
+        sum_wide::<W>(a9),
+        sum_wide::<W>(a10),
+        sum_wide::<W>(a11),
+        sum_wide::<W>(a12),
+        sum_wide::<W>(a13),
+        sum_wide::<W>(a14),
+        sum_wide::<W>(a15),
+        sum_wide::<W>(a16),
+        sum_wide::<W>(a17),
+        sum_wide::<W>(a18),
+        sum_wide::<W>(a19),
     ];
+}
+
+/// [`sum`] in registers of `W`: 0 for 128 bits (SSE2), 1 for 256 (AVX),
+/// 2 for 512 (AVX-512). The same running sums in the same order, so the
+/// same bits. `W` above 0 only in the copies of the loops compiled for
+/// those instruction sets.
+#[inline(always)]
+fn sum_wide<const W: u8>(v: &Lane) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            _mm256_add_pd, _mm256_loadu_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm512_add_pd,
+            _mm512_loadu_pd, _mm512_setzero_pd, _mm512_storeu_pd,
+        };
+        let p = v.as_ptr();
+        let mut a = [0.0; 8];
+        if W == 2 {
+            // SAFETY: W = 2 only where AVX-512F is enabled (see `Simd`); each
+            // load reads eight f64s at `8c <= LANES - 8`, inside `v`.
+            unsafe {
+                let mut acc = _mm512_setzero_pd();
+                for c in 0..LANES / 8 {
+                    acc = _mm512_add_pd(acc, _mm512_loadu_pd(p.add(8 * c)));
+                }
+                _mm512_storeu_pd(a.as_mut_ptr(), acc);
+            }
+            return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
+        }
+        if W == 1 {
+            // SAFETY: W = 1 only where AVX2 is enabled; each load reads four
+            // f64s at `8c + 4 <= LANES - 4`, inside `v`.
+            unsafe {
+                let (mut lo, mut hi) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+                for c in 0..LANES / 8 {
+                    lo = _mm256_add_pd(lo, _mm256_loadu_pd(p.add(8 * c)));
+                    hi = _mm256_add_pd(hi, _mm256_loadu_pd(p.add(8 * c + 4)));
+                }
+                _mm256_storeu_pd(a.as_mut_ptr(), lo);
+                _mm256_storeu_pd(a.as_mut_ptr().add(4), hi);
+            }
+            return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
+        }
+    }
+    sum(v)
 }
 
 /// Sum of a lane in a fixed order: eight running sums (sum `j` takes
@@ -834,6 +878,18 @@ pub(crate) fn sum(v: &Lane) -> f64 {
         }
         ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
     }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+#[target_feature(enable = "avx2")]
+unsafe fn sum_avx2(v: &Lane) -> f64 {
+    sum_wide::<1>(v)
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+#[target_feature(enable = "avx2,avx512f")]
+unsafe fn sum_avx512(v: &Lane) -> f64 {
+    sum_wide::<2>(v)
 }
 
 /// [`sum`] one element at a time, for the tests.
@@ -923,6 +979,20 @@ mod tests {
                 (x - 0.5) * 10f64.powi((x * 20.0) as i32 - 10)
             });
             assert_eq!(sum(&v).to_bits(), sum_scalar(&v).to_bits());
+            #[cfg(target_arch = "x86_64")]
+            {
+                let levels = Simd::available();
+                if levels.contains(&Simd::Avx2) {
+                    // SAFETY: AVX2 is present (checked just above).
+                    let wide = unsafe { sum_avx2(&v) };
+                    assert_eq!(wide.to_bits(), sum_scalar(&v).to_bits());
+                }
+                if levels.contains(&Simd::Avx512) {
+                    // SAFETY: AVX-512F is present (checked just above).
+                    let wide = unsafe { sum_avx512(&v) };
+                    assert_eq!(wide.to_bits(), sum_scalar(&v).to_bits());
+                }
+            }
         }
         let ones = [1.0; LANES];
         assert_eq!(sum(&ones), LANES as f64);

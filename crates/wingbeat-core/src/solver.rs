@@ -393,7 +393,7 @@ impl Context<'_> {
     ) -> ChunkResult {
         match self.simd {
             Simd::Baseline => {
-                self.chunk_impl::<{ cfg!(target_arch = "aarch64") }>(faces, w, frames, stencils)
+                self.chunk_impl::<{ cfg!(target_arch = "aarch64") }, 0>(faces, w, frames, stencils)
             }
             // SAFETY: `Simd::available` chose these only where the
             // processor has the instructions.
@@ -413,7 +413,7 @@ impl Context<'_> {
         frames: &[Cow<'_, [DVec3]>],
         stencils: &[Option<Stencil>],
     ) -> ChunkResult {
-        self.chunk_impl::<true>(faces, w, frames, stencils)
+        self.chunk_impl::<true, 1>(faces, w, frames, stencils)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -425,12 +425,13 @@ impl Context<'_> {
         frames: &[Cow<'_, [DVec3]>],
         stencils: &[Option<Stencil>],
     ) -> ChunkResult {
-        self.chunk_impl::<true>(faces, w, frames, stencils)
+        self.chunk_impl::<true, 2>(faces, w, frames, stencils)
     }
 
-    /// The chunk's loops, with fused multiply-add when `FMA`.
+    /// The chunk's loops, with fused multiply-add when `FMA`, and lane sums
+    /// in registers of width `W` (see `kernel::sum_wide`).
     #[inline(always)]
-    fn chunk_impl<const FMA: bool>(
+    fn chunk_impl<const FMA: bool, const W: u8>(
         &self,
         faces: std::ops::Range<usize>,
         w: &Window,
@@ -540,7 +541,7 @@ impl Context<'_> {
                         }
                     }
                 }
-                kernel::forces::<FMA>(&lanes, l, st, &inp, &params, &mut out);
+                kernel::forces::<FMA, W>(&lanes, l, st, &inp, &params, &mut out);
                 let fv = |j: usize| out.sums[j];
                 a.forces.lift += DVec3::new(fv(0), fv(1), fv(2));
                 a.forces.drag += DVec3::new(fv(3), fv(4), fv(5));
