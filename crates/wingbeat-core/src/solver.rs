@@ -254,13 +254,16 @@ impl Window {
 }
 
 /// The window's frames, each checked for its vertex count; the kernel
-/// checks the positions it uses for finiteness.
+/// checks the positions it uses for finiteness. A source that poses its
+/// frames on demand poses them in parallel; of several bad frames in one
+/// window, the one with the lowest number is reported.
 fn load_frames<'a>(
     source: &'a dyn FrameSource,
     window: &Window,
     vertices: usize,
 ) -> Result<Vec<Cow<'a, [DVec3]>>, CoreError> {
-    (0..window.len)
+    let frames: Vec<Result<Cow<'a, [DVec3]>, CoreError>> = (0..window.len)
+        .into_par_iter()
         .map(|l| {
             let k = window.frame(l);
             let f = source.frame(k);
@@ -273,7 +276,18 @@ fn load_frames<'a>(
             }
             Ok(f)
         })
-        .collect()
+        .collect();
+    let first_bad = frames
+        .iter()
+        .filter_map(|f| f.as_ref().err())
+        .min_by_key(|e| match e {
+            CoreError::FrameVertexCount { frame, .. } => *frame,
+            _ => usize::MAX,
+        });
+    if let Some(e) = first_bad {
+        return Err(e.clone());
+    }
+    frames.into_iter().collect()
 }
 
 /// The first non-finite coordinate of the window's frames, in frame order:
@@ -784,6 +798,44 @@ mod tests {
             for v in &vector {
                 agree_to_rounding(&base, v);
             }
+        }
+    }
+
+    /// A source whose frames 5 and 9 (of 12) are one vertex short.
+    struct ShortFrames(AnimatedMesh);
+
+    impl FrameSource for ShortFrames {
+        fn frame_count(&self) -> usize {
+            self.0.frame_count()
+        }
+        fn frame(&self, k: usize) -> Cow<'_, [DVec3]> {
+            let f = self.0.frame(k);
+            if k == 5 || k == 9 {
+                Cow::Owned(f[1..].to_vec())
+            } else {
+                f
+            }
+        }
+    }
+
+    #[test]
+    fn a_short_frame_is_reported_first_in_frame_order() {
+        let wing = FlappingWing::blackbird_like(4, 5, 12).unwrap();
+        let mesh = wing.to_mesh().unwrap();
+        let (topology, timing) = (mesh.topology.clone(), mesh.timing);
+        let v = topology.vertex_count();
+        let source = ShortFrames(mesh);
+        for _ in 0..20 {
+            let e = analyze_with(&topology, &source, timing, &SolveOptions::default(), None)
+                .unwrap_err();
+            assert_eq!(
+                e,
+                CoreError::FrameVertexCount {
+                    frame: 5,
+                    got: v - 1,
+                    expected: v
+                }
+            );
         }
     }
 
