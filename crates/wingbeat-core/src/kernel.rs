@@ -588,20 +588,6 @@ pub(crate) fn forces<const FMA: bool, const W: u8>(
     p: &KernelParams<'_>,
     out: &mut FrameOut,
 ) {
-    terms::<FMA>(s, l, st, inp, p, out);
-    lane_sums::<W>(out);
-}
-
-/// The four terms for every lane at local frame `l` with stencil `st`.
-#[inline(always)]
-fn terms<const FMA: bool>(
-    s: &Lanes,
-    l: usize,
-    st: Stencil,
-    inp: &LaneInputs,
-    p: &KernelParams<'_>,
-    out: &mut FrameOut,
-) {
     let inv_dt = 1.0 / p.dt;
     let o = st.offsets.map(|o| slot((l as isize + o) as usize));
     let w = st.weights.map(|w| w * inv_dt);
@@ -736,6 +722,7 @@ fn terms<const FMA: bool>(
         out.vertical_area[i] = area * (uy - vy);
         out.ventral_area[i] = if ny < 0.0 { am } else { 0.0 };
     }
+    lane_sums::<W>(out);
 }
 
 /// The lanes that [`FrameOut::sums`] sums, in its order.
