@@ -1,0 +1,167 @@
+//! The geometry stage: each face's area, unit normal and centroid at one
+//! frame, and the prefetch of the next group's vertices.
+
+use glam::DVec3;
+
+use super::{madd, slot, Lanes, LANES};
+use crate::geometry::{self, DEGENERATE_AREA};
+
+/// The smallest and largest of `ids`, found once per group for
+/// [`prefetch`], which uses them in every frame.
+pub(crate) fn id_span(ids: &[u32]) -> Option<(usize, usize)> {
+    let &first = ids.first()?;
+    let (lo, hi) = ids
+        .iter()
+        .fold((first, first), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    Some((lo as usize, hi as usize))
+}
+
+/// Asks the processor to bring the vertices `ids` of `pos` into cache: the
+/// whole run between the smallest and largest (`span`) when it covers at
+/// most 64 cache lines (a compact group of faces), else each vertex.
+#[inline(always)]
+pub(crate) fn prefetch(pos: &[DVec3], ids: &[u32], span: Option<(usize, usize)>) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let Some((lo, hi)) = span else { return };
+        if hi >= pos.len() {
+            return;
+        }
+        let run = &pos[lo..=hi];
+        let bytes = std::mem::size_of_val(run);
+        if bytes <= 64 * 64 {
+            let base = run.as_ptr().cast::<i8>();
+            for off in (0..bytes).step_by(64) {
+                // SAFETY: `off < bytes`, so the address is inside `run`; a
+                // prefetch only hints the cache and reads nothing.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(base.add(off)) };
+            }
+        } else {
+            for &v in ids {
+                let p: *const DVec3 = &pos[v as usize];
+                // SAFETY: as above, for one vertex in `pos`.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(p.cast::<i8>()) };
+            }
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (pos, ids, span);
+}
+
+/// Area, unit normal and centroid of the group's faces (as given to
+/// [`Lanes::begin`]) at local frame `l`, whose positions are `pos`.
+#[inline(always)]
+// `x - x` is the point: it is zero exactly when `x` is finite.
+#[allow(clippy::eq_op)]
+pub(crate) fn geometry<const FMA: bool>(s: &mut Lanes, faces: &[&[u32]], l: usize, pos: &[DVec3]) {
+    let k = slot(l);
+    let m = s.m;
+    if s.small {
+        quads::<FMA>(s, k, m, pos);
+    } else {
+        for (i, face) in faces.iter().enumerate() {
+            let g = geometry::polygon(pos, face);
+            s.cx[k][i] = g.centroid.x;
+            s.cy[k][i] = g.centroid.y;
+            s.cz[k][i] = g.centroid.z;
+            s.nx[k][i] = g.area_vector.x;
+            s.ny[k][i] = g.area_vector.y;
+            s.nz[k][i] = g.area_vector.z;
+        }
+        for i in m..LANES {
+            s.cx[k][i] = 0.0;
+            s.cy[k][i] = 0.0;
+            s.cz[k][i] = 0.0;
+            s.nx[k][i] = 0.0;
+            s.ny[k][i] = 0.0;
+            s.nz[k][i] = 0.0;
+        }
+    }
+    // Every corner enters its face's centroid, so a non-finite position
+    // makes a centroid lane non-finite: `x - x` is then NaN, else zero.
+    let (cx, cy, cz, check) = (&s.cx[k], &s.cy[k], &s.cz[k], &mut s.check);
+    for i in 0..LANES {
+        check[i] += (cx[i] - cx[i]) + (cy[i] - cy[i]) + (cz[i] - cz[i]);
+    }
+    let (nx, ny, nz, area) = (&mut s.nx[k], &mut s.ny[k], &mut s.nz[k], &mut s.area[k]);
+    for i in 0..LANES {
+        let a = madd::<FMA>(nx[i], nx[i], madd::<FMA>(ny[i], ny[i], nz[i] * nz[i])).sqrt();
+        let ok = a > DEGENERATE_AREA;
+        let inv = if ok { 1.0 / a } else { 0.0 };
+        nx[i] *= inv;
+        ny[i] *= inv;
+        nz[i] *= inv;
+        area[i] = if ok { a } else { 0.0 };
+    }
+}
+
+/// Area vectors (into the normal lanes of slot `l`) and centroids of
+/// triangles and quads, vectorised: a triangle is a quad whose last two corners coincide,
+/// for which the quad formulas reduce to the triangle's. Empty lanes get zero.
+#[inline(always)]
+fn quads<const FMA: bool>(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
+    // Every lane below `m` (the faces) is written and the rest are zeroed,
+    // so the scratch needs no clearing between calls.
+    let p = &mut *s.corners;
+    assert!(s.max_id < pos.len(), "a face's vertex is not in the frame");
+    for (corner, ids) in p.iter_mut().zip(s.corner_ids.iter()) {
+        for (i, &id) in ids[..m].iter().enumerate() {
+            // SAFETY: `id <= max_id < pos.len()`, checked just above.
+            let v = unsafe { *pos.get_unchecked(id as usize) };
+            corner[0][i] = v.x;
+            corner[1][i] = v.y;
+            corner[2][i] = v.z;
+        }
+        for axis in corner.iter_mut() {
+            axis[m..].fill(0.0);
+        }
+    }
+    let [p0, p1, p2, p3] = &*s.corners;
+    // One loop over the lanes with plain arithmetic (no closures called
+    // through a pointer, which would be compiled apart from the vector
+    // paths), so that it vectorises. These are the quad formulas of
+    // `geometry::polygon`.
+    let (cx, cy, cz) = (&mut s.cx[l], &mut s.cy[l], &mut s.cz[l]);
+    let (ax, ay, az) = (&mut s.nx[l], &mut s.ny[l], &mut s.nz[l]);
+    for i in 0..LANES {
+        let (x0, y0, z0) = (p0[0][i], p0[1][i], p0[2][i]);
+        let (x1, y1, z1) = (p1[0][i], p1[1][i], p1[2][i]);
+        let (x2, y2, z2) = (p2[0][i], p2[1][i], p2[2][i]);
+        let (x3, y3, z3) = (p3[0][i], p3[1][i], p3[2][i]);
+        // e20 = p2 - p0, e31 = p3 - p1, e10 = p1 - p0, e30 = p3 - p0.
+        let (ex, ey, ez) = (x2 - x0, y2 - y0, z2 - z0);
+        let (fx, fy, fz) = (x3 - x1, y3 - y1, z3 - z1);
+        let (gx, gy, gz) = (x1 - x0, y1 - y0, z1 - z0);
+        let (hx, hy, hz) = (x3 - x0, y3 - y0, z3 - z0);
+        // Area vector: half of e20 x e31.
+        let vx = 0.5 * (ey * fz - ez * fy);
+        let vy = 0.5 * (ez * fx - ex * fz);
+        let vz = 0.5 * (ex * fy - ey * fx);
+        // Weights of the two triangles (p0 p1 p2) and (p0 p2 p3). The cross
+        // products are not fused, so that parallel edges give exactly zero.
+        let (k1x, k1y, k1z) = (gy * ez - gz * ey, gz * ex - gx * ez, gx * ey - gy * ex);
+        let w1 = madd::<FMA>(k1x, vx, madd::<FMA>(k1y, vy, k1z * vz));
+        let (k2x, k2y, k2z) = (ey * hz - ez * hy, ez * hx - ex * hz, ex * hy - ey * hx);
+        let w2 = madd::<FMA>(k2x, vx, madd::<FMA>(k2y, vy, k2z * vz));
+        let w = w1 + w2;
+        let ok = w.abs() > 0.0;
+        // One division for the three coordinates: the triangles' centroids
+        // are their corner sums over 3, so the weighted mean is
+        // `(s1 w1 + s2 w2) / (3 w)`.
+        let inv = if ok { 1.0 / (3.0 * w) } else { 0.0 };
+        let centroid = |a: f64, b: f64, e: f64, f: f64| {
+            if ok {
+                madd::<FMA>(a + b + e, w1, (a + e + f) * w2) * inv
+            } else {
+                (a + b + e + f) * 0.25
+            }
+        };
+        cx[i] = centroid(x0, x1, x2, x3);
+        cy[i] = centroid(y0, y1, y2, y3);
+        cz[i] = centroid(z0, z1, z2, z3);
+        ax[i] = vx;
+        ay[i] = vy;
+        az[i] = vz;
+    }
+}

@@ -1,0 +1,265 @@
+//! One chunk of faces over one block of frames: the frame-by-frame walk
+//! through the kernel's ring, compiled once per instruction set.
+
+use std::borrow::Cow;
+
+use glam::DVec3;
+
+use super::FaceMask;
+use super::{Accum, ChunkResult, FaceRecord, SolveOptions, Window};
+use crate::analysis::TermVectors;
+use crate::kernel::{self, FrameOut, KernelParams, LaneInputs, Lanes, Simd, LANES};
+use crate::kinematics::{Stencil, REST_SPEED};
+use crate::mesh::{Timing, Topology};
+use crate::model::ElementRule;
+use crate::strip::{self, Adjacency};
+
+/// What every chunk of a solve shares.
+pub(super) struct Context<'a> {
+    pub(super) topology: &'a Topology,
+    pub(super) timing: Timing,
+    pub(super) options: &'a SolveOptions,
+    pub(super) mask: Option<&'a FaceMask>,
+    pub(super) adjacency: Option<&'a Adjacency>,
+    pub(super) simd: Simd,
+}
+
+impl Context<'_> {
+    fn params(&self) -> KernelParams<'_> {
+        let m = &self.options.model;
+        KernelParams {
+            rho: m.air.density,
+            c_rot: m.rotational_coefficient(),
+            preset: m.preset,
+            element: m.element,
+            coefficients: &m.coefficients,
+            terms: m.terms,
+            flight_velocity: self.options.flight_velocity,
+            dt: self.timing.dt,
+        }
+    }
+
+    /// The faces `faces` over the block `w`, with the loops compiled for
+    /// the chosen instruction set.
+    pub(super) fn chunk(
+        &self,
+        faces: std::ops::Range<usize>,
+        w: &Window,
+        frames: &[Cow<'_, [DVec3]>],
+        stencils: &[Option<Stencil>],
+    ) -> ChunkResult {
+        match self.simd {
+            Simd::Baseline => {
+                self.chunk_impl::<{ cfg!(target_arch = "aarch64") }, 0>(faces, w, frames, stencils)
+            }
+            // SAFETY: `Simd::available` chose these only where the
+            // processor has the instructions.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => unsafe { self.chunk_avx2(faces, w, frames, stencils) },
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { self.chunk_avx512(faces, w, frames, stencils) },
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn chunk_avx2(
+        &self,
+        faces: std::ops::Range<usize>,
+        w: &Window,
+        frames: &[Cow<'_, [DVec3]>],
+        stencils: &[Option<Stencil>],
+    ) -> ChunkResult {
+        self.chunk_impl::<true, 1>(faces, w, frames, stencils)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma,avx512f")]
+    unsafe fn chunk_avx512(
+        &self,
+        faces: std::ops::Range<usize>,
+        w: &Window,
+        frames: &[Cow<'_, [DVec3]>],
+        stencils: &[Option<Stencil>],
+    ) -> ChunkResult {
+        self.chunk_impl::<true, 2>(faces, w, frames, stencils)
+    }
+
+    /// The chunk's loops, with fused multiply-add when `FMA`, and lane sums
+    /// in registers of width `W` (see `kernel::sum_wide`).
+    #[inline(always)]
+    fn chunk_impl<const FMA: bool, const W: u8>(
+        &self,
+        faces: std::ops::Range<usize>,
+        w: &Window,
+        frames: &[Cow<'_, [DVec3]>],
+        stencils: &[Option<Stencil>],
+    ) -> ChunkResult {
+        let out_len = w.hi - w.lo;
+        let mut acc = vec![Accum::default(); out_len];
+        let ng = self.topology.groups().len();
+        let mut gacc = vec![[0.0; 3]; out_len * ng];
+        let mut records = Vec::new();
+        if self.options.per_face {
+            records.reserve(faces.len() * out_len);
+        }
+        let params = self.params();
+        let mut lanes = Lanes::new();
+        let mut inp = LaneInputs::new();
+        let mut out = FrameOut::default();
+        let mut ids: Vec<&[u32]> = Vec::with_capacity(LANES);
+        let mut group_records: Vec<FaceRecord> = Vec::new();
+        let mut finite = true;
+        let mut next_ids: Vec<u32> = Vec::with_capacity(4 * LANES);
+        for g0 in faces.clone().step_by(LANES) {
+            let g1 = (g0 + LANES).min(faces.end);
+            ids.clear();
+            ids.extend((g0..g1).map(|f| self.topology.face(f)));
+            let m = ids.len();
+            // The next group's vertices, to fetch ahead while this one is
+            // computed (frames are read in the same order for every group).
+            next_ids.clear();
+            let ahead = g1..(g1 + LANES).min(faces.end);
+            next_ids.extend(ahead.flat_map(|f| self.topology.face(f).iter().copied()));
+            let span = kernel::id_span(&next_ids);
+            lanes.begin(&ids);
+            // The lanes' face groups, once for all frames; a single group
+            // (the usual case) is summed lane-wide.
+            let mut lane_group = [0usize; LANES];
+            for (i, g) in lane_group.iter_mut().enumerate().take(m) {
+                *g = self.topology.group_of(g0 + i);
+            }
+            let one_group = lane_group[..m].iter().all(|&g| g == lane_group[0]);
+            if self.options.per_face {
+                group_records.clear();
+                group_records.resize(m * out_len, FaceRecord::default());
+            }
+            // Frame by frame through the ring: the geometry of `t`, the
+            // kinematics of `t - 2`, the forces of `t - 4`.
+            for t in 0..w.len + 4 {
+                if t < w.len {
+                    kernel::prefetch(&frames[t], &next_ids, span);
+                    kernel::geometry::<FMA>(&mut lanes, &ids, t, &frames[t]);
+                }
+                if let Some(st) = t
+                    .checked_sub(2)
+                    .and_then(|j| stencils.get(j).copied().flatten())
+                {
+                    kernel::kinematics::<FMA>(&mut lanes, t - 2, st, &params);
+                }
+                let Some(l) = t.checked_sub(4).filter(|l| (w.lo..w.hi).contains(l)) else {
+                    continue;
+                };
+                let a = &mut acc[l - w.lo];
+                let k = w.frame(l);
+                let st = stencils[l].expect("output frames have a full stencil");
+                kernel::coefficients(&lanes, l, &params, &mut inp);
+                kernel::square_c2l(&lanes, l, &mut inp.c2l);
+                inp.counted = [0.0; LANES];
+                let plain = self.mask.is_none() && params.element == ElementRule::Square;
+                if plain {
+                    let (zero, rest) = kernel::count_plain(&lanes, l, m, &mut inp.counted);
+                    a.zero_area += zero;
+                    a.at_rest += rest;
+                }
+                for i in (0..m).filter(|_| !plain) {
+                    let f = g0 + i;
+                    let (area, speed, _, _) = kernel::state(&lanes, l, i);
+                    if area == 0.0 {
+                        a.zero_area += 1;
+                        continue;
+                    }
+                    if !self.mask.is_none_or(|mk| mk.get(k, f)) {
+                        a.occluded += 1;
+                        continue;
+                    }
+                    inp.counted[i] = 1.0;
+                    if !(speed > REST_SPEED) {
+                        a.at_rest += 1;
+                    }
+                    if params.element == ElementRule::Strip {
+                        let dir = kernel::chord_direction(&lanes, l, i);
+                        let chord = (dir != DVec3::ZERO)
+                            .then(|| {
+                                let adj = self.adjacency.expect("adjacency for strip elements");
+                                strip::local_chord(
+                                    &frames[l],
+                                    self.topology,
+                                    adj,
+                                    f,
+                                    kernel::centroid(&lanes, l, i),
+                                    dir,
+                                )
+                            })
+                            .flatten();
+                        match chord {
+                            Some(c) => inp.c2l[i] = c * area,
+                            None => a.strip_fallback += 1,
+                        }
+                    }
+                }
+                kernel::forces::<FMA, W>(&lanes, l, st, &inp, &params, &mut out);
+                let fv = |j: usize| out.sums[j];
+                a.forces.lift += DVec3::new(fv(0), fv(1), fv(2));
+                a.forces.drag += DVec3::new(fv(3), fv(4), fv(5));
+                a.forces.added_mass += DVec3::new(fv(6), fv(7), fv(8));
+                a.forces.rotational += DVec3::new(fv(9), fv(10), fv(11));
+                a.area += out.sums[12];
+                a.alpha_area += out.sums[13];
+                a.speed_area += out.sums[14];
+                a.moving_area += out.sums[15];
+                a.power += out.sums[16];
+                a.all_area += out.sums[17];
+                a.vertical_area += out.sums[18];
+                a.ventral_area += out.sums[19];
+                a.counted += inp.counted.iter().filter(|&&c| c > 0.0).count() as u32;
+                let row = (l - w.lo) * ng;
+                if one_group {
+                    let g = &mut gacc[row + lane_group[0]];
+                    g[0] += out.sums[12];
+                    g[1] += out.sums[13];
+                    g[2] += out.sums[15];
+                } else {
+                    for i in 0..m {
+                        let g = &mut gacc[row + lane_group[i]];
+                        g[0] += out.area[i];
+                        g[1] += out.alpha_area[i];
+                        g[2] += out.moving_area[i];
+                    }
+                }
+                if self.options.per_face {
+                    for i in 0..m {
+                        let (area, speed, alpha, _) = kernel::state(&lanes, l, i);
+                        let counted = inp.counted[i] > 0.0;
+                        let v =
+                            |j: usize| DVec3::new(out.f[j][i], out.f[j + 1][i], out.f[j + 2][i]);
+                        group_records[i * out_len + (l - w.lo)] = FaceRecord {
+                            area,
+                            alpha: if counted && speed > REST_SPEED {
+                                alpha
+                            } else {
+                                0.0
+                            },
+                            speed: if counted { speed } else { 0.0 },
+                            counted,
+                            forces: TermVectors {
+                                lift: v(0),
+                                drag: v(3),
+                                added_mass: v(6),
+                                rotational: v(9),
+                            },
+                        };
+                    }
+                }
+            }
+            finite &= lanes.finite();
+            records.extend_from_slice(&group_records);
+        }
+        ChunkResult {
+            frames: acc,
+            groups: gacc,
+            faces: records,
+            finite,
+        }
+    }
+}

@@ -1,0 +1,399 @@
+//! Evaluation of the force model on every face at every frame.
+//!
+//! Frames are processed in blocks (so a mesh posed on demand never needs all
+//! its frames in memory at once), each block with a halo of frames on either
+//! side for the finite differences. Within a block the faces are split into
+//! fixed chunks evaluated in parallel; each chunk sums its faces in order and
+//! the chunks' sums are added in chunk order, so the result does not depend
+//! on the number of threads: parallel equals serial, bit for bit.
+
+use std::borrow::Cow;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::analysis::{Analysis, FrameTotals, PerFaceFields, TermVectors, Warnings};
+use crate::error::CoreError;
+use crate::kernel::Simd;
+use crate::kinematics::Stencil;
+use crate::mesh::{AnimatedMesh, FrameSource, Timing, Topology};
+use crate::model::{ElementRule, ForceModel};
+use crate::strip::Adjacency;
+
+mod chunk;
+mod mask;
+#[cfg(test)]
+mod tests;
+
+use chunk::Context;
+pub use mask::FaceMask;
+
+/// Frames per block.
+const BLOCK: usize = 64;
+/// Halo frames on each side of a block: velocities need +-1, accelerations
+/// and angle-of-attack rates +-2, one-sided ends up to 3.
+const HALO: usize = 3;
+/// Faces per parallel work item (fixed, so the summation order is fixed).
+const CHUNK: usize = 512;
+
+/// What to compute.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SolveOptions {
+    /// The force model.
+    pub model: ForceModel,
+    /// Flight velocity `V` (m/s, analysis frame), added to every face's
+    /// velocity: `U = dC/dt + V`. Zero for a lab-frame mesh (the forward
+    /// motion is in the positions) or for hovering.
+    pub flight_velocity: DVec3,
+    /// Keep per-face, per-frame fields in the result (memory: about 120
+    /// bytes per face-frame).
+    pub per_face: bool,
+}
+
+/// Analyses an in-memory animated mesh.
+pub fn analyze(mesh: &AnimatedMesh, options: &SolveOptions) -> Result<Analysis, CoreError> {
+    analyze_with(&mesh.topology, mesh, mesh.timing, options, None)
+}
+
+/// Analyses any frame source, optionally counting only the faces `mask` marks.
+/// A non-finite position that a face uses is refused (`CoreError::NonFinite`,
+/// naming the first such frame and vertex); vertices no face uses do not
+/// matter and are not checked.
+pub fn analyze_with(
+    topology: &Topology,
+    source: &dyn FrameSource,
+    timing: Timing,
+    options: &SolveOptions,
+    mask: Option<&FaceMask>,
+) -> Result<Analysis, CoreError> {
+    solve(topology, source, timing, options, mask, Simd::detect())
+}
+
+/// [`analyze_with`] on the instruction set `simd`.
+fn solve(
+    topology: &Topology,
+    source: &dyn FrameSource,
+    timing: Timing,
+    options: &SolveOptions,
+    mask: Option<&FaceMask>,
+    simd: Simd,
+) -> Result<Analysis, CoreError> {
+    timing.validate()?;
+    options.model.validate()?;
+    let n = source.frame_count();
+    if n < 3 {
+        return Err(CoreError::TooFewFrames(n));
+    }
+    let v = options.flight_velocity;
+    if !v.is_finite() {
+        return Err(CoreError::param(
+            "flight-velocity",
+            format!("must be three finite numbers (m/s), got {v:?}"),
+        ));
+    }
+    let nf = topology.face_count();
+    if let Some(m) = mask {
+        if m.frames() != n || m.faces() != nf {
+            return Err(CoreError::MaskShape {
+                got_frames: m.frames(),
+                got_faces: m.faces(),
+                frames: n,
+                faces: nf,
+            });
+        }
+    }
+    let adjacency = (options.model.element == ElementRule::Strip).then(|| Adjacency::new(topology));
+    let ctx = Context {
+        topology,
+        timing,
+        options,
+        mask,
+        adjacency: adjacency.as_ref(),
+        simd,
+    };
+    let mut totals = vec![Accum::default(); n];
+    let ng = topology.groups().len();
+    let mut group_sums = vec![[0.0f64; 3]; n * ng];
+    let mut per_face = options.per_face.then(|| PerFaceFields::zeroed(n, nf));
+    let chunks = nf.div_ceil(CHUNK);
+    for b0 in (0..n).step_by(BLOCK) {
+        let b1 = (b0 + BLOCK).min(n);
+        let window = Window::new(b0, b1, n, timing.periodic);
+        let frames = load_frames(source, &window, topology.vertex_count())?;
+        let stencils: Vec<Option<Stencil>> = (0..window.len)
+            .map(|l| Some(window.stencil(l)).filter(|st| st.fits(l, window.len)))
+            .collect();
+        let results: Vec<ChunkResult> = (0..chunks)
+            .into_par_iter()
+            .map(|c| {
+                ctx.chunk(
+                    c * CHUNK..((c + 1) * CHUNK).min(nf),
+                    &window,
+                    &frames,
+                    &stencils,
+                )
+            })
+            .collect();
+        // Every position a face uses went through the kernel, which reports
+        // whether all were finite; only then is the window searched.
+        if results.iter().any(|r| !r.finite) {
+            return Err(first_non_finite(&frames, &window));
+        }
+        for (c, r) in results.into_iter().enumerate() {
+            for (i, a) in r.frames.iter().enumerate() {
+                totals[b0 + i].add(a);
+            }
+            for (j, g) in r.groups.iter().enumerate() {
+                let t = &mut group_sums[b0 * ng + j];
+                t[0] += g[0];
+                t[1] += g[1];
+                t[2] += g[2];
+            }
+            if let Some(pf) = per_face.as_mut() {
+                let f0 = c * CHUNK;
+                for (j, rec) in r.faces.iter().enumerate() {
+                    let (fl, kl) = (j / (b1 - b0), j % (b1 - b0));
+                    pf.store(b0 + kl, f0 + fl, rec);
+                }
+            }
+        }
+    }
+    let groups = group_sums
+        .iter()
+        .map(|g| crate::analysis::GroupFrame {
+            area: g[0],
+            mean_alpha: if g[2] > 0.0 { g[1] / g[2] } else { 0.0 },
+        })
+        .collect();
+    let mut a = build_analysis(totals, timing, nf, v, per_face);
+    a.groups = crate::analysis::GroupSeries {
+        groups: ng,
+        frames: groups,
+    };
+    Ok(a)
+}
+
+/// The frames a block reads, in unwrapped frame numbers `start..start+len`.
+struct Window {
+    start: isize,
+    len: usize,
+    /// Local index of the first output frame.
+    lo: usize,
+    /// Local index past the last output frame.
+    hi: usize,
+    frames: usize,
+    periodic: bool,
+}
+
+impl Window {
+    fn new(b0: usize, b1: usize, n: usize, periodic: bool) -> Window {
+        let (start, end) = if periodic {
+            (b0 as isize - HALO as isize, (b1 + HALO) as isize)
+        } else {
+            (
+                b0.saturating_sub(HALO) as isize,
+                (b1 + HALO).min(n) as isize,
+            )
+        };
+        Window {
+            start,
+            len: (end - start) as usize,
+            lo: (b0 as isize - start) as usize,
+            hi: (b1 as isize - start) as usize,
+            frames: n,
+            periodic,
+        }
+    }
+    /// The frame number (0..n) of local index `l`.
+    fn frame(&self, l: usize) -> usize {
+        (self.start + l as isize).rem_euclid(self.frames as isize) as usize
+    }
+    /// The difference stencil at local index `l`.
+    fn stencil(&self, l: usize) -> Stencil {
+        Stencil::at(self.frame(l), self.frames, self.periodic)
+    }
+}
+
+/// The window's frames, each checked for its vertex count; the kernel
+/// checks the positions it uses for finiteness. A source that poses its
+/// frames on demand poses them in parallel; of several bad frames in one
+/// window, the one with the lowest number is reported.
+fn load_frames<'a>(
+    source: &'a dyn FrameSource,
+    window: &Window,
+    vertices: usize,
+) -> Result<Vec<Cow<'a, [DVec3]>>, CoreError> {
+    let frames: Vec<Result<Cow<'a, [DVec3]>, CoreError>> = (0..window.len)
+        .into_par_iter()
+        .map(|l| {
+            let k = window.frame(l);
+            let f = source.frame(k);
+            if f.len() != vertices {
+                return Err(CoreError::FrameVertexCount {
+                    frame: k,
+                    got: f.len(),
+                    expected: vertices,
+                });
+            }
+            Ok(f)
+        })
+        .collect();
+    let first_bad = frames
+        .iter()
+        .filter_map(|f| f.as_ref().err())
+        .min_by_key(|e| match e {
+            CoreError::FrameVertexCount { frame, .. } => *frame,
+            _ => usize::MAX,
+        });
+    if let Some(e) = first_bad {
+        return Err(e.clone());
+    }
+    frames.into_iter().collect()
+}
+
+/// The first non-finite coordinate of the window's frames, in frame order:
+/// the error a block reports when its kernel met a non-finite position.
+fn first_non_finite(frames: &[Cow<'_, [DVec3]>], window: &Window) -> CoreError {
+    for (l, f) in frames.iter().enumerate() {
+        if let Some((vertex, p)) = f.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            let value = p
+                .to_array()
+                .into_iter()
+                .find(|x| !x.is_finite())
+                .unwrap_or(f64::NAN);
+            return CoreError::NonFinite {
+                frame: window.frame(l),
+                vertex,
+                value,
+            };
+        }
+    }
+    unreachable!("the kernel saw a non-finite position, so a frame has one")
+}
+
+/// Per-frame sums over faces.
+#[derive(Debug, Clone, Copy, Default)]
+struct Accum {
+    forces: TermVectors,
+    area: f64,
+    alpha_area: f64,
+    speed_area: f64,
+    moving_area: f64,
+    power: f64,
+    all_area: f64,
+    vertical_area: f64,
+    ventral_area: f64,
+    counted: u32,
+    zero_area: u32,
+    at_rest: u32,
+    occluded: u32,
+    strip_fallback: u32,
+}
+
+impl Accum {
+    fn add(&mut self, o: &Accum) {
+        self.forces.lift += o.forces.lift;
+        self.forces.drag += o.forces.drag;
+        self.forces.added_mass += o.forces.added_mass;
+        self.forces.rotational += o.forces.rotational;
+        self.area += o.area;
+        self.alpha_area += o.alpha_area;
+        self.speed_area += o.speed_area;
+        self.moving_area += o.moving_area;
+        self.power += o.power;
+        self.all_area += o.all_area;
+        self.vertical_area += o.vertical_area;
+        self.ventral_area += o.ventral_area;
+        self.counted += o.counted;
+        self.zero_area += o.zero_area;
+        self.at_rest += o.at_rest;
+        self.occluded += o.occluded;
+        self.strip_fallback += o.strip_fallback;
+    }
+}
+
+/// One face at one frame, as kept for per-face output.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct FaceRecord {
+    pub area: f64,
+    pub alpha: f64,
+    pub speed: f64,
+    pub counted: bool,
+    pub forces: TermVectors,
+}
+
+struct ChunkResult {
+    frames: Vec<Accum>,
+    /// `[frame_in_block * groups + group]`: counted area, area-weighted
+    /// angle of attack, moving area.
+    groups: Vec<[f64; 3]>,
+    /// `[face_in_chunk * block_frames + frame_in_block]`, when per-face output is on.
+    faces: Vec<FaceRecord>,
+    /// Every position the chunk's faces use in the window is finite.
+    finite: bool,
+}
+
+fn build_analysis(
+    totals: Vec<Accum>,
+    timing: Timing,
+    faces: usize,
+    flight_velocity: DVec3,
+    per_face: Option<PerFaceFields>,
+) -> Analysis {
+    let mut warnings = Warnings::default();
+    let frames: Vec<FrameTotals> = totals
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            warnings.zero_area_face_frames += u64::from(a.zero_area);
+            warnings.rest_face_frames += u64::from(a.at_rest);
+            warnings.occluded_face_frames += u64::from(a.occluded);
+            warnings.strip_fallback_face_frames += u64::from(a.strip_fallback);
+            let vertical_velocity = if a.all_area > 0.0 {
+                a.vertical_area / a.all_area
+            } else {
+                0.0
+            };
+            FrameTotals {
+                frame: k,
+                time: k as f64 * timing.dt,
+                area: a.area,
+                mean_alpha: if a.moving_area > 0.0 {
+                    a.alpha_area / a.moving_area
+                } else {
+                    0.0
+                },
+                mean_speed: if a.area > 0.0 {
+                    a.speed_area / a.area
+                } else {
+                    0.0
+                },
+                forces: a.forces,
+                power: a.power,
+                vertical_velocity,
+                downstroke: vertical_velocity < 0.0,
+                counted_faces: a.counted as usize,
+            }
+        })
+        .collect();
+    // Orientation check at mid-downstroke: the frame where the wing moves
+    // down fastest.
+    if let Some((k, _)) = frames
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.vertical_velocity < 0.0)
+        .min_by(|a, b| a.1.vertical_velocity.total_cmp(&b.1.vertical_velocity))
+    {
+        let a = &totals[k];
+        if a.area > 0.0 && a.ventral_area > 0.5 * a.area {
+            warnings.ventral_mid_downstroke = Some((k, a.ventral_area / a.area));
+        }
+    }
+    let mut a = Analysis::new(timing, faces, flight_velocity, frames, warnings, per_face);
+    // A wing that does not beat up and down (a horizontal stroke plane) has
+    // no downstroke to check, and turns its dorsal side down on purpose.
+    if !a.beats_up_and_down() {
+        a.warnings.ventral_mid_downstroke = None;
+    }
+    a
+}
