@@ -837,6 +837,21 @@ fn faces_without_area_or_speed_are_counted_the_same_on_every_path() {
         square.zero_area_face_frames
     );
     assert_eq!(masked.warnings.rest_face_frames, square.rest_face_frames);
+    // Every face but the collapsed one counts, on every path.
+    let nf = mesh.topology.face_count();
+    let plain = analyze(
+        &degenerate,
+        &options(Preset::ThinPlate, ElementRule::Square, DVec3::ZERO),
+    )
+    .unwrap();
+    let strip_run = analyze(
+        &degenerate,
+        &options(Preset::ThinPlate, ElementRule::Strip, DVec3::ZERO),
+    )
+    .unwrap();
+    for r in [&plain, &masked, &strip_run] {
+        assert!(r.frames.iter().all(|f| f.counted_faces == nf - 1));
+    }
     assert_eq!(
         masked.total_impulse(),
         analyze(

@@ -160,6 +160,7 @@ impl Context<'_> {
                 if plain {
                     let (zero, rest) = kernel::count_plain(&lanes, l, m, &mut inp.counted);
                     a.zero_area += zero;
+                    a.counted += m as u32 - zero;
                     a.at_rest += rest;
                 }
                 for i in (0..m).filter(|_| !plain) {
@@ -174,6 +175,7 @@ impl Context<'_> {
                         continue;
                     }
                     inp.counted[i] = 1.0;
+                    a.counted += 1;
                     if !(speed > REST_SPEED) {
                         a.at_rest += 1;
                     }
@@ -212,7 +214,6 @@ impl Context<'_> {
                 a.all_area += out.sums[17];
                 a.vertical_area += out.sums[18];
                 a.ventral_area += out.sums[19];
-                a.counted += inp.counted.iter().filter(|&&c| c > 0.0).count() as u32;
                 let row = (l - w.lo) * ng;
                 if one_group {
                     let g = &mut gacc[row + lane_group[0]];
