@@ -56,10 +56,10 @@ pub(crate) fn asin<const FMA: bool>(s: f64) -> f64 {
     r.copysign(s)
 }
 
-/// [`asin`] of every lane, with the polynomial evaluated coefficient by
+/// `asin` of every lane, with the polynomial evaluated coefficient by
 /// coefficient across the lanes: independent chains side by side instead
 /// of one long chain per vector. Each lane's operations, and so its bits,
-/// are those of [`asin`].
+/// are those of the scalar `asin` above (kept for the tests).
 #[inline(always)]
 pub(super) fn asin_lanes<const FMA: bool>(s: &Lane, out: &mut Lane) {
     let mut z = [0.0; LANES];

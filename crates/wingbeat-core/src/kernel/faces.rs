@@ -58,7 +58,7 @@ pub(crate) fn geometry<const FMA: bool>(s: &mut Lanes, faces: &[&[u32]], l: usiz
     let k = slot(l);
     let m = s.m;
     if s.small {
-        quads::<FMA>(s, k, m, pos);
+        quads::<FMA>(s, k, pos);
     } else {
         for (i, face) in faces.iter().enumerate() {
             let g = geometry::polygon(pos, face);
@@ -97,12 +97,14 @@ pub(crate) fn geometry<const FMA: bool>(s: &mut Lanes, faces: &[&[u32]], l: usiz
 }
 
 /// Area vectors (into the normal lanes of slot `l`) and centroids of
-/// triangles and quads, vectorised: a triangle is a quad whose last two corners coincide,
-/// for which the quad formulas reduce to the triangle's. Empty lanes get zero.
+/// triangles and quads, vectorised: a triangle is a quad whose last two
+/// corners coincide, for which the quad formulas reduce to the triangle's.
+/// Empty lanes get zero.
 #[inline(always)]
-fn quads<const FMA: bool>(s: &mut Lanes, l: usize, m: usize, pos: &[DVec3]) {
+fn quads<const FMA: bool>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
     // Every lane below `m` (the faces) is written and the rest are zeroed,
     // so the scratch needs no clearing between calls.
+    let m = s.m;
     let p = &mut *s.corners;
     assert!(s.max_id < pos.len(), "a face's vertex is not in the frame");
     for (corner, ids) in p.iter_mut().zip(s.corner_ids.iter()) {

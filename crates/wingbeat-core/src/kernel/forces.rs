@@ -30,8 +30,8 @@ pub(crate) fn forces<const FMA: bool, const W: u8>(
     let (na, nb, l) = (slot(na), slot(nb), slot(l));
     let inv_span_dt = 1.0 / (span * p.dt);
     let alpha_dot_l = diff::<FMA>(&s.alpha, o, w, 0.0);
-    let thesis_pre = p.preset == Preset::Thesis;
-    let (gx_l, gy_l, gz_l) = if thesis_pre {
+    let thesis = p.preset == Preset::Thesis;
+    let (gx_l, gy_l, gz_l) = if thesis {
         (
             diff::<FMA>(&s.ux, o, w, 0.0),
             diff::<FMA>(&s.uy, o, w, 0.0),
@@ -40,7 +40,7 @@ pub(crate) fn forces<const FMA: bool, const W: u8>(
     } else {
         ([0.0; LANES], [0.0; LANES], [0.0; LANES])
     };
-    let dun_l = if thesis_pre {
+    let dun_l = if thesis {
         [0.0; LANES]
     } else {
         diff::<FMA>(&s.un, o, w, 0.0)
@@ -57,7 +57,6 @@ pub(crate) fn forces<const FMA: bool, const W: u8>(
         &s.sin_a[l],
         &s.alpha[l],
     );
-    let thesis = p.preset == Preset::Thesis;
     let t = p.terms;
     let (on_l, on_d, on_a, on_r) = (
         f64::from(u8::from(t.lift)),

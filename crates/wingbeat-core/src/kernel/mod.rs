@@ -78,7 +78,8 @@ impl Simd {
     }
 }
 
-/// Faces evaluated together (a multiple of 8, for [`sum`]).
+/// Faces evaluated together (a multiple of 8, for the lane sums' eight
+/// running sums).
 pub(crate) const LANES: usize = 32;
 const _: () = assert!(LANES.is_multiple_of(8));
 
@@ -94,6 +95,7 @@ fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
         a * b + c
     }
 }
+
 type Lane = [f64; LANES];
 
 /// Frames kept per group: the geometry of frames `l-7..=l` and the
@@ -219,7 +221,7 @@ pub(crate) struct FrameOut {
     pub all_area: Lane,
     pub vertical_area: Lane,
     pub ventral_area: Lane,
-    /// The lanes' sums (fixed order, see [`sum`]): the 12 force components,
+    /// The lanes' sums (fixed order, see `sums::sum`): the 12 force components,
     /// then area, alpha_area, speed_area, moving_area, power, all_area,
     /// vertical_area, ventral_area.
     pub sums: [f64; 20],
@@ -277,9 +279,16 @@ impl LaneInputs {
 }
 
 /// Coefficients for frame `l` of every lane (the element size and the
-/// counted flags are set by the caller).
+/// counted flags are set by the caller). The curves other than the
+/// thesis's need `cos a`, which the force loop computes again: handing it
+/// over through a lane array was measured slower for the thesis curve.
 #[inline(always)]
-pub(crate) fn coefficients(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut LaneInputs) {
+pub(crate) fn coefficients<const FMA: bool>(
+    s: &Lanes,
+    l: usize,
+    p: &KernelParams<'_>,
+    out: &mut LaneInputs,
+) {
     let l = slot(l);
     let sin_a = &s.sin_a[l];
     match p.coefficients {
@@ -295,7 +304,7 @@ pub(crate) fn coefficients(s: &Lanes, l: usize, p: &KernelParams<'_>, out: &mut 
         model => {
             for i in 0..LANES {
                 let sa = sin_a[i];
-                let ca = (1.0 - sa * sa).max(0.0).sqrt();
+                let ca = madd::<FMA>(-sa, sa, 1.0).max(0.0).sqrt();
                 let (cl, cd) = model.eval_sc(s.alpha[l][i], sa, ca);
                 out.cl_over_cos[i] = if ca > 1e-300 { cl / ca } else { 0.0 };
                 out.cd[i] = cd;
@@ -336,17 +345,16 @@ pub(crate) fn centroid(s: &Lanes, l: usize, i: usize) -> DVec3 {
     DVec3::new(s.cx[l][i], s.cy[l][i], s.cz[l][i])
 }
 
-/// Area, speed, angle of attack and unit normal of lane `i` at frame `l`.
 /// Faces counted at local frame `l` when nothing is masked and the elements
-/// are square: `counted[i]` is 1 for the first `m` lanes with an area (the
+/// are square: `counted[i]` is 1 for the group's lanes with an area (the
 /// others must be zero already). Returns (faces with no area, counted faces
 /// at rest).
 #[inline(always)]
-pub(crate) fn count_plain(s: &Lanes, l: usize, m: usize, counted: &mut Lane) -> (u32, u32) {
+pub(crate) fn count_plain(s: &Lanes, l: usize, counted: &mut Lane) -> (u32, u32) {
     let l = slot(l);
     let (area, speed) = (&s.area[l], &s.speed[l]);
     let (mut zero, mut rest) = (0u32, 0u32);
-    for i in 0..m {
+    for i in 0..s.m {
         let has = area[i] != 0.0;
         counted[i] = if has { 1.0 } else { 0.0 };
         zero += u32::from(!has);
@@ -355,6 +363,7 @@ pub(crate) fn count_plain(s: &Lanes, l: usize, m: usize, counted: &mut Lane) -> 
     (zero, rest)
 }
 
+/// Area, speed, angle of attack and unit normal of lane `i` at frame `l`.
 #[inline(always)]
 pub(crate) fn state(s: &Lanes, l: usize, i: usize) -> (f64, f64, f64, DVec3) {
     let l = slot(l);

@@ -87,7 +87,7 @@ fn sum_wide<const W: u8>(v: &Lane) -> f64 {
                 }
                 _mm512_storeu_pd(a.as_mut_ptr(), acc);
             }
-            return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
+            return pairs(&a);
         }
         if W == 1 {
             // SAFETY: W = 1 only where AVX2 is enabled; each load reads four
@@ -101,7 +101,7 @@ fn sum_wide<const W: u8>(v: &Lane) -> f64 {
                 _mm256_storeu_pd(a.as_mut_ptr(), lo);
                 _mm256_storeu_pd(a.as_mut_ptr().add(4), hi);
             }
-            return ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]));
+            return pairs(&a);
         }
     }
     sum(v)
@@ -110,7 +110,7 @@ fn sum_wide<const W: u8>(v: &Lane) -> f64 {
 /// Sum of a lane in a fixed order: eight running sums (sum `j` takes
 /// elements `j`, `j + 8`, ...), then pairs.
 #[inline(always)]
-pub(crate) fn sum(v: &Lane) -> f64 {
+fn sum(v: &Lane) -> f64 {
     // Written with SSE2 (every x86-64 has it) because, left to itself, the
     // compiler vectorises the twenty sums of a frame across one another,
     // with a shuffle for every element. Same order, so same bits.
@@ -136,15 +136,14 @@ pub(crate) fn sum(v: &Lane) -> f64 {
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    {
-        let mut a = [0.0; 8];
-        for c in v.chunks_exact(8) {
-            for j in 0..8 {
-                a[j] += c[j];
-            }
-        }
-        ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
-    }
+    sum_by_element(v)
+}
+
+/// The eight running sums added in pairs: `(s0 + s4) + (s2 + s6)`, then
+/// `(s1 + s5) + (s3 + s7)`, then those two.
+#[inline(always)]
+fn pairs(a: &[f64; 8]) -> f64 {
+    ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
@@ -159,16 +158,17 @@ unsafe fn sum_avx512(v: &Lane) -> f64 {
     sum_wide::<2>(v)
 }
 
-/// [`sum`] one element at a time, for the tests.
-#[cfg(test)]
-fn sum_scalar(v: &Lane) -> f64 {
+/// [`sum`] one element at a time: where there are no x86 intrinsics, and
+/// for the tests.
+#[cfg(any(test, not(target_arch = "x86_64")))]
+fn sum_by_element(v: &Lane) -> f64 {
     let mut a = [0.0; 8];
     for c in v.chunks_exact(8) {
         for j in 0..8 {
             a[j] += c[j];
         }
     }
-    ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
+    pairs(&a)
 }
 
 #[cfg(test)]
@@ -183,19 +183,19 @@ mod tests {
                 x = (x * 3.9 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9);
                 (x - 0.5) * 10f64.powi((x * 20.0) as i32 - 10)
             });
-            assert_eq!(sum(&v).to_bits(), sum_scalar(&v).to_bits());
+            assert_eq!(sum(&v).to_bits(), sum_by_element(&v).to_bits());
             #[cfg(target_arch = "x86_64")]
             {
                 let levels = Simd::available();
                 if levels.contains(&Simd::Avx2) {
                     // SAFETY: AVX2 is present (checked just above).
                     let wide = unsafe { sum_avx2(&v) };
-                    assert_eq!(wide.to_bits(), sum_scalar(&v).to_bits());
+                    assert_eq!(wide.to_bits(), sum_by_element(&v).to_bits());
                 }
                 if levels.contains(&Simd::Avx512) {
                     // SAFETY: AVX-512F is present (checked just above).
                     let wide = unsafe { sum_avx512(&v) };
-                    assert_eq!(wide.to_bits(), sum_scalar(&v).to_bits());
+                    assert_eq!(wide.to_bits(), sum_by_element(&v).to_bits());
                 }
             }
         }

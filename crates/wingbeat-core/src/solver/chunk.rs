@@ -111,6 +111,8 @@ impl Context<'_> {
         let mut group_records: Vec<FaceRecord> = Vec::new();
         let mut finite = true;
         let mut next_ids: Vec<u32> = Vec::with_capacity(4 * LANES);
+        // Nothing masked and square elements: the counted flags in one loop.
+        let plain = self.mask.is_none() && params.element == ElementRule::Square;
         for g0 in faces.clone().step_by(LANES) {
             let g1 = (g0 + LANES).min(faces.end);
             ids.clear();
@@ -153,50 +155,50 @@ impl Context<'_> {
                 let a = &mut acc[l - w.lo];
                 let k = w.frame(l);
                 let st = stencils[l].expect("output frames have a full stencil");
-                kernel::coefficients(&lanes, l, &params, &mut inp);
+                kernel::coefficients::<FMA>(&lanes, l, &params, &mut inp);
                 kernel::square_c2l(&lanes, l, &mut inp.c2l);
                 inp.counted = [0.0; LANES];
-                let plain = self.mask.is_none() && params.element == ElementRule::Square;
                 if plain {
-                    let (zero, rest) = kernel::count_plain(&lanes, l, m, &mut inp.counted);
+                    let (zero, rest) = kernel::count_plain(&lanes, l, &mut inp.counted);
                     a.zero_area += zero;
                     a.counted += m as u32 - zero;
                     a.at_rest += rest;
-                }
-                for i in (0..m).filter(|_| !plain) {
-                    let f = g0 + i;
-                    let (area, speed, _, _) = kernel::state(&lanes, l, i);
-                    if area == 0.0 {
-                        a.zero_area += 1;
-                        continue;
-                    }
-                    if !self.mask.is_none_or(|mk| mk.get(k, f)) {
-                        a.occluded += 1;
-                        continue;
-                    }
-                    inp.counted[i] = 1.0;
-                    a.counted += 1;
-                    if !(speed > REST_SPEED) {
-                        a.at_rest += 1;
-                    }
-                    if params.element == ElementRule::Strip {
-                        let dir = kernel::chord_direction(&lanes, l, i);
-                        let chord = (dir != DVec3::ZERO)
-                            .then(|| {
-                                let adj = self.adjacency.expect("adjacency for strip elements");
-                                strip::local_chord(
-                                    &frames[l],
-                                    self.topology,
-                                    adj,
-                                    f,
-                                    kernel::centroid(&lanes, l, i),
-                                    dir,
-                                )
-                            })
-                            .flatten();
-                        match chord {
-                            Some(c) => inp.c2l[i] = c * area,
-                            None => a.strip_fallback += 1,
+                } else {
+                    for i in 0..m {
+                        let f = g0 + i;
+                        let (area, speed, _, _) = kernel::state(&lanes, l, i);
+                        if area == 0.0 {
+                            a.zero_area += 1;
+                            continue;
+                        }
+                        if !self.mask.is_none_or(|mk| mk.get(k, f)) {
+                            a.occluded += 1;
+                            continue;
+                        }
+                        inp.counted[i] = 1.0;
+                        a.counted += 1;
+                        if !(speed > REST_SPEED) {
+                            a.at_rest += 1;
+                        }
+                        if params.element == ElementRule::Strip {
+                            let dir = kernel::chord_direction(&lanes, l, i);
+                            let chord = (dir != DVec3::ZERO)
+                                .then(|| {
+                                    let adj = self.adjacency.expect("adjacency for strip elements");
+                                    strip::local_chord(
+                                        &frames[l],
+                                        self.topology,
+                                        adj,
+                                        f,
+                                        kernel::centroid(&lanes, l, i),
+                                        dir,
+                                    )
+                                })
+                                .flatten();
+                            match chord {
+                                Some(c) => inp.c2l[i] = c * area,
+                                None => a.strip_fallback += 1,
+                            }
                         }
                     }
                 }
