@@ -111,10 +111,10 @@ pub fn run(
     };
     let progress = crate::progress::Progress::new(2, out.quiet || out.json);
     progress.step("solving");
-    let analysis = wing
-        .analyze(&options)
-        .with_context(|| format!("analysing {source}"))?;
+    // Posed once: the report and exports need every frame in memory anyway.
     let mesh = wing.to_mesh()?;
+    let analysis =
+        wingbeat_core::analyze(&mesh, &options).with_context(|| format!("analysing {source}"))?;
     std::fs::create_dir_all(&out.out).with_context(|| format!("creating {}", out.out.display()))?;
     let p = out.out.join("angles.csv");
     std::fs::write(&p, angles_csv(&wing)).with_context(|| format!("writing {}", p.display()))?;
