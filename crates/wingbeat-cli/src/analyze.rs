@@ -321,13 +321,13 @@ pub fn write_report(
 
 /// The mesh's file kind, from its extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum MeshKind {
+pub(crate) enum MeshKind {
     ObjSequence,
     PointCache,
     Gltf,
 }
 
-fn mesh_kind(p: &Path) -> MeshKind {
+pub(crate) fn mesh_kind(p: &Path) -> MeshKind {
     let ext = p
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());

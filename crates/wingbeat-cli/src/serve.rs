@@ -42,11 +42,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
                 }
             }
         }
-        Some(p)
-            if p.extension().is_some_and(|e| {
-                e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf")
-            }) =>
-        {
+        Some(p) if crate::analyze::mesh_kind(p) == crate::analyze::MeshKind::Gltf => {
             let (mesh, _) = wingbeat_formats::gltf::read(
                 p,
                 &wingbeat_formats::gltf::GltfOptions {
