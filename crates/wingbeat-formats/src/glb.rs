@@ -77,20 +77,39 @@ pub struct BinBuilder {
 }
 
 impl BinBuilder {
+    /// Appends `bytes` (padded to four) as a buffer view of their own, with
+    /// `target` when given; returns the view index.
+    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
+        let offset = self.bin.len();
+        self.bin.extend_from_slice(bytes);
+        while !self.bin.len().is_multiple_of(4) {
+            self.bin.push(0);
+        }
+        let mut view = json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()});
+        if let Some(t) = target {
+            view["target"] = json!(t);
+        }
+        self.views.push(view);
+        self.views.len() - 1
+    }
+
+    /// An accessor of `count` elements of `kind` and `component` type over
+    /// the view `view`; returns its index.
+    fn accessor(&mut self, view: usize, component: u32, count: usize, kind: &str) -> usize {
+        self.accessors.push(json!({
+            "bufferView": view,
+            "componentType": component,
+            "count": count,
+            "type": kind,
+        }));
+        self.accessors.len() - 1
+    }
+
     /// Appends float data of `kind` (`SCALAR`, `VEC3`, ...); returns the accessor index.
     pub fn floats(&mut self, data: &[f32], kind: &str, width: usize, bounds: bool) -> usize {
-        let offset = self.bin.len();
-        for v in data {
-            self.bin.extend_from_slice(&v.to_le_bytes());
-        }
-        self.views
-            .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len() * 4}));
-        let mut acc = json!({
-            "bufferView": self.views.len() - 1,
-            "componentType": 5126,
-            "count": data.len() / width,
-            "type": kind,
-        });
+        let bytes: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let view = self.view(&bytes, None);
+        let acc = self.accessor(view, 5126, data.len() / width, kind);
         if bounds {
             let mut lo = vec![f32::INFINITY; width];
             let mut hi = vec![f32::NEG_INFINITY; width];
@@ -100,60 +119,30 @@ impl BinBuilder {
                     hi[i] = hi[i].max(c[i]);
                 }
             }
-            acc["min"] = json!(lo);
-            acc["max"] = json!(hi);
+            self.accessors[acc]["min"] = json!(lo);
+            self.accessors[acc]["max"] = json!(hi);
         }
-        self.accessors.push(acc);
-        self.accessors.len() - 1
+        acc
     }
 
     /// Appends unsigned shorts of `kind` (joint indices); returns the accessor index.
     pub fn u16s(&mut self, data: &[u16], kind: &str, width: usize) -> usize {
-        let offset = self.bin.len();
-        for v in data {
-            self.bin.extend_from_slice(&v.to_le_bytes());
-        }
-        while !self.bin.len().is_multiple_of(4) {
-            self.bin.push(0);
-        }
-        self.views
-            .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len() * 2}));
-        self.accessors.push(json!({
-            "bufferView": self.views.len() - 1,
-            "componentType": 5123,
-            "count": data.len() / width,
-            "type": kind,
-        }));
-        self.accessors.len() - 1
+        let bytes: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let view = self.view(&bytes, None);
+        self.accessor(view, 5123, data.len() / width, kind)
     }
 
     /// Appends raw bytes as a buffer view of their own (for sparse
     /// accessors); returns the view index.
     pub fn raw_view(&mut self, bytes: &[u8]) -> usize {
-        let offset = self.bin.len();
-        self.bin.extend_from_slice(bytes);
-        while !self.bin.len().is_multiple_of(4) {
-            self.bin.push(0);
-        }
-        self.views
-            .push(json!({"buffer": 0, "byteOffset": offset, "byteLength": bytes.len()}));
-        self.views.len() - 1
+        self.view(bytes, None)
     }
 
     /// Appends `u32` indices; returns the accessor index.
     pub fn indices(&mut self, data: &[u32]) -> usize {
-        let offset = self.bin.len();
-        for v in data {
-            self.bin.extend_from_slice(&v.to_le_bytes());
-        }
-        self.views.push(json!({"buffer": 0, "byteOffset": offset, "byteLength": data.len() * 4, "target": 34963}));
-        self.accessors.push(json!({
-            "bufferView": self.views.len() - 1,
-            "componentType": 5125,
-            "count": data.len(),
-            "type": "SCALAR",
-        }));
-        self.accessors.len() - 1
+        let bytes: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let view = self.view(&bytes, Some(34963));
+        self.accessor(view, 5125, data.len(), "SCALAR")
     }
 }
 
