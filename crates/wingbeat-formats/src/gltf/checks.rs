@@ -73,11 +73,9 @@ pub(super) fn precheck(bytes: &[u8], path: &Path) -> Result<(), FormatError> {
             ));
         }
     }
-    let accessors = doc["accessors"].as_array().map_or(0, Vec::len);
-    let meshes = doc["meshes"].as_array().map_or(&[][..], Vec::as_slice);
-    for (mi, m) in meshes.iter().enumerate() {
-        let prims = m["primitives"].as_array().map_or(&[][..], Vec::as_slice);
-        for (pi, p) in prims.iter().enumerate() {
+    let accessors = list(&doc["accessors"]).len();
+    for (mi, m) in list(&doc["meshes"]).into_iter().enumerate() {
+        for (pi, p) in list(&m["primitives"]).into_iter().enumerate() {
             let mut maps = vec![&p["attributes"]];
             if let Some(t) = p["targets"].as_array() {
                 maps.extend(t.iter());
