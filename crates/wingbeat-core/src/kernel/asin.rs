@@ -1,43 +1,33 @@
-//! `asin` by its Taylor series, evaluated across the lanes.
+//! `asin` by a fitted polynomial, evaluated across the lanes.
 
 use std::f64::consts::FRAC_PI_2;
 
 use super::{madd, Lane, LANES};
 
-/// Taylor coefficients of `asin(t)/t` in `z = t^2`: `(2n)! / (4^n (n!)^2 (2n+1))`.
-const ASIN_TAYLOR: [f64; 27] = [
-    1.0,
-    0.16666666666666666,
-    0.075,
-    0.044642857142857144,
-    0.030381944444444444,
-    0.022372159090909092,
-    0.017352764423076924,
-    0.01396484375,
-    0.011551800896139705,
-    0.009761609529194078,
-    0.008390335809616815,
-    0.0073125258735988454,
-    0.006447210311889649,
-    0.005740037670841924,
-    0.005153309682319905,
-    0.004660143486915096,
-    0.004240907093679363,
-    0.003880964558837669,
-    0.0035692053938259347,
-    0.003297059503473485,
-    0.0030578216492580306,
-    0.002846178401108942,
-    0.00265787063820729,
-    0.0024894486782468836,
-    0.002338091892111975,
-    0.0022014739737101384,
-    0.0020776610325181676,
+/// Coefficients, lowest first, of `Q(z)` in `asin(t)/t = 1 + z Q(z)`,
+/// `z = t^2 <= 1/4`: the Chebyshev fit of degree 12 to the exact `Q`, in
+/// 50-digit arithmetic (`scripts/fit-asin.py` regenerates it); its error in
+/// `asin(t)/t`, with the coefficients rounded to f64, is below 6e-18. It
+/// takes 13 terms where the Taylor series takes 27.
+const ASIN_Q: [f64; 13] = [
+    0.16666666666666669,
+    0.07499999999998433,
+    0.04464285714635543,
+    0.030381944138531247,
+    0.02237217294214989,
+    0.017352392720869973,
+    0.013971212973552933,
+    0.011479177415184906,
+    0.01032281435018578,
+    0.005457506718640358,
+    0.01740087944269402,
+    -0.014851887071247204,
+    0.028757851367421566,
 ];
 
-/// `asin(s)` for `s` in `[-1, 1]`, one value at a time: the Taylor series
-/// on `|s| <= 1/2`, and `pi/2 - 2 asin(sqrt((1-|s|)/2))` above, both with
-/// `z <= 1/4`, where 27 terms leave an error below 1e-18. The solver uses
+/// `asin(s)` for `s` in `[-1, 1]`, one value at a time: the polynomial
+/// [`ASIN_Q`] on `|s| <= 1/2`, and `pi/2 - 2 asin(sqrt((1-|s|)/2))` above,
+/// both with `z <= 1/4`. The solver uses
 /// [`asin_lanes`], which the tests check equals this bit for bit.
 #[cfg(test)]
 pub(crate) fn asin<const FMA: bool>(s: f64) -> f64 {
@@ -47,11 +37,11 @@ pub(crate) fn asin<const FMA: bool>(s: f64) -> f64 {
     let z = if big { z_big } else { a * a };
     let root = z_big.sqrt();
     let t = if big { root } else { a };
-    let mut p = ASIN_TAYLOR[26];
-    for &c in ASIN_TAYLOR[..26].iter().rev() {
-        p = madd::<FMA>(p, z, c);
+    let mut q = ASIN_Q[12];
+    for &c in ASIN_Q[..12].iter().rev() {
+        q = madd::<FMA>(q, z, c);
     }
-    let r = t * p;
+    let r = t * madd::<FMA>(q, z, 1.0);
     let r = if big { FRAC_PI_2 - 2.0 * r } else { r };
     r.copysign(s)
 }
@@ -73,14 +63,14 @@ pub(super) fn asin_lanes<const FMA: bool>(s: &Lane, out: &mut Lane) {
         let root = z_big.sqrt();
         t[i] = if big[i] { root } else { a };
     }
-    let mut p = [ASIN_TAYLOR[26]; LANES];
-    for &c in ASIN_TAYLOR[..26].iter().rev() {
+    let mut q = [ASIN_Q[12]; LANES];
+    for &c in ASIN_Q[..12].iter().rev() {
         for i in 0..LANES {
-            p[i] = madd::<FMA>(p[i], z[i], c);
+            q[i] = madd::<FMA>(q[i], z[i], c);
         }
     }
     for i in 0..LANES {
-        let r = t[i] * p[i];
+        let r = t[i] * madd::<FMA>(q[i], z[i], 1.0);
         let r = if big[i] { FRAC_PI_2 - 2.0 * r } else { r };
         out[i] = r.copysign(s[i]);
     }
