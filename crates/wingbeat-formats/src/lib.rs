@@ -16,6 +16,7 @@ pub mod columns;
 mod error;
 pub mod glb;
 pub mod gltf;
+mod guard;
 pub mod markers;
 pub mod npz;
 pub mod obj;

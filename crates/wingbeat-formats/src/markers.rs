@@ -261,8 +261,17 @@ pub fn parse_dltdv(
 
 /// Reads a C3D file's points (a negative residual marks an untracked sample).
 pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
-    let c3d = c3dio::C3d::load_path(path.to_path_buf())
-        .map_err(|e| FormatError::content(path, format!("not a readable C3D file: {e:?}")))?;
+    std::fs::metadata(path).map_err(|e| FormatError::io(path, e))?;
+    // c3dio indexes some of a file's fields without checking them. (Its
+    // `from_bytes` refuses files that `load_path` reads.)
+    let c3d = crate::guard::guarded(
+        path,
+        "not a readable C3D file (the C3D reader failed on it)",
+        || {
+            c3dio::C3d::load_path(path.to_path_buf())
+                .map_err(|e| FormatError::content(path, format!("not a readable C3D file: {e:?}")))
+        },
+    )?;
     let pts = &c3d.points;
     let (frames, markers) = pts.points.size();
     if markers == 0 || frames == 0 {

@@ -48,12 +48,16 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<DVec3>), Fo
         ));
     }
     let (points, samples) = (points as usize, samples as usize);
-    let want = HEADER + samples * points * 12;
-    if bytes.len() != want {
+    let want = samples
+        .checked_mul(points)
+        .and_then(|n| n.checked_mul(12))
+        .and_then(|n| n.checked_add(HEADER));
+    if want != Some(bytes.len()) {
+        let need = want.map_or("more than can be addressed".to_string(), |w| w.to_string());
         return Err(FormatError::content(
             path,
             format!(
-                "is {} bytes, but {samples} samples of {points} points need {want}",
+                "is {} bytes, but {samples} samples of {points} points need {need}",
                 bytes.len()
             ),
         ));
@@ -69,7 +73,21 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<DVec3>), Fo
     let mut data = Vec::with_capacity(samples * points);
     for i in 0..samples * points {
         let o = HEADER + 12 * i;
-        data.push(DVec3::new(f(o), f(o + 4), f(o + 8)));
+        let p = DVec3::new(f(o), f(o + 4), f(o + 8));
+        if !p.is_finite() {
+            return Err(FormatError::content(
+                path,
+                format!(
+                    "sample {}, point {}: coordinate is not finite ({}, {}, {})",
+                    i / points,
+                    i % points,
+                    p.x,
+                    p.y,
+                    p.z
+                ),
+            ));
+        }
+        data.push(p);
     }
     Ok((samples, points, data))
 }

@@ -115,14 +115,12 @@ pub fn parse(
     options: &GltfOptions,
 ) -> Result<(AnimatedMesh, GltfInfo), FormatError> {
     // The gltf crate indexes some fields of a document it has validated
-    // without checking them again; a malformed file that reaches such a
-    // place is reported as a bad file rather than ending the program.
-    std::panic::catch_unwind(|| parse_checked(bytes, path, options)).unwrap_or_else(|_| {
-        Err(bad(
-            path,
-            "not a valid glTF 2.0 file (the glTF reader failed on it)",
-        ))
-    })
+    // without checking them again.
+    crate::guard::guarded(
+        path,
+        "not a valid glTF 2.0 file (the glTF reader failed on it)",
+        || parse_checked(bytes, path, options),
+    )
 }
 
 fn parse_checked(

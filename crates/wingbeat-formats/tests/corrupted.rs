@@ -1,0 +1,240 @@
+//! Corrupted inputs to every reader: each must give a result whose numbers
+//! are all finite, or an error that names the file, and never panic.
+//! Deterministic sweeps (each byte or character replaced by a few hostile
+//! values, and every truncation), so a failure is reproducible.
+
+mod common;
+
+use std::path::Path;
+
+use wingbeat_formats::{coefficients, markers, obj, pc2, scenario};
+
+/// Every text obtained from `good` by replacing one character with one of a
+/// few that break numbers, separators and lines, and every prefix.
+fn text_variants(good: &str) -> Vec<String> {
+    let chars: Vec<char> = good.chars().collect();
+    let mut out = Vec::new();
+    for i in 0..chars.len() {
+        for c in ['\0', '-', 'e', '9', ' ', '\n', ',', '/', 'n', '.'] {
+            let mut v = chars.clone();
+            v[i] = c;
+            out.push(v.into_iter().collect());
+        }
+    }
+    for n in 0..chars.len() {
+        out.push(chars[..n].iter().collect());
+    }
+    // Huge and tiny magnitudes, and non-numbers, in place of each number.
+    for bad in [
+        "1e400",
+        "-1e400",
+        "nan",
+        "inf",
+        "1e-400",
+        "99999999999999999999",
+    ] {
+        out.push(replace_numbers(good, bad));
+    }
+    out
+}
+
+/// `good` with the first number on every line replaced by `bad` (so that
+/// a reader that stops at the first bad value meets it early, and one that
+/// skips columns meets it somewhere).
+fn replace_numbers(good: &str, bad: &str) -> String {
+    good.lines()
+        .map(|l| match l.find(|c: char| c.is_ascii_digit()) {
+            Some(s) => {
+                let e = l[s..]
+                    .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+                    .map_or(l.len(), |e| s + e);
+                format!("{}{bad}{}", &l[..s], &l[e..])
+            }
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Every byte string obtained from `good` by setting one byte (every third)
+/// to one of a few values, and every seventh prefix.
+fn byte_variants(good: &[u8]) -> Vec<Vec<u8>> {
+    let mut out = Vec::new();
+    for i in (0..good.len()).step_by(3) {
+        for v in [0u8, 0xff, 0x7f, 0x80] {
+            let mut b = good.to_vec();
+            b[i] = v;
+            out.push(b);
+        }
+    }
+    for n in (0..good.len()).step_by(7) {
+        out.push(good[..n].to_vec());
+    }
+    out
+}
+
+fn file() -> &'static Path {
+    Path::new("corrupt.input")
+}
+
+/// An error from a reader names the file it was given.
+fn names_file(e: &impl std::fmt::Display) {
+    let s = e.to_string();
+    assert!(
+        s.contains("corrupt.input"),
+        "error does not name the file: {s}"
+    );
+}
+
+#[test]
+fn corrupted_obj_frames() {
+    let good = "# a wing\no wing\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0.5 1\n\
+                g panel_a\nf 1 2 3 4\ng panel_b\nf 1/1 3/2/3 4//1\nvt 0 1\n";
+    for t in text_variants(good) {
+        match obj::parse(&t, file()) {
+            Ok(f) => {
+                assert!(f.vertices.iter().all(|v| v.is_finite()), "{t:?}");
+                for face in &f.faces {
+                    assert!(face.len() >= 3, "{t:?}");
+                    assert!(
+                        face.iter().all(|&i| (i as usize) < f.vertices.len()),
+                        "{t:?}"
+                    );
+                }
+            }
+            Err(e) => names_file(&e),
+        }
+    }
+}
+
+#[test]
+fn corrupted_coefficient_tables() {
+    let good = "alpha_deg,cl,cd\n0,0,0.05\n15,0.8,0.2\n45,1.6,1.5\n90,0,3\n";
+    for t in text_variants(good) {
+        match coefficients::parse_table(&t, file()) {
+            Ok(table) => {
+                for k in 0..=180 {
+                    let a = (k as f64 - 90.0).to_radians();
+                    let (cl, cd) = table.eval(a);
+                    assert!(cl.is_finite() && cd.is_finite(), "{t:?} at {k}");
+                }
+            }
+            Err(e) => names_file(&e),
+        }
+    }
+}
+
+#[test]
+fn corrupted_marker_csvs() {
+    let good = "time,wrist_x,wrist_y,wrist_z,tip_x,tip_y,tip_z\n\
+                0,0.1,0.2,0.3,0.4,0.5,0.6\n0.01,0.1,0.2,,0.4,0.5,0.6\n\
+                0.02,0.1,0.25,0.3,0.45,0.5,0.6\n";
+    for t in text_variants(good) {
+        for fps in [None, Some(100.0)] {
+            match markers::parse_csv(&t, file(), fps) {
+                Ok(s) => {
+                    assert!(s.dt.is_finite() && s.dt > 0.0, "{t:?}");
+                    // Untracked samples are NaN by design; the rest finite.
+                    assert!(s.data.iter().all(|p| p.is_finite() || p.is_nan()), "{t:?}");
+                }
+                Err(e) => names_file(&e),
+            }
+        }
+    }
+}
+
+#[test]
+fn corrupted_dltdv_files() {
+    let good =
+        "pt1_X,pt1_Y,pt1_Z,pt2_X,pt2_Y,pt2_Z\n0.1,0.2,0.3,NaN,NaN,NaN\n0.1,0.2,0.3,0.4,0.5,0.6\n";
+    let names = vec!["wrist".to_string()];
+    for t in text_variants(good) {
+        match markers::parse_dltdv(&t, file(), &names, 100.0) {
+            Ok(s) => assert!(s.data.iter().all(|p| p.is_finite() || p.is_nan()), "{t:?}"),
+            Err(e) => names_file(&e),
+        }
+    }
+}
+
+#[test]
+fn corrupted_outlines() {
+    let good = "r_m,leading_edge_m,trailing_edge_m\n0,0.02,-0.04\n0.1,0.02,-0.05\n0.2,0.0,-0.02\n";
+    for t in text_variants(good) {
+        match scenario::parse_outline(&t, file()) {
+            Ok(st) => assert!(
+                st.iter().all(|s| s.r.is_finite()
+                    && s.leading_edge.is_finite()
+                    && s.trailing_edge.is_finite()),
+                "{t:?}"
+            ),
+            Err(e) => names_file(&e),
+        }
+    }
+}
+
+#[test]
+fn corrupted_point_caches() {
+    let (points, samples) = (3usize, 4usize);
+    let mut good = b"POINTCACHE2\0".to_vec();
+    good.extend(1i32.to_le_bytes());
+    good.extend((points as i32).to_le_bytes());
+    good.extend(0f32.to_le_bytes());
+    good.extend(1f32.to_le_bytes());
+    good.extend((samples as i32).to_le_bytes());
+    for k in 0..samples * points * 3 {
+        good.extend((k as f32 * 0.01).to_le_bytes());
+    }
+    // A NaN in the data is refused, naming the sample and point.
+    let mut nan = good.clone();
+    let at = 32 + 12 * (points + 2) + 4;
+    nan[at..at + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+    let e = pc2::parse(&nan, file()).unwrap_err().to_string();
+    assert!(
+        e.contains("sample 1, point 2: coordinate is not finite"),
+        "{e}"
+    );
+    // A header whose sizes overflow is refused, not allocated.
+    let mut huge = good.clone();
+    huge[16..20].copy_from_slice(&i32::MAX.to_le_bytes());
+    huge[28..32].copy_from_slice(&i32::MAX.to_le_bytes());
+    names_file(&pc2::parse(&huge, file()).unwrap_err());
+    for b in byte_variants(&good) {
+        match pc2::parse(&b, file()) {
+            Ok((frames, n, pos)) => {
+                assert_eq!(pos.len(), frames * n);
+                assert!(pos.iter().all(|p| p.is_finite()));
+            }
+            Err(e) => names_file(&e),
+        }
+    }
+}
+
+#[test]
+fn corrupted_c3d_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("good.c3d");
+    common::write_c3d(&path, &["wrist", "tip"], 4, |k, _| {
+        ([k as f32, 1.0, 2.0], 0.5)
+    });
+    let good = std::fs::read(&path).unwrap();
+    let bad = tmp.path().join("corrupt.input");
+    let mut reader_failed = 0;
+    for b in byte_variants(&good) {
+        std::fs::write(&bad, &b).unwrap();
+        match markers::read_c3d(&bad) {
+            Ok(s) => {
+                assert!(s.dt.is_finite() && s.dt > 0.0);
+                assert!(s.data.iter().all(|p| p.is_finite() || p.is_nan()));
+            }
+            Err(e) => {
+                names_file(&e);
+                if e.to_string().contains("the C3D reader failed on it") {
+                    reader_failed += 1;
+                }
+            }
+        }
+    }
+    // Some of these reach a place where c3dio itself panics (0.8.0 does);
+    // that they are errors here is what the guard is for.
+    assert!(reader_failed > 0, "no variant reached a panic in c3dio");
+}
