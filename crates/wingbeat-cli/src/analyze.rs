@@ -149,10 +149,13 @@ pub fn flight(f: &FlightArgs, default_velocity: Option<(DVec3, &str)>) -> Result
             DVec3::ZERO
         }
     };
+    // Checked even without a mass, which is what uses it: a bad value is
+    // a mistake either way.
+    let g = positive(f.g, "--g", "m/s^2")?;
     let weight = match f.mass {
         Some(m) => Some(Weight {
             mass: positive(m, "--mass", "kg")?,
-            g: positive(f.g, "--g", "m/s^2")?,
+            g,
         }),
         None => None,
     };

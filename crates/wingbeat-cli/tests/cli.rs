@@ -290,6 +290,10 @@ fn bad_input_gets_a_message_naming_what_is_wrong() {
         "--mass must be a positive number",
     );
     bad(
+        &["analyze", f, "--fps", "500", "--g", "nan", "--out", o],
+        "--g must be a positive number",
+    );
+    bad(
         &[
             "analyze",
             f,
