@@ -41,7 +41,7 @@ pub fn flag_error(e: wingbeat_core::CoreError) -> anyhow::Error {
     }
 }
 
-fn positive(value: f64, name: &str, unit: &str) -> Result<f64> {
+pub(crate) fn positive(value: f64, name: &str, unit: &str) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {

@@ -14,7 +14,7 @@ use wingbeat_mocap::pipeline::{self, Cleaning, GapPolicy, Selection};
 use wingbeat_mocap::wingbeats::Wingbeat;
 use wingbeat_mocap::{ik, noise, panels, AxisMap, MarkerSet};
 
-use crate::analyze::{flight, force_model, write_report, write_summary};
+use crate::analyze::{flight, force_model, positive, write_report, write_summary};
 use crate::args::{GapPolicyArg, MarkerFormatArg, MarkerPresetArg, MarkersArgs, UnitsArg};
 
 /// The pigeon trial's layout and the assumptions it needs (its README: mm;
@@ -115,6 +115,9 @@ fn load(a: &MarkersArgs, st: &Settings) -> Result<MarkerSet> {
         .file
         .as_deref()
         .expect("markers_config::apply sets the file");
+    if let Some(f) = a.fps {
+        positive(f, "--fps", "frames per second")?;
+    }
     let raw = read(file, format, &a.names, a.fps)?;
     let set = raw.to_analysis(st.scale, st.axes);
     Ok(if a.mirror { set.mirrored() } else { set })

@@ -157,6 +157,27 @@ fn bad_marker_input_names_file_line_and_marker() {
         "marker `Q` is not in the file",
     );
     bad(&["markers", g, "--out", o], "--panels");
+    for (fps, want) in [("nan", "got NaN"), ("0", "got 0")] {
+        bad(
+            &["markers", g, "--panels", "A,B,C", "--fps", fps, "--out", o],
+            &format!("--fps must be a positive number (frames per second), {want}"),
+        );
+    }
+    bad(
+        &[
+            "markers",
+            g,
+            "--panels",
+            "A,B,C",
+            "--wingbeats",
+            "0..4",
+            "--subdivide",
+            "0",
+            "--out",
+            o,
+        ],
+        "--subdivide: must be 1 to 200, got 0",
+    );
     bad(
         &["markers", g, "--panels", "A,B", "--out", o],
         "triangles or quads",

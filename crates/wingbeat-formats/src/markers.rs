@@ -159,7 +159,8 @@ pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet,
                 }
             }
             if let Some(f) = fps {
-                if ((1.0 / f) / dt - 1.0).abs() > 0.01 {
+                // Written so that a NaN rate disagrees too.
+                if !(((1.0 / f) / dt - 1.0).abs() <= 0.01) {
                     return Err(FormatError::content(
                         path,
                         format!(
@@ -359,6 +360,17 @@ mod tests {
     #[test]
     fn csv_errors_name_line_and_column() {
         let p = Path::new("m.csv");
+        // A rate that is not a number disagrees with the time column.
+        let e = parse_csv(
+            "Time,A_x,A_y,A_z\n0,1,2,3\n0.005,1,2,3\n",
+            p,
+            Some(f64::NAN),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string().contains("disagrees with the time column"),
+            "{e}"
+        );
         let e = parse_csv("Time,A_x,A_y\n0,1,2\n", p, None).unwrap_err();
         assert!(e.to_string().contains("lacks its _y or _z"), "{e}");
         let e = parse_csv("Time,A_x,A_y,A_z\n0,1,2,3\n0.005,1,zz,3\n", p, None).unwrap_err();

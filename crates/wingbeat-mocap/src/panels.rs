@@ -40,8 +40,12 @@ pub fn parse(spec: &str) -> Result<Vec<Vec<String>>, MocapError> {
     Ok(panels)
 }
 
+/// The largest `n` for [`mesh`].
+pub const MAX_SUBDIVIDE: usize = 200;
+
 /// The panels over frames `0..frames` of `set` as a mesh; each panel is
-/// split `n x n` (quads bilinearly, triangles into `n^2` triangles). Every
+/// split `n x n`, `1 <= n <=` [`MAX_SUBDIVIDE`] (quads bilinearly,
+/// triangles into `n^2` triangles). Every
 /// marker named must be present at every frame (fill or drop gaps first).
 /// With `orient`, a panel whose normal points down (ventrally) at the frame
 /// where the panels' total area is largest is turned over; the indices of
@@ -53,7 +57,15 @@ pub fn mesh(
     timing: Timing,
     orient: bool,
 ) -> Result<(AnimatedMesh, Vec<usize>), MocapError> {
-    let n = n.max(1);
+    if !(1..=MAX_SUBDIVIDE).contains(&n) {
+        return Err(MocapError::Parameter {
+            name: "subdivide",
+            message: format!(
+                "must be 1 to {MAX_SUBDIVIDE}, got {n} (1 keeps the panels whole; {MAX_SUBDIVIDE} already splits each into {} faces, finer than its markers can tell)",
+                MAX_SUBDIVIDE * MAX_SUBDIVIDE
+            ),
+        });
+    }
     let mut idx: Vec<Vec<usize>> = panels
         .iter()
         .map(|p| {

@@ -186,4 +186,13 @@ fn panels_become_a_subdivided_mesh_with_bilinear_positions() {
         e.to_string().contains("marker `Z` is not in the file"),
         "{e}"
     );
+    // No split, and one too fine to hold, are refused by name.
+    for n in [0, panels::MAX_SUBDIVIDE + 1, usize::MAX] {
+        let t = Timing {
+            dt: 0.005,
+            periodic: false,
+        };
+        let e = panels::mesh(&set, &p, n, t, true).unwrap_err().to_string();
+        assert!(e.starts_with("--subdivide: must be 1 to 200"), "{e}");
+    }
 }
