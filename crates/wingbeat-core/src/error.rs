@@ -45,6 +45,16 @@ pub enum CoreError {
         /// The offending value.
         value: f64,
     },
+    /// Every coordinate is finite but a result computed from them is not:
+    /// the mesh's sizes or speeds are beyond double precision.
+    #[error("frame {frame}: {what} is not finite although every coordinate is; the mesh's sizes or speeds are too large to compute with (check its units, e.g. --units, and the frame interval)")]
+    Overflow {
+        /// The frame where it happened (for a centroid, the first of the
+        /// block of frames computed together).
+        frame: usize,
+        /// What overflowed, e.g. `the force`.
+        what: &'static str,
+    },
     /// Too few frames to take derivatives.
     #[error(
         "the animation has {0} frames; at least 3 are needed for velocities and accelerations"

@@ -783,6 +783,43 @@ fn the_solver_refuses_a_source_that_poses_a_non_finite_vertex() {
 }
 
 #[test]
+fn finite_coordinates_too_large_to_compute_with_are_an_error_not_nan() {
+    let mesh = flapping(3, 4, 12);
+    // Sizes of 1e80 m overflow the centroid's weights (the fourth power of
+    // a size), though every coordinate is finite.
+    let big = mesh.map_positions(|p| p * 1e80);
+    let e = analyze(&big, &options(Preset::Thesis, ElementRule::Square, V)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            CoreError::Overflow {
+                frame: 0,
+                what: "a face's centroid"
+            }
+        ),
+        "{e}"
+    );
+    // Speeds alone: a small wing moving 1e200 m/s through the air.
+    let fast = options(
+        Preset::Thesis,
+        ElementRule::Square,
+        DVec3::new(1e200, 0.0, 0.0),
+    );
+    let e = analyze(&mesh, &fast).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            CoreError::Overflow {
+                frame: 0,
+                what: "the force"
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("too large to compute with"), "{e}");
+}
+
+#[test]
 fn faces_without_area_or_speed_are_counted_the_same_on_every_path() {
     // A flapping plate with its first face collapsed to a point, hovering
     // (no flight speed).

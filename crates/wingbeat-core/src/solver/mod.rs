@@ -165,7 +165,7 @@ fn solve(
             mean_alpha: if g[2] > 0.0 { g[1] / g[2] } else { 0.0 },
         })
         .collect();
-    let mut a = build_analysis(totals, timing, nf, v, per_face);
+    let mut a = build_analysis(totals, timing, nf, v, per_face)?;
     a.groups = crate::analysis::GroupSeries {
         groups: ng,
         frames: groups,
@@ -252,7 +252,8 @@ fn load_frames<'a>(
 }
 
 /// The first non-finite coordinate of the window's frames, in frame order:
-/// the error a block reports when its kernel met a non-finite position.
+/// the error a block reports when its kernel met a non-finite centroid. If
+/// every coordinate is finite, the centroid overflowed.
 fn first_non_finite(frames: &[Cow<'_, [DVec3]>], window: &Window) -> CoreError {
     for (l, f) in frames.iter().enumerate() {
         if let Some((vertex, p)) = f.iter().enumerate().find(|(_, p)| !p.is_finite()) {
@@ -268,7 +269,10 @@ fn first_non_finite(frames: &[Cow<'_, [DVec3]>], window: &Window) -> CoreError {
             };
         }
     }
-    unreachable!("the kernel saw a non-finite position, so a frame has one")
+    CoreError::Overflow {
+        frame: window.frame(window.lo),
+        what: "a face's centroid",
+    }
 }
 
 /// Per-frame sums over faces.
@@ -339,7 +343,7 @@ fn build_analysis(
     faces: usize,
     flight_velocity: DVec3,
     per_face: Option<PerFaceFields>,
-) -> Analysis {
+) -> Result<Analysis, CoreError> {
     let mut warnings = Warnings::default();
     let frames: Vec<FrameTotals> = totals
         .iter()
@@ -395,5 +399,42 @@ fn build_analysis(
     if !a.beats_up_and_down() {
         a.warnings.ventral_mid_downstroke = None;
     }
-    a
+    finite_results(&a)?;
+    Ok(a)
+}
+
+/// An error naming the first frame whose totals (or the clip's sums of
+/// them) are not finite. Finite coordinates can still overflow: a face's
+/// force goes as the fourth power of its size over the frame interval
+/// squared.
+fn finite_results(a: &Analysis) -> Result<(), CoreError> {
+    let vectors = |t: &crate::analysis::TermVectors| {
+        [t.lift, t.drag, t.added_mass, t.rotational]
+            .iter()
+            .all(|v| v.is_finite())
+    };
+    for f in &a.frames {
+        let what = if !vectors(&f.forces) {
+            "the force"
+        } else if !f.power.is_finite() {
+            "the aerodynamic power"
+        } else if !(f.area.is_finite() && f.mean_speed.is_finite()) {
+            "the area or the mean speed"
+        } else if !(f.mean_alpha.is_finite() && f.vertical_velocity.is_finite()) {
+            "the mean angle of attack or the vertical velocity"
+        } else {
+            continue;
+        };
+        return Err(CoreError::Overflow {
+            frame: f.frame,
+            what,
+        });
+    }
+    if !(vectors(&a.impulse) && a.mean_power.is_finite()) {
+        return Err(CoreError::Overflow {
+            frame: a.frames.len().saturating_sub(1),
+            what: "the impulse over the clip",
+        });
+    }
+    Ok(())
 }
