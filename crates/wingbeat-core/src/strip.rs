@@ -60,35 +60,61 @@ impl Adjacency {
     }
 }
 
-/// Length (m) of the walk from `start` (a point of `face`) along `dir`
-/// through the surface until a boundary.
-fn walk(
-    positions: &[DVec3],
-    topology: &Topology,
-    adjacency: &Adjacency,
+/// One walk from a point of a face along a direction through the surface,
+/// a face at a time, until it leaves the surface at a boundary edge.
+struct Walk {
     face: usize,
-    start: DVec3,
+    point: DVec3,
     dir: DVec3,
-) -> f64 {
-    let max_steps = topology.face_count() + 8;
-    let (mut f, mut p, mut d) = (face, start, dir);
-    let mut entry: Option<usize> = None;
-    let mut total = 0.0;
-    for _ in 0..max_steps {
-        let verts = topology.face(f);
-        let n = crate::geometry::polygon(positions, verts).normal();
-        if n == DVec3::ZERO {
-            break;
+    /// The edge of `face` the walk came in over.
+    entry: Option<usize>,
+    /// Length walked so far (m).
+    length: f64,
+    /// Steps left before the walk is given up (a guard against cycles).
+    steps: usize,
+}
+
+impl Walk {
+    fn new(face: usize, point: DVec3, dir: DVec3, steps: usize) -> Walk {
+        Walk {
+            face,
+            point,
+            dir,
+            entry: None,
+            length: 0.0,
+            steps,
         }
-        d = (d - d.dot(n) * n).normalize_or_zero();
+    }
+
+    /// Crosses the current face; false once the walk has ended.
+    fn step(&mut self, positions: &[DVec3], topology: &Topology, adjacency: &Adjacency) -> bool {
+        if self.steps == 0 {
+            return false;
+        }
+        self.steps -= 1;
+        let verts = topology.face(self.face);
+        // The face's area vector `v`, not normalised: `d` is projected on
+        // its plane as `|v|^2 d - (d . v) v` before it is normalised, and
+        // the side of the line an edge's ends fall on needs only the sign of
+        // `(v x d) . (a - p)`; this spares the normal's square root and two
+        // divisions.
+        let v = crate::geometry::polygon(positions, verts).area_vector;
+        let vv = v.length_squared();
+        if !(vv > 0.0 && vv.is_finite()) {
+            return false;
+        }
+        let (p, d) = (
+            self.point,
+            (vv * self.dir - self.dir.dot(v) * v).normalize_or_zero(),
+        );
         if d == DVec3::ZERO {
-            break;
+            return false;
         }
-        let e2 = n.cross(d);
+        let e2 = v.cross(d);
         let m = verts.len();
         let mut best: Option<(f64, usize, DVec3)> = None;
         for j in 0..m {
-            if Some(j) == entry {
+            if Some(j) == self.entry {
                 continue;
             }
             let a = positions[verts[j] as usize];
@@ -97,26 +123,32 @@ fn walk(
             if (a2 > 0.0 && b2 > 0.0) || (a2 < 0.0 && b2 < 0.0) || a2 == b2 {
                 continue;
             }
+            let ab = b - a;
             let s = (a2 / (a2 - b2)).clamp(0.0, 1.0);
-            let hit = a + s * (b - a);
+            let hit = a + s * ab;
             let t = (hit - p).dot(d);
-            let scale = (b - a).length();
-            if t > 1e-12 * scale.max(1e-12) && best.is_none_or(|(bt, _, _)| t < bt) {
+            // Forward by more than 1e-12 of the edge's length (squared, to
+            // spare a square root).
+            let ahead = t > 0.0 && t * t > 1e-24 * ab.length_squared().max(1e-24);
+            if ahead && best.is_none_or(|(bt, _, _)| t < bt) {
                 best = Some((t, j, hit));
             }
         }
-        let Some((t, j, hit)) = best else { break };
-        total += t;
-        p = hit;
-        match adjacency.neighbour(f, j) {
+        let Some((t, j, hit)) = best else {
+            return false;
+        };
+        self.length += t;
+        self.point = hit;
+        self.dir = d;
+        match adjacency.neighbour(self.face, j) {
             Some((nf, ne)) => {
-                f = nf;
-                entry = Some(ne);
+                self.face = nf;
+                self.entry = Some(ne);
+                true
             }
-            None => break,
+            None => false,
         }
     }
-    total
 }
 
 /// The local chord (m) through `point` of `face` along `dir` (a unit vector
@@ -129,8 +161,21 @@ pub(crate) fn local_chord(
     point: DVec3,
     dir: DVec3,
 ) -> Option<f64> {
-    let c = walk(positions, topology, adjacency, face, point, dir)
-        + walk(positions, topology, adjacency, face, point, -dir);
+    // The two walks are independent chains of dependent steps; advancing
+    // them side by side lets the processor overlap them.
+    let steps = topology.face_count() + 8;
+    let mut fwd = Walk::new(face, point, dir, steps);
+    let mut back = Walk::new(face, point, -dir, steps);
+    let (mut a, mut b) = (true, true);
+    while a || b {
+        if a {
+            a = fwd.step(positions, topology, adjacency);
+        }
+        if b {
+            b = back.step(positions, topology, adjacency);
+        }
+    }
+    let c = fwd.length + back.length;
     (c.is_finite() && c > 0.0).then_some(c)
 }
 
