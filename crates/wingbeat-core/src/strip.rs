@@ -151,9 +151,56 @@ impl Walk {
     }
 }
 
-/// The local chord (m) through `point` of `face` along `dir` (a unit vector
-/// in the face's plane), or `None` if the walk finds no extent.
-pub(crate) fn local_chord(
+/// Where a local chord is wanted: a face, a point of it (its centroid) and
+/// a unit direction in its plane.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ChordStart {
+    pub face: usize,
+    pub point: DVec3,
+    pub dir: DVec3,
+}
+
+/// The local chord (m) through each start's point along its direction, or
+/// `None` where the walks find no extent, into `out` (cleared first).
+///
+/// A chord is a walk forwards plus one backwards; each walk is a chain of
+/// dependent steps, so all of them are advanced a step at a time, in turn,
+/// which lets the processor overlap the chains.
+pub(crate) fn local_chords(
+    positions: &[DVec3],
+    topology: &Topology,
+    adjacency: &Adjacency,
+    starts: &[ChordStart],
+    out: &mut Vec<Option<f64>>,
+) {
+    let steps = topology.face_count() + 8;
+    let mut walks: Vec<(Walk, bool)> = starts
+        .iter()
+        .flat_map(|s| {
+            [
+                (Walk::new(s.face, s.point, s.dir, steps), true),
+                (Walk::new(s.face, s.point, -s.dir, steps), true),
+            ]
+        })
+        .collect();
+    let mut active = walks.len();
+    while active > 0 {
+        active = 0;
+        for (w, on) in walks.iter_mut().filter(|(_, on)| *on) {
+            *on = w.step(positions, topology, adjacency);
+            active += usize::from(*on);
+        }
+    }
+    out.clear();
+    out.extend(walks.chunks_exact(2).map(|pair| {
+        let c = pair[0].0.length + pair[1].0.length;
+        (c.is_finite() && c > 0.0).then_some(c)
+    }));
+}
+
+/// [`local_chords`] of one start.
+#[cfg(test)]
+fn local_chord(
     positions: &[DVec3],
     topology: &Topology,
     adjacency: &Adjacency,
@@ -161,22 +208,10 @@ pub(crate) fn local_chord(
     point: DVec3,
     dir: DVec3,
 ) -> Option<f64> {
-    // The two walks are independent chains of dependent steps; advancing
-    // them side by side lets the processor overlap them.
-    let steps = topology.face_count() + 8;
-    let mut fwd = Walk::new(face, point, dir, steps);
-    let mut back = Walk::new(face, point, -dir, steps);
-    let (mut a, mut b) = (true, true);
-    while a || b {
-        if a {
-            a = fwd.step(positions, topology, adjacency);
-        }
-        if b {
-            b = back.step(positions, topology, adjacency);
-        }
-    }
-    let c = fwd.length + back.length;
-    (c.is_finite() && c > 0.0).then_some(c)
+    let mut out = Vec::new();
+    let start = ChordStart { face, point, dir };
+    local_chords(positions, topology, adjacency, &[start], &mut out);
+    out[0]
 }
 
 #[cfg(test)]
