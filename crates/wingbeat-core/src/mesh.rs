@@ -221,6 +221,16 @@ pub trait FrameSource: Sync {
     /// Vertex positions (m) of frame `k` (`k < frame_count()`); the slice has
     /// the topology's vertex count.
     fn frame(&self, k: usize) -> Cow<'_, [DVec3]>;
+    /// For a source that poses its frames: writes frame `k` into `out`
+    /// (replacing what it held) and returns true, so that the solver can
+    /// reuse its buffers from one block of frames to the next instead of
+    /// allocating every frame. A source that holds its frames (whose
+    /// [`FrameSource::frame`] borrows) returns false, the default, and
+    /// leaves `out` alone.
+    fn frame_into(&self, k: usize, out: &mut Vec<DVec3>) -> bool {
+        let _ = (k, out);
+        false
+    }
 }
 
 /// A mesh with fixed topology and one position array per frame, all in

@@ -414,10 +414,17 @@ impl FrameSource for AngleDrivenWing {
         self.kinematics.frames
     }
     fn frame(&self, k: usize) -> Cow<'_, [DVec3]> {
+        let mut out = Vec::new();
+        self.frame_into(k, &mut out);
+        Cow::Owned(out)
+    }
+    fn frame_into(&self, k: usize, out: &mut Vec<DVec3>) -> bool {
         let t = self.kinematics.time(k);
         let q = self.kinematics.rotation(t);
         let h = self.kinematics.hinge;
-        Cow::Owned(self.rest.iter().map(|&p| h + q * p).collect())
+        out.clear();
+        out.extend(self.rest.iter().map(|&p| h + q * p));
+        true
     }
 }
 

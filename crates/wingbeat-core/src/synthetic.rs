@@ -123,7 +123,14 @@ impl FrameSource for FlappingWing {
         self.frames
     }
     fn frame(&self, k: usize) -> Cow<'_, [DVec3]> {
+        let mut out = Vec::new();
+        self.frame_into(k, &mut out);
+        Cow::Owned(out)
+    }
+    fn frame_into(&self, k: usize, out: &mut Vec<DVec3>) -> bool {
         let t = k as f64 * self.period / self.frames as f64;
-        Cow::Owned(self.rest.iter().map(|&p| self.pose(p, t)).collect())
+        out.clear();
+        out.extend(self.rest.iter().map(|&p| self.pose(p, t)));
+        true
     }
 }

@@ -116,10 +116,12 @@ fn solve(
     let mut group_sums = vec![[0.0f64; 3]; n * ng];
     let mut per_face = options.per_face.then(|| PerFaceFields::zeroed(n, nf));
     let chunks = nf.div_ceil(CHUNK);
+    // Buffers a posing source writes its frames into, reused block to block.
+    let mut pool: Vec<Vec<DVec3>> = Vec::new();
     for b0 in (0..n).step_by(BLOCK) {
         let b1 = (b0 + BLOCK).min(n);
         let window = Window::new(b0, b1, n, timing.periodic);
-        let frames = load_frames(source, &window, topology.vertex_count())?;
+        let frames = load_frames(source, &window, topology.vertex_count(), &mut pool)?;
         let stencils: Vec<Option<Stencil>> = (0..window.len)
             .map(|l| Some(window.stencil(l)).filter(|st| st.fits(l, window.len)))
             .collect();
@@ -216,18 +218,33 @@ impl Window {
 
 /// The window's frames, each checked for its vertex count; the kernel
 /// checks the positions it uses for finiteness. A source that poses its
-/// frames on demand poses them in parallel; of several bad frames in one
-/// window, the one with the lowest number is reported.
+/// frames on demand poses them in parallel, into `pool`'s buffers (grown to
+/// the window's length and kept for the next window); of several bad frames
+/// in one window, the one with the lowest number is reported.
 fn load_frames<'a>(
     source: &'a dyn FrameSource,
     window: &Window,
     vertices: usize,
+    pool: &'a mut Vec<Vec<DVec3>>,
 ) -> Result<Vec<Cow<'a, [DVec3]>>, CoreError> {
+    if pool.len() < window.len {
+        pool.resize_with(window.len, Vec::new);
+    }
+    let posed: Vec<bool> = pool[..window.len]
+        .par_iter_mut()
+        .enumerate()
+        .map(|(l, buf)| source.frame_into(window.frame(l), buf))
+        .collect();
+    let pool: &'a [Vec<DVec3>] = pool;
     let frames: Vec<Result<Cow<'a, [DVec3]>, CoreError>> = (0..window.len)
         .into_par_iter()
         .map(|l| {
             let k = window.frame(l);
-            let f = source.frame(k);
+            let f = if posed[l] {
+                Cow::Borrowed(pool[l].as_slice())
+            } else {
+                source.frame(k)
+            };
             if f.len() != vertices {
                 return Err(CoreError::FrameVertexCount {
                     frame: k,
