@@ -431,6 +431,9 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         flight_velocity: flight.velocity,
         per_face: a.output.wants_per_face(),
     };
+    if options.per_face {
+        crate::memory::per_face_fits(mesh.topology.face_count(), mesh.frame_count())?;
+    }
     let analysis =
         analyze(&mesh, &options).with_context(|| format!("analysing {}", a.mesh.display()))?;
     let info = RunInfo {

@@ -4,6 +4,7 @@ mod analyze;
 mod args;
 mod markers;
 mod markers_config;
+mod memory;
 mod progress;
 mod run;
 mod run_wing;

@@ -1,0 +1,63 @@
+//! Per-face output holds every face at every frame in memory; this checks
+//! that it fits before the solver starts, instead of letting the operating
+//! system end the program halfway.
+
+use anyhow::{bail, Result};
+
+/// Bytes per face-frame of the per-face fields (area, angle of attack,
+/// speed, counted flag, four force vectors).
+const PER_FACE_FRAME: u128 = 3 * 8 + 1 + 4 * 24;
+/// Bytes per face of the solver's per-face records for one block of 64
+/// frames, which exist at the same time.
+const PER_FACE_BLOCK: u128 = 64 * 136;
+
+/// Refuses per-face output for `faces` x `frames` when it would take more
+/// than four fifths of the memory the system says is available (Linux's
+/// `MemAvailable`; elsewhere nothing is checked).
+pub fn per_face_fits(faces: usize, frames: usize) -> Result<()> {
+    check(faces, frames, available())
+}
+
+fn check(faces: usize, frames: usize, available: Option<u64>) -> Result<()> {
+    let Some(available) = available else {
+        return Ok(());
+    };
+    let need = faces as u128 * (frames as u128 * PER_FACE_FRAME + PER_FACE_BLOCK);
+    if need * 5 > available as u128 * 4 {
+        let gb = |b: u128| b as f64 / 1e9;
+        bail!(
+            "per-face output (--per-face, or the face colours of --export-glb) would hold {:.1} GB in memory for {faces} faces x {frames} frames, and {:.1} GB is available; analyse fewer frames or faces, or leave out --per-face (with --export-glb, --color-by none)",
+            gb(need),
+            gb(available as u128)
+        );
+    }
+    Ok(())
+}
+
+/// The memory available (bytes), from `/proc/meminfo`.
+fn available() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kb.checked_mul(1024)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refuses_what_does_not_fit_and_passes_what_does() {
+        // 200,000 faces x 1,000 frames: about 26 GB.
+        let e = check(200_000, 1_000, Some(8_000_000_000))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("would hold 25.9 GB") && e.contains("8.0 GB is available"),
+            "{e}"
+        );
+        assert!(check(20_000, 400, Some(8_000_000_000)).is_ok());
+        assert!(check(usize::MAX, usize::MAX, Some(u64::MAX / 2)).is_err());
+        assert!(check(200_000, 1_000, None).is_ok(), "no figure, no check");
+    }
+}
