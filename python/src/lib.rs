@@ -321,6 +321,11 @@ fn analyze<'py>(
         flight_velocity: DVec3::from_array(flight_velocity),
         per_face,
     };
+    if per_face {
+        wingbeat_formats::memory::per_face_fits(topology.face_count(), frames).map_err(|e| {
+            pyo3::exceptions::PyMemoryError::new_err(format!("{e}; call with per_face=False"))
+        })?;
+    }
     let timing = Timing { dt, periodic };
     let source = Borrowed {
         data: &data,

@@ -41,6 +41,13 @@ pub fn flag_error(e: wingbeat_core::CoreError) -> anyhow::Error {
     }
 }
 
+/// [`wingbeat_formats::memory::per_face_fits`], with what to leave out.
+pub(crate) fn per_face_fits(faces: usize, frames: usize) -> Result<()> {
+    wingbeat_formats::memory::per_face_fits(faces, frames).map_err(|e| {
+        anyhow::anyhow!("{e}; analyse fewer frames or faces, or leave out --per-face (with --export-glb, its face colours: --color-by none)")
+    })
+}
+
 pub(crate) fn positive(value: f64, name: &str, unit: &str) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
@@ -432,7 +439,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         per_face: a.output.wants_per_face(),
     };
     if options.per_face {
-        crate::memory::per_face_fits(mesh.topology.face_count(), mesh.frame_count())?;
+        per_face_fits(mesh.topology.face_count(), mesh.frame_count())?;
     }
     let analysis =
         analyze(&mesh, &options).with_context(|| format!("analysing {}", a.mesh.display()))?;

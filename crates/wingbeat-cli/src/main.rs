@@ -4,7 +4,6 @@ mod analyze;
 mod args;
 mod markers;
 mod markers_config;
-mod memory;
 mod progress;
 mod run;
 mod run_wing;

@@ -112,7 +112,7 @@ pub fn run(
     let progress = crate::progress::Progress::new(2, out.quiet || out.json);
     progress.step("solving");
     if options.per_face {
-        crate::memory::per_face_fits(wing.topology.face_count(), wing.kinematics.frames)?;
+        crate::analyze::per_face_fits(wing.topology.face_count(), wing.kinematics.frames)?;
     }
     // Posed once: the report and exports need every frame in memory anyway.
     let mesh = wing.to_mesh()?;

@@ -18,6 +18,7 @@ pub mod glb;
 pub mod gltf;
 mod guard;
 pub mod markers;
+pub mod memory;
 pub mod npz;
 pub mod obj;
 pub mod pc2;

@@ -1,8 +1,7 @@
 //! Per-face output holds every face at every frame in memory; this checks
 //! that it fits before the solver starts, instead of letting the operating
-//! system end the program halfway.
-
-use anyhow::{bail, Result};
+//! system end the program halfway. (It reads `/proc/meminfo`, so it lives
+//! here rather than in the core.)
 
 /// Bytes per face-frame of the per-face fields (area, angle of attack,
 /// speed, counted flag, four force vectors).
@@ -14,22 +13,24 @@ const PER_FACE_BLOCK: u128 = 64 * 136;
 /// Refuses per-face output for `faces` x `frames` when it would take more
 /// than four fifths of the memory the system says is available (Linux's
 /// `MemAvailable`; elsewhere nothing is checked).
-pub fn per_face_fits(faces: usize, frames: usize) -> Result<()> {
+///
+/// The error says how much would be needed and how much is available.
+pub fn per_face_fits(faces: usize, frames: usize) -> Result<(), String> {
     check(faces, frames, available())
 }
 
-fn check(faces: usize, frames: usize, available: Option<u64>) -> Result<()> {
+fn check(faces: usize, frames: usize, available: Option<u64>) -> Result<(), String> {
     let Some(available) = available else {
         return Ok(());
     };
     let need = faces as u128 * (frames as u128 * PER_FACE_FRAME + PER_FACE_BLOCK);
     if need * 5 > available as u128 * 4 {
         let gb = |b: u128| b as f64 / 1e9;
-        bail!(
-            "per-face output (--per-face, or the face colours of --export-glb) would hold {:.1} GB in memory for {faces} faces x {frames} frames, and {:.1} GB is available; analyse fewer frames or faces, or leave out --per-face (with --export-glb, --color-by none)",
+        return Err(format!(
+            "per-face output would hold {:.1} GB in memory for {faces} faces x {frames} frames, and {:.1} GB is available",
             gb(need),
             gb(available as u128)
-        );
+        ));
     }
     Ok(())
 }
@@ -49,9 +50,7 @@ mod tests {
     #[test]
     fn refuses_what_does_not_fit_and_passes_what_does() {
         // 200,000 faces x 1,000 frames: about 26 GB.
-        let e = check(200_000, 1_000, Some(8_000_000_000))
-            .unwrap_err()
-            .to_string();
+        let e = check(200_000, 1_000, Some(8_000_000_000)).unwrap_err();
         assert!(
             e.contains("would hold 25.9 GB") && e.contains("8.0 GB is available"),
             "{e}"
