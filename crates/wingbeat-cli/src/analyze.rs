@@ -52,7 +52,8 @@ pub(crate) fn positive(value: f64, name: &str, unit: &str) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        bail!("{name} must be a positive number ({unit}), got {value}")
+        // `{value:?}`: 1e300 as `1e300`, not three hundred digits.
+        bail!("{name} must be a positive number ({unit}), got {value:?}")
     }
 }
 

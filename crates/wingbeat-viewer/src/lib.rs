@@ -123,7 +123,8 @@ fn bad(msg: impl Into<String>) -> ApiError {
 fn range(name: &str, v: Option<f64>, lo: f64, hi: f64) -> Result<(), ApiError> {
     match v {
         Some(x) if !(x.is_finite() && (lo..=hi).contains(&x)) => Err(bad(format!(
-            "{name} must be a number in {lo}..{hi}, got {x}"
+            // `{x:?}`: 1e300 as `1e300`, not three hundred digits.
+            "{name} must be a number in {lo}..{hi}, got {x:?}"
         ))),
         _ => Ok(()),
     }
