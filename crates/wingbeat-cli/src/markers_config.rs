@@ -54,6 +54,30 @@ pub fn apply(a: &mut MarkersArgs) -> Result<()> {
         std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
     let c: Config =
         toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    // The file's numbers are checked here, so that the error names the file
+    // and the key rather than the option they stand in for.
+    for (key, v) in [
+        ("fps", c.fps),
+        ("filter_hz", c.filter_hz),
+        ("noise_mm", c.noise_mm),
+        ("mass_kg", c.mass_kg),
+    ] {
+        if let Some(x) = v.filter(|x| !(x.is_finite() && *x > 0.0)) {
+            anyhow::bail!(
+                "{}: `{key}` must be a positive number, got {x:?}",
+                path.display()
+            );
+        }
+    }
+    if let Some(v) = c
+        .flight_velocity
+        .filter(|v| !v.iter().all(|x| x.is_finite()))
+    {
+        anyhow::bail!(
+            "{}: `flight_velocity` must be three finite numbers (m/s), got {v:?}",
+            path.display()
+        );
+    }
     let base = path.parent().unwrap_or(Path::new("."));
     if a.file.is_none() {
         a.file = Some(base.join(c.file.ok_or_else(|| {

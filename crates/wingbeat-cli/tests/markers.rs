@@ -341,4 +341,25 @@ fn a_config_file_runs_the_same_as_the_flags() {
         ],
         "unknown field `filtre_hz`",
     );
+    // A number that is not one is named by its key in the file.
+    for (line, want) in [
+        ("fps = nan", "pigeon.toml: `fps` must be a positive number, got NaN"),
+        ("mass_kg = -1.0", "pigeon.toml: `mass_kg` must be a positive number, got -1.0"),
+        (
+            "flight_velocity = [inf, 0.0, 0.0]",
+            "pigeon.toml: `flight_velocity` must be three finite numbers (m/s), got [inf, 0.0, 0.0]",
+        ),
+    ] {
+        std::fs::write(&cfg, format!("file = \"x.csv\"\n{line}\n")).unwrap();
+        bad(
+            &[
+                "markers",
+                "--config",
+                cfg.to_str().unwrap(),
+                "--out",
+                from_file.to_str().unwrap(),
+            ],
+            want,
+        );
+    }
 }
