@@ -232,3 +232,15 @@ def test_wing_scenario_and_gltf_equal_the_cli(tmp_path):
         wingbeat.load_mesh(str(tmp_path / "wing.glb"), dt=0.001)
     with pytest.raises(ValueError, match="no animation named `glide`"):
         wingbeat.load_mesh(str(tmp_path / "wing.glb"), animation="glide")
+
+
+def test_per_face_output_that_cannot_fit_is_refused_before_solving():
+    # 300,000 triangles on three vertices over 100,000 frames: the inputs
+    # are a few MB, the per-face output would be terabytes.
+    frames = 100_000
+    pos = np.zeros((frames, 3, 3))
+    pos[:, 1, 0] = 0.01
+    pos[:, 2, 2] = 0.01
+    faces = [[0, 1, 2]] * 300_000
+    with pytest.raises(MemoryError, match="per-face output would hold .* GB in memory"):
+        wingbeat.analyze(pos, faces, 0.001, per_face=True)
