@@ -172,7 +172,7 @@ impl Warnings {
         }
         if self.strip_fallback_face_frames > 0 {
             m.push(format!(
-                "{} face-frames had no strip chord (no flow direction in the face, or no surface along it); the square element was used there",
+                "{} face-frames had no strip chord (no flow direction in the face, no surface along it, or a surface that closes on itself along the flow, as a thick wing's section does); the square element was used there",
                 self.strip_fallback_face_frames
             ));
         }

@@ -6,7 +6,10 @@
 //! shared edges (within the face's group) until it leaves the surface at a
 //! boundary edge. The chord is the total length of the two walks. For a
 //! planar wing this is exactly the wing's chord through the point, whatever
-//! the mesh resolution.
+//! the mesh resolution. The rule is for open surfaces (a sheet, as a wing
+//! of blade elements is): where the walk comes back to its starting face,
+//! as around a thick wing's closed section, there is no chord and the
+//! solver uses the square rule (and counts it in the warnings).
 
 use std::collections::HashMap;
 
@@ -63,6 +66,8 @@ impl Adjacency {
 /// One walk from a point of a face along a direction through the surface,
 /// a face at a time, until it leaves the surface at a boundary edge.
 struct Walk {
+    /// The face it started in.
+    start: usize,
     face: usize,
     point: DVec3,
     dir: DVec3,
@@ -72,23 +77,30 @@ struct Walk {
     length: f64,
     /// Steps left before the walk is given up (a guard against cycles).
     steps: usize,
+    /// The walk came back to its starting face, or ran out of steps: the
+    /// surface closes on itself along the flow (a thick wing's section, a
+    /// tube), and has no chord there.
+    closed: bool,
 }
 
 impl Walk {
     fn new(face: usize, point: DVec3, dir: DVec3, steps: usize) -> Walk {
         Walk {
+            start: face,
             face,
             point,
             dir,
             entry: None,
             length: 0.0,
             steps,
+            closed: false,
         }
     }
 
     /// Crosses the current face; false once the walk has ended.
     fn step(&mut self, positions: &[DVec3], topology: &Topology, adjacency: &Adjacency) -> bool {
         if self.steps == 0 {
+            self.closed = true;
             return false;
         }
         self.steps -= 1;
@@ -141,6 +153,10 @@ impl Walk {
         self.point = hit;
         self.dir = d;
         match adjacency.neighbour(self.face, j) {
+            Some((nf, _)) if nf == self.start => {
+                self.closed = true;
+                false
+            }
             Some((nf, ne)) => {
                 self.face = nf;
                 self.entry = Some(ne);
@@ -161,7 +177,8 @@ pub(crate) struct ChordStart {
 }
 
 /// The local chord (m) through each start's point along its direction, or
-/// `None` where the walks find no extent, into `out` (cleared first).
+/// `None` where the walks find no extent or the surface closes on itself
+/// along the flow, into `out` (cleared first).
 ///
 /// A chord is a walk forwards plus one backwards; each walk is a chain of
 /// dependent steps, so all of them are advanced a step at a time, in turn,
@@ -194,7 +211,8 @@ pub(crate) fn local_chords(
     out.clear();
     out.extend(walks.chunks_exact(2).map(|pair| {
         let c = pair[0].0.length + pair[1].0.length;
-        (c.is_finite() && c > 0.0).then_some(c)
+        let open = !(pair[0].0.closed || pair[1].0.closed);
+        (open && c.is_finite() && c > 0.0).then_some(c)
     }));
 }
 
@@ -239,6 +257,55 @@ mod tests {
             }
         }
         (Topology::new(pos.len(), &faces).unwrap(), pos)
+    }
+
+    #[test]
+    fn a_surface_closed_along_the_flow_has_no_chord() {
+        // A tube about the z axis, `n` quads around and 3 along: every walk
+        // along x (in the tube's surface) goes round and comes back.
+        let (n, ns, r) = (16, 3, 0.01);
+        let mut pos = Vec::new();
+        for j in 0..=ns {
+            for i in 0..n {
+                let a = std::f64::consts::TAU * i as f64 / n as f64;
+                pos.push(DVec3::new(r * a.cos(), r * a.sin(), 0.05 * j as f64));
+            }
+        }
+        let id = |i: usize, j: usize| (j * n + i % n) as u32;
+        let faces: Vec<Vec<u32>> = (0..ns)
+            .flat_map(|j| {
+                (0..n).map(move |i| vec![id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)])
+            })
+            .collect();
+        let t = Topology::new(pos.len(), &faces).unwrap();
+        let adj = Adjacency::new(&t);
+        for f in 0..t.face_count() {
+            let g = crate::geometry::polygon(&pos, t.face(f));
+            let n = g.normal();
+            let dir = (DVec3::X - DVec3::X.dot(n) * n).normalize_or_zero();
+            if dir == DVec3::ZERO {
+                continue;
+            }
+            assert_eq!(
+                local_chord(&pos, &t, &adj, f, g.centroid, dir),
+                None,
+                "face {f}"
+            );
+        }
+        // The same strip cut open (one column of quads removed) has chords.
+        let open: Vec<Vec<u32>> = faces
+            .iter()
+            .enumerate()
+            .filter(|(f, _)| f % n != n - 1)
+            .map(|(_, v)| v.clone())
+            .collect();
+        let t = Topology::new(pos.len(), &open).unwrap();
+        let adj = Adjacency::new(&t);
+        let g = crate::geometry::polygon(&pos, t.face(3));
+        let n3 = g.normal();
+        let dir = (DVec3::X - DVec3::X.dot(n3) * n3).normalize_or_zero();
+        let c = local_chord(&pos, &t, &adj, 3, g.centroid, dir).unwrap();
+        assert!(c > 0.0 && c < std::f64::consts::TAU * r, "{c}");
     }
 
     #[test]
