@@ -151,6 +151,9 @@ pub struct Warnings {
     /// `(frame, fraction)`: at mid-downstroke this fraction of the counted
     /// area had its dorsal normal pointing down; the winding may be reversed.
     pub ventral_mid_downstroke: Option<(usize, f64)>,
+    /// The mesh is a closed surface ([`crate::Topology::is_closed`]): a
+    /// thick wing's two surfaces both count.
+    pub closed_surface: bool,
 }
 
 impl Warnings {
@@ -175,6 +178,12 @@ impl Warnings {
                 "{} face-frames had no strip chord (no flow direction in the face, no surface along it, or a surface that closes on itself along the flow, as a thick wing's section does); the square element was used there",
                 self.strip_fallback_face_frames
             ));
+        }
+        if self.closed_surface {
+            m.push(
+                "the mesh is a closed surface (no boundary edge): every face is a blade element, so a thick wing's upper and lower surfaces both count and its lift and drag come out about twice what they should; give the wing as a sheet (its mid-surface, or one side)"
+                    .into(),
+            );
         }
         if let Some((k, frac)) = self.ventral_mid_downstroke {
             m.push(format!(

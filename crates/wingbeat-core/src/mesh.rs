@@ -35,6 +35,8 @@ pub struct Topology {
     indices: Vec<u32>,
     face_group: Vec<u32>,
     groups: Vec<FaceGroup>,
+    /// No edge is on the boundary (see [`Topology::is_closed`]).
+    closed: bool,
 }
 
 impl Topology {
@@ -123,13 +125,26 @@ impl Topology {
                 face_group[f as usize] = gi as u32;
             }
         }
+        let closed = no_boundary_edge(&offsets, &indices);
         Ok(Topology {
             vertex_count,
             offsets,
             indices,
             face_group,
             groups: out_groups,
+            closed,
         })
+    }
+
+    /// Whether the mesh is a closed surface: every edge is shared by two or
+    /// more faces, so it has no boundary. Every face is a blade element, so
+    /// a closed mesh of a thick wing counts both its upper and its lower
+    /// surface, and its lift and drag come out about twice what they
+    /// should (lift and drag do not depend on which way a face's normal
+    /// points); the analysis warns of it.
+    #[must_use]
+    pub fn is_closed(&self) -> bool {
+        self.closed
     }
 
     /// Number of vertices every frame must have.
@@ -178,6 +193,24 @@ impl Topology {
         }
         t
     }
+}
+
+/// Whether every edge of the polygons is shared by at least two of them
+/// (edges between two corners that coincide are not edges).
+fn no_boundary_edge(offsets: &[u32], indices: &[u32]) -> bool {
+    let mut edges: Vec<u64> = Vec::with_capacity(indices.len());
+    for w in offsets.windows(2) {
+        let f = &indices[w[0] as usize..w[1] as usize];
+        for j in 0..f.len() {
+            let (a, b) = (f[j], f[(j + 1) % f.len()]);
+            if a != b {
+                edges.push((u64::from(a.min(b)) << 32) | u64::from(a.max(b)));
+            }
+        }
+    }
+    edges.sort_unstable();
+    let runs = edges.chunk_by(|a, b| a == b);
+    !edges.is_empty() && runs.into_iter().all(|run| run.len() >= 2)
 }
 
 /// The time base of an animation.

@@ -899,3 +899,77 @@ fn faces_without_area_or_speed_are_counted_the_same_on_every_path() {
         .total_impulse()
     );
 }
+
+#[test]
+fn a_closed_mesh_is_warned_of_because_both_its_surfaces_count() {
+    // A flat box 6 cm x 0.5 cm x 16 cm (a "thick wing" of six quads),
+    // outward normals, translating at 5 m/s with 10 degrees of incidence.
+    let (c, t, s) = (0.06, 0.005, 0.16);
+    let corner = |i: usize| {
+        DVec3::new(
+            if i & 1 == 0 { 0.0 } else { c },
+            if i & 2 == 0 { 0.0 } else { t },
+            if i & 4 == 0 { 0.0 } else { s },
+        )
+    };
+    let quads = vec![
+        vec![0, 1, 5, 4], // bottom (y = 0), normal -y
+        vec![2, 6, 7, 3], // top, +y
+        vec![0, 4, 6, 2], // x = 0, -x
+        vec![1, 3, 7, 5], // x = c, +x
+        vec![0, 2, 3, 1], // z = 0, -z
+        vec![4, 5, 7, 6], // z = s, +z
+    ];
+    let topo = Topology::new(8, &quads).unwrap();
+    assert!(topo.is_closed());
+    let pitch = glam::DQuat::from_rotation_z(10f64.to_radians());
+    let frames: Vec<Vec<DVec3>> = (0..10)
+        .map(|k| {
+            (0..8)
+                .map(|i| pitch * corner(i) + DVec3::X * (5.0 * 0.001 * k as f64))
+                .collect()
+        })
+        .collect();
+    let timing = Timing {
+        dt: 0.001,
+        periodic: false,
+    };
+    let mesh = AnimatedMesh::new(topo.clone(), frames.clone(), timing).unwrap();
+    let mut o = options(Preset::Thesis, ElementRule::Square, DVec3::ZERO);
+    o.per_face = true;
+    let a = analyze(&mesh, &o).unwrap();
+    assert!(a.warnings.closed_surface);
+    assert!(
+        a.warnings
+            .messages()
+            .iter()
+            .any(|m| m.contains("closed surface") && m.contains("about twice")),
+        "{:?}",
+        a.warnings.messages()
+    );
+    // Why: the bottom, whose normal points down, makes the same lift as the
+    // top, so the box counts its planform twice.
+    let pf = a.per_face.as_ref().unwrap();
+    let lift = |f: usize| pf.forces[5 * pf.faces + f].lift;
+    assert!(lift(1).y > 0.0, "{}", lift(1));
+    assert!(
+        (lift(0) - lift(1)).length() < 1e-12 * lift(1).length(),
+        "{} vs {}",
+        lift(0),
+        lift(1)
+    );
+    // Its top alone (an open sheet) is not warned of.
+    let top = Topology::new(8, &quads[1..2]).unwrap();
+    assert!(!top.is_closed());
+    let sheet = AnimatedMesh::new(top, frames, timing).unwrap();
+    let b = analyze(&sheet, &o).unwrap();
+    assert!(!b.warnings.closed_surface);
+    assert!(b
+        .warnings
+        .messages()
+        .iter()
+        .all(|m| !m.contains("closed surface")));
+    // A degenerate edge (a triangle written as a quad) is not an edge.
+    let tri = Topology::new(3, &[vec![0, 1, 2, 2]]).unwrap();
+    assert!(!tri.is_closed());
+}

@@ -168,6 +168,7 @@ fn solve(
         })
         .collect();
     let mut a = build_analysis(totals, timing, nf, v, per_face)?;
+    a.warnings.closed_surface = topology.is_closed();
     a.groups = crate::analysis::GroupSeries {
         groups: ng,
         frames: groups,
