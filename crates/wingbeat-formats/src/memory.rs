@@ -23,8 +23,10 @@ fn check(faces: usize, frames: usize, available: Option<u64>) -> Result<(), Stri
     let Some(available) = available else {
         return Ok(());
     };
-    let need = faces as u128 * (frames as u128 * PER_FACE_FRAME + PER_FACE_BLOCK);
-    if need * 5 > available as u128 * 4 {
+    // At most 2^64 x 2^64 x 121: saturate rather than overflow.
+    let need = (faces as u128)
+        .saturating_mul((frames as u128).saturating_mul(PER_FACE_FRAME) + PER_FACE_BLOCK);
+    if need.saturating_mul(5) > available as u128 * 4 {
         let gb = |b: u128| b as f64 / 1e9;
         return Err(format!(
             "per-face output would hold {:.1} GB in memory for {faces} faces x {frames} frames, and {:.1} GB is available",
