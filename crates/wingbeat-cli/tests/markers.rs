@@ -329,20 +329,10 @@ fn a_config_file_runs_the_same_as_the_flags() {
         assert_eq!(x["impulse_y_one_wing_n_s"], y["impulse_y_one_wing_n_s"]);
     }
     assert_eq!(b["cleaning"]["lowpass_hz"], 15.0);
-    // A key that is not a setting is named.
-    std::fs::write(&cfg, "file = \"x.csv\"\nfiltre_hz = 3\n").unwrap();
-    bad(
-        &[
-            "markers",
-            "--config",
-            cfg.to_str().unwrap(),
-            "--out",
-            from_file.to_str().unwrap(),
-        ],
-        "unknown field `filtre_hz`",
-    );
-    // A number that is not one is named by its key in the file.
+    // A key that is not a setting is named, and so is a number that is not
+    // one, by its key in the file.
     for (line, want) in [
+        ("filtre_hz = 3", "unknown field `filtre_hz`"),
         ("fps = nan", "pigeon.toml: `fps` must be a positive number, got NaN"),
         ("mass_kg = -1.0", "pigeon.toml: `mass_kg` must be a positive number, got -1.0"),
         (
