@@ -79,6 +79,13 @@ pub fn run(a: ServeArgs) -> Result<()> {
             mesh_source(mesh, &a)?
         }
     };
+    // The viewer colours every face at every frame, so each computation
+    // holds the per-face fields.
+    if let Source::Mesh(m) = &source {
+        let (faces, frames) = (m.mesh.topology.face_count(), m.mesh.frame_count());
+        wingbeat_formats::memory::per_face_fits(faces, frames)
+            .map_err(|e| anyhow::anyhow!("the viewer's {e}; serve fewer frames or faces"))?;
+    }
     let ip: IpAddr = a
         .host
         .parse()
