@@ -79,8 +79,12 @@ impl Figure {
         if !lo.is_finite() {
             return (-1.0, 1.0);
         }
-        if hi - lo < 1e-12 {
-            let pad = lo.abs().max(1e-6);
+        // A flat series (a rigid wing's area, say) is padded by its own size.
+        // Flat is relative: values of 1e4 that differ by rounding (1e-12) are
+        // flat too, or the axis would span a few units in the last place,
+        // where the plotting crate's tick arithmetic overflows.
+        if hi - lo <= 1e-12_f64.max(1e-9 * lo.abs().max(hi.abs())) {
+            let pad = lo.abs().max(hi.abs()).max(1e-6);
             return (lo - pad, hi + pad);
         }
         let pad = 0.06 * (hi - lo);

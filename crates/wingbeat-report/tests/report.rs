@@ -182,3 +182,36 @@ fn report_is_self_contained_html_with_every_plot() {
         );
     }
 }
+
+#[test]
+fn plots_of_a_wing_a_thousand_times_too_large_draw() {
+    // A wing in millimetres read as metres: its area is about 1e4 m^2 and
+    // constant to rounding. Its axis must be padded as a flat series, not
+    // stretched over a few units in the last place (where the plotting
+    // crate's tick arithmetic overflowed).
+    let (mesh, _) = analysis();
+    let big = mesh.map_positions(|p| p * 1000.0);
+    let a = analyze(
+        &big,
+        &SolveOptions {
+            flight_velocity: DVec3::new(4360.0, 0.0, 0.0),
+            ..SolveOptions::default()
+        },
+    )
+    .unwrap();
+    for fig in figures::analysis_figures(&a, &big.topology, Some(WEIGHT)) {
+        let (y0, y1) = fig.y_range();
+        let size = y0.abs().max(y1.abs());
+        assert!(y1 - y0 > 1e-9 * size, "{}: {y0}..{y1}", fig.title);
+    }
+    let plots = analysis_plots(
+        &a,
+        &big.topology,
+        Some(WEIGHT),
+        Some(&big),
+        None,
+        DVec3::new(4360.0, 0.0, 0.0),
+    )
+    .unwrap();
+    assert!(!plots.is_empty());
+}
