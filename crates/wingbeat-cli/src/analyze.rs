@@ -11,7 +11,7 @@ use wingbeat_core::{
 use wingbeat_formats::results::{RunInfo, Summary};
 use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
 
-use crate::args::{AnalyzeArgs, ElementArg, FlightArgs, ModelArg, ModelArgs, OutputArgs};
+use crate::args::{AnalyzeArgs, ElementArg, FlightArgs, ModelArg, ModelArgs, OutputArgs, UnitsArg};
 use crate::table;
 
 /// Parses `X,Y,Z` (three finite numbers) for parameter `name`.
@@ -39,6 +39,22 @@ pub fn flag_error(e: wingbeat_core::CoreError) -> anyhow::Error {
         }
         other => anyhow::anyhow!(other),
     }
+}
+
+/// Wings, even a large drone's, span a few metres at most. A mesh read as
+/// metres that spans more than 20 m across is more likely in millimetres
+/// or centimetres: a sentence saying so, for the assumptions.
+fn units_hint(positions: &[DVec3]) -> Option<String> {
+    let (lo, hi) = positions.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let across = (hi - lo).length();
+    (across > 20.0).then(|| {
+        format!(
+            "the mesh's coordinates were taken as metres (--units m), and it spans {across:.0} m across; if they are millimetres or centimetres, give --units mm or --units cm"
+        )
+    })
 }
 
 /// [`wingbeat_formats::memory::per_face_fits`], with what to leave out.
@@ -434,6 +450,11 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
             }
         }
     };
+    if a.units == UnitsArg::M {
+        if let Some(note) = units_hint(mesh.positions(0)) {
+            flight.assumptions.push(note);
+        }
+    }
     let options = SolveOptions {
         model: model.clone(),
         flight_velocity: flight.velocity,

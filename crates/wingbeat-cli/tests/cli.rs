@@ -619,3 +619,49 @@ fn a_pc2_point_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
         "but the base mesh",
     );
 }
+
+#[test]
+fn a_mesh_far_too_large_for_metres_gets_a_units_hint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (frames, mesh) = fixture(tmp.path());
+    // The same wing written in millimetres.
+    let mm = tmp.path().join("mm");
+    wingbeat_formats::sequence::write_obj_sequence(
+        &mesh.map_positions(|p| p * 1000.0),
+        &mm,
+        "wing",
+    )
+    .unwrap();
+    let run = |dir: &Path, units: &str| -> Vec<String> {
+        let o = wingbeat(&[
+            "analyze",
+            dir.to_str().unwrap(),
+            "--fps",
+            "500",
+            "--units",
+            units,
+            "--json",
+            "--out",
+            tmp.path().join("o").to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let s: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        s["assumptions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| a.as_str().unwrap().to_string())
+            .collect()
+    };
+    let hinted = run(&mm, "m");
+    assert!(
+        hinted
+            .iter()
+            .any(|a| a.contains("spans 160 m across") && a.contains("--units mm")),
+        "{hinted:?}"
+    );
+    for (dir, units) in [(&mm, "mm"), (&frames, "m")] {
+        let a = run(dir, units);
+        assert!(a.iter().all(|a| !a.contains("spans")), "{units}: {a:?}");
+    }
+}
