@@ -76,9 +76,10 @@ fn settings(a: &MarkersArgs) -> Result<Settings> {
     let f = flight(&fl, None)?;
     assumptions.extend(f.assumptions.iter().cloned());
     if let Some(hz) = a.filter_hz {
-        if !(hz.is_finite() && hz > 0.0) {
-            bail!("--filter-hz must be a positive number of hertz, got {hz}");
-        }
+        positive(hz, "--filter-hz", "Hz")?;
+    }
+    if let Some(f) = a.fps {
+        positive(f, "--fps", "frames per second")?;
     }
     Ok(Settings {
         panels: panels::parse(&panels_spec)?,
@@ -115,9 +116,6 @@ fn load(a: &MarkersArgs, st: &Settings) -> Result<MarkerSet> {
         .file
         .as_deref()
         .expect("markers_config::apply sets the file");
-    if let Some(f) = a.fps {
-        positive(f, "--fps", "frames per second")?;
-    }
     let raw = read(file, format, &a.names, a.fps)?;
     let set = raw.to_analysis(st.scale, st.axes);
     Ok(if a.mirror { set.mirrored() } else { set })

@@ -61,9 +61,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
             let Some(fps) = a.fps else {
                 bail!("an OBJ sequence needs its frame rate: --fps N");
             };
-            if !(fps.is_finite() && fps > 0.0) {
-                bail!("--fps must be a positive number of frames per second, got {fps}");
-            }
+            crate::analyze::positive(fps, "--fps", "frames per second")?;
             let mesh = read_obj_sequence(
                 p,
                 &LoadOptions {
