@@ -81,6 +81,8 @@ struct Walk {
     /// surface closes on itself along the flow (a thick wing's section, a
     /// tube), and has no chord there.
     closed: bool,
+    /// Still walking.
+    active: bool,
 }
 
 impl Walk {
@@ -94,6 +96,7 @@ impl Walk {
             length: 0.0,
             steps,
             closed: false,
+            active: true,
         }
     }
 
@@ -115,10 +118,8 @@ impl Walk {
         if !(vv > 0.0 && vv.is_finite()) {
             return false;
         }
-        let (p, d) = (
-            self.point,
-            (vv * self.dir - self.dir.dot(v) * v).normalize_or_zero(),
-        );
+        let p = self.point;
+        let d = (vv * self.dir - self.dir.dot(v) * v).normalize_or_zero();
         if d == DVec3::ZERO {
             return false;
         }
@@ -191,27 +192,27 @@ pub(crate) fn local_chords(
     out: &mut Vec<Option<f64>>,
 ) {
     let steps = topology.face_count() + 8;
-    let mut walks: Vec<(Walk, bool)> = starts
+    let mut walks: Vec<Walk> = starts
         .iter()
         .flat_map(|s| {
             [
-                (Walk::new(s.face, s.point, s.dir, steps), true),
-                (Walk::new(s.face, s.point, -s.dir, steps), true),
+                Walk::new(s.face, s.point, s.dir, steps),
+                Walk::new(s.face, s.point, -s.dir, steps),
             ]
         })
         .collect();
     let mut active = walks.len();
     while active > 0 {
         active = 0;
-        for (w, on) in walks.iter_mut().filter(|(_, on)| *on) {
-            *on = w.step(positions, topology, adjacency);
-            active += usize::from(*on);
+        for w in walks.iter_mut().filter(|w| w.active) {
+            w.active = w.step(positions, topology, adjacency);
+            active += usize::from(w.active);
         }
     }
     out.clear();
     out.extend(walks.chunks_exact(2).map(|pair| {
-        let c = pair[0].0.length + pair[1].0.length;
-        let open = !(pair[0].0.closed || pair[1].0.closed);
+        let c = pair[0].length + pair[1].length;
+        let open = !(pair[0].closed || pair[1].closed);
         (open && c.is_finite() && c > 0.0).then_some(c)
     }));
 }

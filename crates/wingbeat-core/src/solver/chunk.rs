@@ -111,9 +111,8 @@ impl Context<'_> {
         let mut group_records: Vec<FaceRecord> = Vec::new();
         let mut finite = true;
         let mut next_ids: Vec<u32> = Vec::with_capacity(4 * LANES);
-        // Strip elements: the lanes whose chords are walked, where from, and
-        // the chords.
-        let (mut strip_lanes, mut starts, mut chords) = (Vec::new(), Vec::new(), Vec::new());
+        // Strip elements: where the chords are walked from, and the chords.
+        let (mut starts, mut chords) = (Vec::new(), Vec::new());
         // Nothing masked and square elements: the counted flags in one loop.
         let plain = self.mask.is_none() && params.element == ElementRule::Square;
         for g0 in faces.clone().step_by(LANES) {
@@ -167,7 +166,6 @@ impl Context<'_> {
                     a.counted += m as u32 - zero;
                     a.at_rest += rest;
                 } else {
-                    strip_lanes.clear();
                     starts.clear();
                     for i in 0..m {
                         let f = g0 + i;
@@ -190,7 +188,6 @@ impl Context<'_> {
                             if dir == DVec3::ZERO {
                                 a.strip_fallback += 1;
                             } else {
-                                strip_lanes.push(i);
                                 starts.push(strip::ChordStart {
                                     face: f,
                                     point: kernel::centroid(&lanes, l, i),
@@ -202,7 +199,8 @@ impl Context<'_> {
                     if !starts.is_empty() {
                         let adj = self.adjacency.expect("adjacency for strip elements");
                         strip::local_chords(&frames[l], self.topology, adj, &starts, &mut chords);
-                        for (&i, chord) in strip_lanes.iter().zip(&chords) {
+                        for (s, chord) in starts.iter().zip(&chords) {
+                            let i = s.face - g0;
                             match chord {
                                 Some(c) => inp.c2l[i] = c * kernel::state(&lanes, l, i).0,
                                 None => a.strip_fallback += 1,
