@@ -167,8 +167,7 @@ fn solve(
             mean_alpha: if g[2] > 0.0 { g[1] / g[2] } else { 0.0 },
         })
         .collect();
-    let mut a = build_analysis(totals, timing, nf, v, per_face)?;
-    a.warnings.closed_surface = topology.is_closed();
+    let mut a = build_analysis(totals, timing, topology, v, per_face)?;
     a.groups = crate::analysis::GroupSeries {
         groups: ng,
         frames: groups,
@@ -358,11 +357,14 @@ struct ChunkResult {
 fn build_analysis(
     totals: Vec<Accum>,
     timing: Timing,
-    faces: usize,
+    topology: &Topology,
     flight_velocity: DVec3,
     per_face: Option<PerFaceFields>,
 ) -> Result<Analysis, CoreError> {
-    let mut warnings = Warnings::default();
+    let mut warnings = Warnings {
+        closed_surface: topology.is_closed(),
+        ..Warnings::default()
+    };
     let frames: Vec<FrameTotals> = totals
         .iter()
         .enumerate()
@@ -411,6 +413,7 @@ fn build_analysis(
             warnings.ventral_mid_downstroke = Some((k, a.ventral_area / a.area));
         }
     }
+    let faces = topology.face_count();
     let mut a = Analysis::new(timing, faces, flight_velocity, frames, warnings, per_face);
     // A wing that does not beat up and down (a horizontal stroke plane) has
     // no downstroke to check, and turns its dorsal side down on purpose.
