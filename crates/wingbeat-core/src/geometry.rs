@@ -69,11 +69,13 @@ pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
             let a2 = (p2 - p0).cross(p3 - p0);
             let w1 = a1.dot(area_vector);
             let w2 = a2.dot(area_vector);
-            // The triangles' centroids are their corner sums over 3.
+            // The triangles' centroids are their corner sums over 3; their
+            // doubled area vectors sum to twice the quad's, so the weights
+            // sum to `2 |v|^2`.
             let s1 = p0 + p1 + p2;
             let s2 = p0 + p2 + p3;
-            let w = w1 + w2;
-            let centroid = if w.abs() > 0.0 {
+            let w = 2.0 * area_vector.length_squared();
+            let centroid = if w > 0.0 {
                 (s1 * w1 + s2 * w2) * (1.0 / (3.0 * w))
             } else {
                 (p0 + p1 + p2 + p3) * 0.25

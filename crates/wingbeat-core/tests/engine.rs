@@ -785,10 +785,27 @@ fn the_solver_refuses_a_source_that_poses_a_non_finite_vertex() {
 #[test]
 fn finite_coordinates_too_large_to_compute_with_are_an_error_not_nan() {
     let mesh = flapping(3, 4, 12);
-    // Sizes of 1e80 m overflow the centroid's weights (the fourth power of
-    // a size), though every coordinate is finite.
+    // Sizes of 1e80 m overflow the area (the square of a size squared),
+    // though every coordinate is finite.
     let big = mesh.map_positions(|p| p * 1e80);
     let e = analyze(&big, &options(Preset::Thesis, ElementRule::Square, V)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            CoreError::Overflow {
+                frame: 0,
+                what: "the force"
+            }
+        ),
+        "{e}"
+    );
+    // Coordinates near the largest finite number overflow the sums of a
+    // face's corners, and so its centroid.
+    let largest = (0..mesh.frame_count())
+        .flat_map(|k| mesh.positions(k))
+        .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
+    let huge = mesh.map_positions(|p| p / largest * (0.9 * f64::MAX));
+    let e = analyze(&huge, &options(Preset::Thesis, ElementRule::Square, V)).unwrap_err();
     assert!(
         matches!(
             e,

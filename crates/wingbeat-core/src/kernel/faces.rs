@@ -54,29 +54,17 @@ pub(crate) fn prefetch(pos: &[DVec3], ids: &[u32], span: Option<(usize, usize)>)
 #[inline(always)]
 // `x - x` is the point: it is zero exactly when `x` is finite.
 #[allow(clippy::eq_op)]
-pub(crate) fn geometry<const FMA: bool>(s: &mut Lanes, faces: &[&[u32]], l: usize, pos: &[DVec3]) {
+pub(crate) fn geometry<const FMA: bool, const W: u8>(
+    s: &mut Lanes,
+    faces: &[&[u32]],
+    l: usize,
+    pos: &[DVec3],
+) {
     let k = slot(l);
-    let m = s.m;
     if s.small {
-        quads::<FMA>(s, k, pos);
+        quads::<FMA, W>(s, k, pos);
     } else {
-        for (i, face) in faces.iter().enumerate() {
-            let g = geometry::polygon(pos, face);
-            s.cx[k][i] = g.centroid.x;
-            s.cy[k][i] = g.centroid.y;
-            s.cz[k][i] = g.centroid.z;
-            s.nx[k][i] = g.area_vector.x;
-            s.ny[k][i] = g.area_vector.y;
-            s.nz[k][i] = g.area_vector.z;
-        }
-        for i in m..LANES {
-            s.cx[k][i] = 0.0;
-            s.cy[k][i] = 0.0;
-            s.cz[k][i] = 0.0;
-            s.nx[k][i] = 0.0;
-            s.ny[k][i] = 0.0;
-            s.nz[k][i] = 0.0;
-        }
+        general::<FMA>(s, faces, k, pos);
     }
     // Every corner enters its face's centroid, so a non-finite position
     // makes a centroid lane non-finite: `x - x` is then NaN, else zero.
@@ -84,30 +72,103 @@ pub(crate) fn geometry<const FMA: bool>(s: &mut Lanes, faces: &[&[u32]], l: usiz
     for i in 0..LANES {
         check[i] += (cx[i] - cx[i]) + (cy[i] - cy[i]) + (cz[i] - cz[i]);
     }
+}
+
+/// Area, unit normal and centroid of faces with more than four corners
+/// (into slot `k`), one face at a time.
+#[inline(always)]
+fn general<const FMA: bool>(s: &mut Lanes, faces: &[&[u32]], k: usize, pos: &[DVec3]) {
+    let m = s.m;
+    for (i, face) in faces.iter().enumerate() {
+        let g = geometry::polygon(pos, face);
+        s.cx[k][i] = g.centroid.x;
+        s.cy[k][i] = g.centroid.y;
+        s.cz[k][i] = g.centroid.z;
+        s.nx[k][i] = g.area_vector.x;
+        s.ny[k][i] = g.area_vector.y;
+        s.nz[k][i] = g.area_vector.z;
+    }
+    for i in m..LANES {
+        s.cx[k][i] = 0.0;
+        s.cy[k][i] = 0.0;
+        s.cz[k][i] = 0.0;
+        s.nx[k][i] = 0.0;
+        s.ny[k][i] = 0.0;
+        s.nz[k][i] = 0.0;
+    }
     let (nx, ny, nz, area) = (&mut s.nx[k], &mut s.ny[k], &mut s.nz[k], &mut s.area[k]);
     for i in 0..LANES {
-        let a = madd::<FMA>(nx[i], nx[i], madd::<FMA>(ny[i], ny[i], nz[i] * nz[i])).sqrt();
-        let ok = a > DEGENERATE_AREA;
-        let inv = if ok { 1.0 / a } else { 0.0 };
+        let (a, inv) = area_and_inverse::<FMA>(nx[i], ny[i], nz[i]);
         nx[i] *= inv;
         ny[i] *= inv;
         nz[i] *= inv;
-        area[i] = if ok { a } else { 0.0 };
+        area[i] = a;
     }
 }
 
-/// Area vectors (into the normal lanes of slot `l`) and centroids of
-/// triangles and quads, vectorised: a triangle is a quad whose last two
-/// corners coincide, for which the quad formulas reduce to the triangle's.
-/// Empty lanes get zero.
+/// The area `|v|` (m^2) of the area vector `v`, and its inverse (1/m^2),
+/// both zero for a degenerate face.
 #[inline(always)]
-fn quads<const FMA: bool>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
-    // Every lane below `m` (the faces) is written and the rest are zeroed,
-    // so the scratch needs no clearing between calls.
+fn area_and_inverse<const FMA: bool>(vx: f64, vy: f64, vz: f64) -> (f64, f64) {
+    let a = madd::<FMA>(vx, vx, madd::<FMA>(vy, vy, vz * vz)).sqrt();
+    let ok = a > DEGENERATE_AREA;
+    if ok {
+        (a, 1.0 / a)
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+/// The corners of the group's faces at one frame into the scratch
+/// `corners`, `[corner][axis][lane]`: every lane below `m` (the faces) is
+/// written and the rest are zeroed, so the scratch needs no clearing
+/// between calls. With `W` of 1 or 2 (AVX2, AVX-512) by the processor's
+/// gather instructions, else one coordinate at a time; the same values
+/// either way.
+#[inline(always)]
+fn gather_corners<const W: u8>(s: &mut Lanes, pos: &[DVec3]) {
     let m = s.m;
-    let p = &mut *s.corners;
     assert!(s.max_id < pos.len(), "a face's vertex is not in the frame");
-    for (corner, ids) in p.iter_mut().zip(s.corner_ids.iter()) {
+    #[cfg(target_arch = "x86_64")]
+    if W > 0 && s.offsets_fit {
+        use std::arch::x86_64::{
+            __m128i, __m256i, _mm256_i32gather_pd, _mm256_loadu_si256, _mm256_storeu_pd,
+            _mm512_i32gather_pd, _mm512_storeu_pd, _mm_loadu_si128,
+        };
+        // `DVec3` is three `f64`s with nothing between (glam's layout for
+        // the type), so coordinate `a` of vertex `v` is `f64` number
+        // `3 v + a` from the start.
+        const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
+        let base = pos.as_ptr().cast::<f64>();
+        for (corner, off) in s.corners.iter_mut().zip(&s.corner_offsets) {
+            for (a, axis) in corner.iter_mut().enumerate() {
+                // SAFETY: every offset is `3 v` for a vertex `v <= max_id <
+                // pos.len()` (lanes past `m` repeat lane 0's), so `3 v + a`
+                // with `a < 3` is inside `pos`; the loads and stores are
+                // unaligned, and the chunk's copy for `W` is compiled with
+                // the instruction set.
+                unsafe {
+                    let b = base.add(a);
+                    if W == 2 {
+                        for c in (0..LANES).step_by(8) {
+                            let o = _mm256_loadu_si256(off.as_ptr().add(c).cast::<__m256i>());
+                            let v = _mm512_i32gather_pd::<8>(o, b);
+                            _mm512_storeu_pd(axis.as_mut_ptr().add(c), v);
+                        }
+                    } else {
+                        for c in (0..LANES).step_by(4) {
+                            let o = _mm_loadu_si128(off.as_ptr().add(c).cast::<__m128i>());
+                            let v = _mm256_i32gather_pd::<8>(b, o);
+                            _mm256_storeu_pd(axis.as_mut_ptr().add(c), v);
+                        }
+                    }
+                }
+                axis[m..].fill(0.0);
+            }
+        }
+        return;
+    }
+    for (corner, ids) in s.corners.iter_mut().zip(s.corner_ids.iter()) {
         for (i, &id) in ids[..m].iter().enumerate() {
             // SAFETY: `id <= max_id < pos.len()`, checked just above.
             let v = unsafe { *pos.get_unchecked(id as usize) };
@@ -119,6 +180,15 @@ fn quads<const FMA: bool>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
             axis[m..].fill(0.0);
         }
     }
+}
+
+/// Area vectors (into the normal lanes of slot `l`) and centroids of
+/// triangles and quads, vectorised: a triangle is a quad whose last two
+/// corners coincide, for which the quad formulas reduce to the triangle's.
+/// Empty lanes get zero.
+#[inline(always)]
+fn quads<const FMA: bool, const W: u8>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
+    gather_corners::<W>(s, pos);
     let [p0, p1, p2, p3] = &*s.corners;
     // One loop over the lanes with plain arithmetic (no closures called
     // through a pointer, which would be compiled apart from the vector
@@ -126,6 +196,7 @@ fn quads<const FMA: bool>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
     // `geometry::polygon`.
     let (cx, cy, cz) = (&mut s.cx[l], &mut s.cy[l], &mut s.cz[l]);
     let (ax, ay, az) = (&mut s.nx[l], &mut s.ny[l], &mut s.nz[l]);
+    let ar = &mut s.area[l];
     for i in 0..LANES {
         let (x0, y0, z0) = (p0[0][i], p0[1][i], p0[2][i]);
         let (x1, y1, z1) = (p1[0][i], p1[1][i], p1[2][i]);
@@ -146,15 +217,17 @@ fn quads<const FMA: bool>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
         let w1 = madd::<FMA>(k1x, vx, madd::<FMA>(k1y, vy, k1z * vz));
         let (k2x, k2y, k2z) = (ey * hz - ez * hy, ez * hx - ex * hz, ex * hy - ey * hx);
         let w2 = madd::<FMA>(k2x, vx, madd::<FMA>(k2y, vy, k2z * vz));
-        let w = w1 + w2;
-        let ok = w.abs() > 0.0;
-        // One division for the three coordinates: the triangles' centroids
-        // are their corner sums over 3, so the weighted mean is
-        // `(s1 w1 + s2 w2) / (3 w)`.
-        let inv = if ok { 1.0 / (3.0 * w) } else { 0.0 };
+        // The triangles' centroids are their corner sums over 3, so the
+        // weighted mean is `(s1 w1 + s2 w2) / (3 (w1 + w2))`; and since the
+        // triangles' doubled area vectors sum to `2 v`, `w1 + w2 = 2 |v|^2`.
+        // So the area's inverse, needed for the unit normal, gives the
+        // centroid without a division of its own.
+        let (a, inv) = area_and_inverse::<FMA>(vx, vy, vz);
+        let ok = inv > 0.0;
+        let scale = inv * inv * (1.0 / 6.0);
         let centroid = |a: f64, b: f64, e: f64, f: f64| {
             if ok {
-                madd::<FMA>(a + b + e, w1, (a + e + f) * w2) * inv
+                madd::<FMA>(a + b + e, w1, (a + e + f) * w2) * scale
             } else {
                 (a + b + e + f) * 0.25
             }
@@ -162,8 +235,9 @@ fn quads<const FMA: bool>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
         cx[i] = centroid(x0, x1, x2, x3);
         cy[i] = centroid(y0, y1, y2, y3);
         cz[i] = centroid(z0, z1, z2, z3);
-        ax[i] = vx;
-        ay[i] = vy;
-        az[i] = vz;
+        ax[i] = vx * inv;
+        ay[i] = vy * inv;
+        az[i] = vz * inv;
+        ar[i] = a;
     }
 }

@@ -131,6 +131,13 @@ pub(crate) struct Lanes {
     corners: Box<[[Lane; 3]; 4]>,
     /// The corners' vertex numbers, `[corner][lane]`.
     corner_ids: [[u32; LANES]; 4],
+    /// The corners' first coordinates as offsets into the positions seen
+    /// as `f64`s (three times the vertex number), every lane filled (the
+    /// lanes past `m` repeat lane 0), for the vector gathers; valid only
+    /// when `offsets_fit`.
+    corner_offsets: [[i32; LANES]; 4],
+    /// Every offset, plus 2 for the last coordinate, fits in an `i32`.
+    offsets_fit: bool,
     /// The largest of `corner_ids` in the first `m` lanes.
     max_id: usize,
     /// Faces in the group (the first `m` lanes).
@@ -163,6 +170,8 @@ impl Lanes {
             un: z(),
             corners: Box::new([[[0.0; LANES]; 3]; 4]),
             corner_ids: [[0; LANES]; 4],
+            corner_offsets: [[0; LANES]; 4],
+            offsets_fit: false,
             max_id: 0,
             m: 0,
             small: true,
@@ -184,6 +193,15 @@ impl Lanes {
                     let id = f[j.min(f.len() - 1)];
                     self.corner_ids[j][i] = id;
                     self.max_id = self.max_id.max(id as usize);
+                }
+            }
+            self.offsets_fit = self.max_id < (i32::MAX as usize - 2) / 3;
+            if self.offsets_fit {
+                for (off, ids) in self.corner_offsets.iter_mut().zip(&self.corner_ids) {
+                    for i in 0..LANES {
+                        // Checked just above: `3 id + 2` fits in an i32.
+                        off[i] = 3 * ids[if i < self.m { i } else { 0 }] as i32;
+                    }
                 }
             }
         }

@@ -143,7 +143,7 @@ impl Context<'_> {
             for t in 0..w.len + 4 {
                 if t < w.len {
                     kernel::prefetch(&frames[t], &next_ids, span);
-                    kernel::geometry::<FMA>(&mut lanes, &ids, t, &frames[t]);
+                    kernel::geometry::<FMA, W>(&mut lanes, &ids, t, &frames[t]);
                 }
                 if let Some(st) = t
                     .checked_sub(2)
