@@ -32,79 +32,138 @@ fn summed(out: &FrameOut) -> [&Lane; 20] {
     ]
 }
 
-/// [`FrameOut::sums`], one lane array at a time.
+/// [`FrameOut::sums`]: with `W` 1 or 2 (the AVX2 and AVX-512 copies of the
+/// loops) four or eight arrays at a time, their horizontal sums done side by
+/// side in registers; else one array at a time. Every path adds the same
+/// numbers in the same order (`sum_by_element`'s), so gives the same bits.
 #[inline(always)]
 pub(super) fn lane_sums<const W: u8>(out: &mut FrameOut) {
-    // One array at a time, written out: as a loop over the arrays the
-    // compiler vectorises across them, with a gather per element.
-    let [a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11, a12, a13, a14, a15, a16, a17, a18, a19] =
-        summed(out);
-    out.sums = [
-        sum_wide::<W>(a0),
-        sum_wide::<W>(a1),
-        sum_wide::<W>(a2),
-        sum_wide::<W>(a3),
-        sum_wide::<W>(a4),
-        sum_wide::<W>(a5),
-        sum_wide::<W>(a6),
-        sum_wide::<W>(a7),
-        sum_wide::<W>(a8),
-        sum_wide::<W>(a9),
-        sum_wide::<W>(a10),
-        sum_wide::<W>(a11),
-        sum_wide::<W>(a12),
-        sum_wide::<W>(a13),
-        sum_wide::<W>(a14),
-        sum_wide::<W>(a15),
-        sum_wide::<W>(a16),
-        sum_wide::<W>(a17),
-        sum_wide::<W>(a18),
-        sum_wide::<W>(a19),
-    ];
+    let arrays = summed(out);
+    let mut sums = [0.0; 24];
+    #[cfg(target_arch = "x86_64")]
+    if W > 0 {
+        let zero = [0.0; LANES];
+        let mut padded = [&zero; 24];
+        padded[..20].copy_from_slice(&arrays);
+        if W == 2 {
+            for (v, r) in padded.chunks_exact(8).zip(sums.chunks_exact_mut(8)) {
+                // SAFETY: W = 2 only in the copy compiled for AVX-512F.
+                unsafe { sums8(v, r) };
+            }
+        } else {
+            for (v, r) in padded.chunks_exact(4).zip(sums.chunks_exact_mut(4)) {
+                // SAFETY: W = 1 only in the copy compiled for AVX2.
+                unsafe { sums4(v, r) };
+            }
+        }
+        out.sums.copy_from_slice(&sums[..20]);
+        return;
+    }
+    for (r, v) in sums.iter_mut().zip(arrays) {
+        *r = sum(v);
+    }
+    out.sums.copy_from_slice(&sums[..20]);
 }
 
-/// [`sum`] in registers of `W`: 0 for 128 bits (SSE2), 1 for 256 (AVX),
-/// 2 for 512 (AVX-512). The same running sums in the same order, so the
-/// same bits. `W` above 0 only in the copies of the loops compiled for
-/// those instruction sets.
+/// The sums of eight lane arrays `v` into `r`, with AVX-512: each array's
+/// eight running sums in a register, then their pairs (`s0 + s4` and so on,
+/// as `sum_by_element` adds them) added for all eight arrays at once by
+/// shuffling the registers together.
+///
+/// # Safety
+/// Only where AVX-512F is enabled; `v` and `r` hold eight each.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn sum_wide<const W: u8>(v: &Lane) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{
-            _mm256_add_pd, _mm256_loadu_pd, _mm256_setzero_pd, _mm256_storeu_pd, _mm512_add_pd,
-            _mm512_loadu_pd, _mm512_setzero_pd, _mm512_storeu_pd,
-        };
-        let p = v.as_ptr();
-        let mut a = [0.0; 8];
-        if W == 2 {
-            // SAFETY: W = 2 only where AVX-512F is enabled (see `Simd`); each
-            // load reads eight f64s at `8c <= LANES - 8`, inside `v`.
-            unsafe {
-                let mut acc = _mm512_setzero_pd();
-                for c in 0..LANES / 8 {
-                    acc = _mm512_add_pd(acc, _mm512_loadu_pd(p.add(8 * c)));
-                }
-                _mm512_storeu_pd(a.as_mut_ptr(), acc);
+unsafe fn sums8(v: &[&Lane], r: &mut [f64]) {
+    use std::arch::x86_64::{
+        __m512d, _mm512_add_pd, _mm512_loadu_pd, _mm512_permutexvar_pd, _mm512_setr_epi64,
+        _mm512_setzero_pd, _mm512_shuffle_f64x2, _mm512_storeu_pd, _mm512_unpackhi_pd,
+        _mm512_unpacklo_pd,
+    };
+    assert!(v.len() == 8 && r.len() == 8);
+    // SAFETY: the caller has AVX-512F; every load reads eight f64s at
+    // `8c <= LANES - 8` inside an array, and the store writes the eight of
+    // `r`.
+    unsafe {
+        let acc: [__m512d; 8] = std::array::from_fn(|k| {
+            let p = v[k].as_ptr();
+            let mut a = _mm512_setzero_pd();
+            for c in 0..LANES / 8 {
+                a = _mm512_add_pd(a, _mm512_loadu_pd(p.add(8 * c)));
             }
-            return pairs(&a);
-        }
-        if W == 1 {
-            // SAFETY: W = 1 only where AVX2 is enabled; each load reads four
-            // f64s at `8c + 4 <= LANES - 4`, inside `v`.
-            unsafe {
-                let (mut lo, mut hi) = (_mm256_setzero_pd(), _mm256_setzero_pd());
-                for c in 0..LANES / 8 {
-                    lo = _mm256_add_pd(lo, _mm256_loadu_pd(p.add(8 * c)));
-                    hi = _mm256_add_pd(hi, _mm256_loadu_pd(p.add(8 * c + 4)));
-                }
-                _mm256_storeu_pd(a.as_mut_ptr(), lo);
-                _mm256_storeu_pd(a.as_mut_ptr().add(4), hi);
-            }
-            return pairs(&a);
-        }
+            a
+        });
+        // Lanes j and j + 4 of arrays k and k + 1: [k 04, k 15, k 26, k 37,
+        // k+1 04, ...] (128-bit blocks 0 1 of each, then 2 3 of each).
+        let s: [__m512d; 4] = std::array::from_fn(|k| {
+            let (a, b) = (acc[2 * k], acc[2 * k + 1]);
+            _mm512_add_pd(
+                _mm512_shuffle_f64x2::<0x44>(a, b),
+                _mm512_shuffle_f64x2::<0xEE>(a, b),
+            )
+        });
+        // Then (04 + 26) and (15 + 37) of four arrays: [kA, kB, ...] for
+        // arrays 0 1 2 3 and 4 5 6 7 (blocks 0 2 of each, then 1 3).
+        let t: [__m512d; 2] = std::array::from_fn(|k| {
+            let (a, b) = (s[2 * k], s[2 * k + 1]);
+            _mm512_add_pd(
+                _mm512_shuffle_f64x2::<0x88>(a, b),
+                _mm512_shuffle_f64x2::<0xDD>(a, b),
+            )
+        });
+        // Then A + B: [0, 4, 1, 5, 2, 6, 3, 7], put back in order.
+        let u = _mm512_add_pd(
+            _mm512_unpacklo_pd(t[0], t[1]),
+            _mm512_unpackhi_pd(t[0], t[1]),
+        );
+        let order = _mm512_setr_epi64(0, 2, 4, 6, 1, 3, 5, 7);
+        _mm512_storeu_pd(r.as_mut_ptr(), _mm512_permutexvar_pd(order, u));
     }
-    sum(v)
+}
+
+/// [`sums8`] for four arrays with AVX2: each array's running sums in two
+/// registers (lanes 0-3 and 4-7), added to one, then the pairs of two and
+/// then of four arrays at once.
+///
+/// # Safety
+/// Only where AVX2 is enabled; `v` and `r` hold four each.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn sums4(v: &[&Lane], r: &mut [f64]) {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
+        _mm256_setzero_pd, _mm256_storeu_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd,
+    };
+    assert!(v.len() == 4 && r.len() == 4);
+    // SAFETY: the caller has AVX2; every load reads four f64s at
+    // `8c + 4 <= LANES - 4` inside an array, and the store writes the four
+    // of `r`.
+    unsafe {
+        // [k 04, k 15, k 26, k 37].
+        let s: [__m256d; 4] = std::array::from_fn(|k| {
+            let p = v[k].as_ptr();
+            let (mut lo, mut hi) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+            for c in 0..LANES / 8 {
+                lo = _mm256_add_pd(lo, _mm256_loadu_pd(p.add(8 * c)));
+                hi = _mm256_add_pd(hi, _mm256_loadu_pd(p.add(8 * c + 4)));
+            }
+            _mm256_add_pd(lo, hi)
+        });
+        // [kA, kB, k+1 A, k+1 B].
+        let t: [__m256d; 2] = std::array::from_fn(|k| {
+            let (a, b) = (s[2 * k], s[2 * k + 1]);
+            _mm256_add_pd(
+                _mm256_permute2f128_pd::<0x20>(a, b),
+                _mm256_permute2f128_pd::<0x31>(a, b),
+            )
+        });
+        // A + B: [0, 2, 1, 3], put back in order.
+        let u = _mm256_add_pd(
+            _mm256_unpacklo_pd(t[0], t[1]),
+            _mm256_unpackhi_pd(t[0], t[1]),
+        );
+        _mm256_storeu_pd(r.as_mut_ptr(), _mm256_permute4x64_pd::<0xD8>(u));
+    }
 }
 
 /// Sum of a lane in a fixed order: eight running sums (sum `j` takes
@@ -141,6 +200,7 @@ fn sum(v: &Lane) -> f64 {
 
 /// The eight running sums added in pairs: `(s0 + s4) + (s2 + s6)`, then
 /// `(s1 + s5) + (s3 + s7)`, then those two.
+#[cfg(any(test, not(target_arch = "x86_64")))]
 #[inline(always)]
 fn pairs(a: &[f64; 8]) -> f64 {
     ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
@@ -148,14 +208,14 @@ fn pairs(a: &[f64; 8]) -> f64 {
 
 #[cfg(all(test, target_arch = "x86_64"))]
 #[target_feature(enable = "avx2")]
-unsafe fn sum_avx2(v: &Lane) -> f64 {
-    sum_wide::<1>(v)
+unsafe fn lane_sums_avx2(out: &mut FrameOut) {
+    lane_sums::<1>(out);
 }
 
 #[cfg(all(test, target_arch = "x86_64"))]
 #[target_feature(enable = "avx2,avx512f")]
-unsafe fn sum_avx512(v: &Lane) -> f64 {
-    sum_wide::<2>(v)
+unsafe fn lane_sums_avx512(out: &mut FrameOut) {
+    lane_sums::<2>(out);
 }
 
 /// [`sum`] one element at a time: where there are no x86 intrinsics, and
@@ -176,26 +236,55 @@ mod tests {
     use super::*;
 
     #[test]
-    fn lane_sum_is_the_same_bits_as_one_element_at_a_time() {
+    fn lane_sums_are_the_same_bits_as_one_element_at_a_time() {
         let mut x = 0.3f64;
-        for _ in 0..100 {
-            let v: Lane = std::array::from_fn(|_| {
-                x = (x * 3.9 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9);
-                (x - 0.5) * 10f64.powi((x * 20.0) as i32 - 10)
-            });
-            assert_eq!(sum(&v).to_bits(), sum_by_element(&v).to_bits());
+        let mut out = FrameOut::default();
+        for round in 0..100 {
+            let mut lanes = [[0.0; LANES]; 20];
+            for v in lanes.iter_mut() {
+                *v = std::array::from_fn(|_| {
+                    x = (x * 3.9 * (1.0 - x)).clamp(1e-9, 1.0 - 1e-9);
+                    (x - 0.5) * 10f64.powi((x * 20.0) as i32 - 10)
+                });
+            }
+            // A negative zero everywhere in one array: a sum that started
+            // from it rather than from +0 would keep its sign.
+            lanes[round % 20] = [-0.0; LANES];
+            out.f.copy_from_slice(&lanes[..12]);
+            [
+                out.area,
+                out.alpha_area,
+                out.speed_area,
+                out.moving_area,
+                out.power,
+                out.all_area,
+                out.vertical_area,
+                out.ventral_area,
+            ] = lanes[12..].try_into().unwrap();
+            let want: Vec<u64> = summed(&out)
+                .iter()
+                .map(|v| sum_by_element(v).to_bits())
+                .collect();
+            for (k, v) in summed(&out).iter().enumerate() {
+                assert_eq!(sum(v).to_bits(), want[k], "array {k}");
+            }
+            let bits = |o: &FrameOut| o.sums.map(f64::to_bits).to_vec();
+            lane_sums::<0>(&mut out);
+            assert_eq!(bits(&out), want, "baseline");
             #[cfg(target_arch = "x86_64")]
             {
                 let levels = Simd::available();
                 if levels.contains(&Simd::Avx2) {
+                    out.sums = [f64::NAN; 20];
                     // SAFETY: AVX2 is present (checked just above).
-                    let wide = unsafe { sum_avx2(&v) };
-                    assert_eq!(wide.to_bits(), sum_by_element(&v).to_bits());
+                    unsafe { lane_sums_avx2(&mut out) };
+                    assert_eq!(bits(&out), want, "AVX2");
                 }
                 if levels.contains(&Simd::Avx512) {
+                    out.sums = [f64::NAN; 20];
                     // SAFETY: AVX-512F is present (checked just above).
-                    let wide = unsafe { sum_avx512(&v) };
-                    assert_eq!(wide.to_bits(), sum_by_element(&v).to_bits());
+                    unsafe { lane_sums_avx512(&mut out) };
+                    assert_eq!(bits(&out), want, "AVX-512");
                 }
             }
         }

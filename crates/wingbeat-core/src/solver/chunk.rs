@@ -86,7 +86,7 @@ impl Context<'_> {
     }
 
     /// The chunk's loops, with fused multiply-add when `FMA`, and lane sums
-    /// in registers of width `W` (see `kernel::sum_wide`).
+    /// in registers of width `W` (see `kernel::sums::lane_sums`).
     #[inline(always)]
     fn chunk_impl<const FMA: bool, const W: u8>(
         &self,
