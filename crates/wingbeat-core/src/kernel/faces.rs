@@ -119,76 +119,13 @@ fn area_and_inverse<const FMA: bool>(vx: f64, vy: f64, vz: f64) -> (f64, f64) {
     }
 }
 
-/// The corners of the group's faces at one frame into the scratch
-/// `corners`, `[corner][axis][lane]`: every lane below `m` (the faces) is
-/// written and the rest are zeroed, so the scratch needs no clearing
-/// between calls. With `W` of 1 or 2 (AVX2, AVX-512) by the processor's
-/// gather instructions, else one coordinate at a time; the same values
-/// either way.
-#[inline(always)]
-fn gather_corners<const W: u8>(s: &mut Lanes, pos: &[DVec3]) {
-    let m = s.m;
-    assert!(s.max_id < pos.len(), "a face's vertex is not in the frame");
-    #[cfg(target_arch = "x86_64")]
-    if W > 0 && s.offsets_fit {
-        use std::arch::x86_64::{
-            __m128i, __m256i, _mm256_i32gather_pd, _mm256_loadu_si256, _mm256_storeu_pd,
-            _mm512_i32gather_pd, _mm512_storeu_pd, _mm_loadu_si128,
-        };
-        // `DVec3` is three `f64`s with nothing between (glam's layout for
-        // the type), so coordinate `a` of vertex `v` is `f64` number
-        // `3 v + a` from the start.
-        const _: () = assert!(std::mem::size_of::<DVec3>() == 24);
-        let base = pos.as_ptr().cast::<f64>();
-        for (corner, off) in s.corners.iter_mut().zip(&s.corner_offsets) {
-            for (a, axis) in corner.iter_mut().enumerate() {
-                // SAFETY: every offset is `3 v` for a vertex `v <= max_id <
-                // pos.len()` (lanes past `m` repeat lane 0's), so `3 v + a`
-                // with `a < 3` is inside `pos`; the loads and stores are
-                // unaligned, and the chunk's copy for `W` is compiled with
-                // the instruction set.
-                unsafe {
-                    let b = base.add(a);
-                    if W == 2 {
-                        for c in (0..LANES).step_by(8) {
-                            let o = _mm256_loadu_si256(off.as_ptr().add(c).cast::<__m256i>());
-                            let v = _mm512_i32gather_pd::<8>(o, b);
-                            _mm512_storeu_pd(axis.as_mut_ptr().add(c), v);
-                        }
-                    } else {
-                        for c in (0..LANES).step_by(4) {
-                            let o = _mm_loadu_si128(off.as_ptr().add(c).cast::<__m128i>());
-                            let v = _mm256_i32gather_pd::<8>(b, o);
-                            _mm256_storeu_pd(axis.as_mut_ptr().add(c), v);
-                        }
-                    }
-                }
-                axis[m..].fill(0.0);
-            }
-        }
-        return;
-    }
-    for (corner, ids) in s.corners.iter_mut().zip(s.corner_ids.iter()) {
-        for (i, &id) in ids[..m].iter().enumerate() {
-            // SAFETY: `id <= max_id < pos.len()`, checked just above.
-            let v = unsafe { *pos.get_unchecked(id as usize) };
-            corner[0][i] = v.x;
-            corner[1][i] = v.y;
-            corner[2][i] = v.z;
-        }
-        for axis in corner.iter_mut() {
-            axis[m..].fill(0.0);
-        }
-    }
-}
-
 /// Area vectors (into the normal lanes of slot `l`) and centroids of
 /// triangles and quads, vectorised: a triangle is a quad whose last two
 /// corners coincide, for which the quad formulas reduce to the triangle's.
 /// Empty lanes get zero.
 #[inline(always)]
 fn quads<const FMA: bool, const W: u8>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
-    gather_corners::<W>(s, pos);
+    super::corners::gather_corners::<W>(s, pos);
     let [p0, p1, p2, p3] = &*s.corners;
     // One loop over the lanes with plain arithmetic (no closures called
     // through a pointer, which would be compiled apart from the vector

@@ -27,6 +27,7 @@ use crate::kinematics::REST_SPEED;
 use crate::model::{ElementRule, Preset};
 
 mod asin;
+mod corners;
 mod faces;
 mod flow;
 mod forces;
@@ -138,6 +139,9 @@ pub(crate) struct Lanes {
     corner_offsets: [[i32; LANES]; 4],
     /// Every offset, plus 2 for the last coordinate, fits in an `i32`.
     offsets_fit: bool,
+    /// `[corner][block]`: the block's eight lanes (`8 block..`, all below
+    /// `m`) have consecutive vertices, which are fetched by plain loads.
+    runs: [[bool; LANES / 8]; 4],
     /// The largest of `corner_ids` in the first `m` lanes.
     max_id: usize,
     /// Faces in the group (the first `m` lanes).
@@ -172,6 +176,7 @@ impl Lanes {
             corner_ids: [[0; LANES]; 4],
             corner_offsets: [[0; LANES]; 4],
             offsets_fit: false,
+            runs: [[false; LANES / 8]; 4],
             max_id: 0,
             m: 0,
             small: true,
@@ -202,6 +207,13 @@ impl Lanes {
                         // Checked just above: `3 id + 2` fits in an i32.
                         off[i] = 3 * ids[if i < self.m { i } else { 0 }] as i32;
                     }
+                }
+            }
+            for (runs, ids) in self.runs.iter_mut().zip(&self.corner_ids) {
+                for (c, run) in runs.iter_mut().enumerate() {
+                    let block = &ids[8 * c..8 * c + 8];
+                    *run = 8 * c + 8 <= self.m
+                        && block.iter().zip(block[0]..).all(|(&id, want)| id == want);
                 }
             }
         }

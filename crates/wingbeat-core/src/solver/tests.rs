@@ -82,6 +82,18 @@ fn instruction_sets_agree() {
         cases.push((mesh.clone(), thesis, Some(mask.clone())));
         cases.push((mesh, thin, Some(mask)));
     }
+    // A plain grid of long rows: most blocks of eight faces have consecutive
+    // corners, which the AVX-512 copy loads without gathering.
+    let grid = FlappingWing::blackbird_like(40, 3, 24)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let thesis = SolveOptions {
+        flight_velocity: DVec3::new(4.0, 0.0, 0.0),
+        per_face: true,
+        ..SolveOptions::default()
+    };
+    cases.push((grid, thesis, None));
     for (mesh, options, mask) in &cases {
         let run = |simd| {
             solve(
