@@ -28,8 +28,14 @@ mod tests;
 use chunk::Context;
 pub use mask::FaceMask;
 
-/// Frames per block.
+/// Frames per block, at least: what a block of a per-face run holds (its
+/// records, for every face) stays small.
 const BLOCK: usize = 64;
+/// Frames per block, at most.
+const MAX_BLOCK: usize = 512;
+/// Bytes of vertex positions a block's frames may take, where a posing
+/// source writes them (longer blocks recompute fewer halo frames).
+const BLOCK_BYTES: usize = 64 << 20;
 /// Halo frames on each side of a block: velocities need +-1, accelerations
 /// and angle-of-attack rates +-2, one-sided ends up to 3.
 const HALO: usize = 3;
@@ -66,10 +72,31 @@ pub fn analyze_with(
     options: &SolveOptions,
     mask: Option<&FaceMask>,
 ) -> Result<Analysis, CoreError> {
-    solve(topology, source, timing, options, mask, Simd::detect())
+    let block = block_len(topology.vertex_count(), options.per_face);
+    solve(
+        topology,
+        source,
+        timing,
+        options,
+        mask,
+        Simd::detect(),
+        block,
+    )
 }
 
-/// [`analyze_with`] on the instruction set `simd`.
+/// Frames per block for meshes of `vertices` vertices: as many as fit in
+/// [`BLOCK_BYTES`], from [`BLOCK`] to [`MAX_BLOCK`]; [`BLOCK`] for per-face
+/// output. The results do not depend on it (each frame's values come from
+/// its own stencil, and the sums run in frame order).
+fn block_len(vertices: usize, per_face: bool) -> usize {
+    if per_face {
+        return BLOCK;
+    }
+    let frame_bytes = vertices.max(1) * std::mem::size_of::<DVec3>();
+    (BLOCK_BYTES / frame_bytes).clamp(BLOCK, MAX_BLOCK)
+}
+
+/// [`analyze_with`] on the instruction set `simd`, `block` frames at a time.
 fn solve(
     topology: &Topology,
     source: &dyn FrameSource,
@@ -77,6 +104,7 @@ fn solve(
     options: &SolveOptions,
     mask: Option<&FaceMask>,
     simd: Simd,
+    block: usize,
 ) -> Result<Analysis, CoreError> {
     timing.validate()?;
     options.model.validate()?;
@@ -118,8 +146,8 @@ fn solve(
     let chunks = nf.div_ceil(CHUNK);
     // Buffers a posing source writes its frames into, reused block to block.
     let mut pool: Vec<Vec<DVec3>> = Vec::new();
-    for b0 in (0..n).step_by(BLOCK) {
-        let b1 = (b0 + BLOCK).min(n);
+    for b0 in (0..n).step_by(block) {
+        let b1 = (b0 + block).min(n);
         let window = Window::new(b0, b1, n, timing.periodic);
         let frames = load_frames(source, &window, topology.vertex_count(), &mut pool)?;
         let stencils: Vec<Option<Stencil>> = (0..window.len)

@@ -103,6 +103,7 @@ fn instruction_sets_agree() {
                 options,
                 mask.as_ref(),
                 simd,
+                BLOCK,
             )
             .unwrap()
         };
@@ -124,6 +125,59 @@ fn instruction_sets_agree() {
             agree_to_rounding(&base, v);
         }
     }
+}
+
+#[test]
+fn block_length_changes_no_bit_of_the_result() {
+    for periodic in [true, false] {
+        let mesh = mixed_wing(periodic);
+        let nf = mesh.topology.face_count();
+        let n = mesh.frame_count();
+        let mut mask = FaceMask::new(n, nf, true);
+        for k in 0..n {
+            for f in (k % 3..nf).step_by(7) {
+                mask.set(k, f, false);
+            }
+        }
+        let mut strip = SolveOptions {
+            flight_velocity: DVec3::new(4.0, -0.3, 0.1),
+            per_face: true,
+            ..SolveOptions::default()
+        };
+        strip.model.element = ElementRule::Strip;
+        let thesis = SolveOptions {
+            flight_velocity: DVec3::new(4.0, 0.0, 0.0),
+            ..SolveOptions::default()
+        };
+        for (options, mask) in [(&thesis, None), (&strip, Some(&mask))] {
+            let run = |block| {
+                let a = solve(
+                    &mesh.topology,
+                    &mesh,
+                    mesh.timing,
+                    options,
+                    mask,
+                    Simd::detect(),
+                    block,
+                )
+                .unwrap();
+                format!("{a:?}")
+            };
+            // Shorter than the halo, one that does not divide the 24 frames,
+            // the usual, and longer than the clip.
+            let want = run(BLOCK);
+            for block in [2, 7, n, 3 * n] {
+                assert!(run(block) == want, "periodic {periodic}, block {block}");
+            }
+        }
+    }
+    // Long blocks for small meshes, the shortest for large ones and for
+    // per-face output.
+    assert_eq!(block_len(2_000, false), MAX_BLOCK);
+    assert_eq!(block_len(20_000, false), BLOCK_BYTES / (20_000 * 24));
+    assert_eq!(block_len(200_000, false), BLOCK);
+    assert_eq!(block_len(2_000, true), BLOCK);
+    assert_eq!(block_len(0, false), MAX_BLOCK);
 }
 
 /// A source whose frames 5 and 9 (of 12) are one vertex short.
