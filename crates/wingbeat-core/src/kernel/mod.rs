@@ -239,6 +239,37 @@ pub(crate) struct KernelParams<'a> {
     pub dt: f64,
 }
 
+/// Where each quantity is in [`FrameOut::sums`] (and the solver's per-frame
+/// totals, which add them up in the same order).
+pub(crate) mod sum {
+    /// Lift (N), x y z.
+    pub const LIFT: usize = 0;
+    /// Drag (N), x y z.
+    pub const DRAG: usize = 3;
+    /// Added mass (N), x y z.
+    pub const ADDED_MASS: usize = 6;
+    /// Rotational lift (N), x y z.
+    pub const ROTATIONAL: usize = 9;
+    /// Area of the counted faces (m^2).
+    pub const AREA: usize = 12;
+    /// Angle of attack times area, moving counted faces (rad m^2).
+    pub const ALPHA_AREA: usize = 13;
+    /// Speed times area, counted faces (m^3/s).
+    pub const SPEED_AREA: usize = 14;
+    /// Area of the moving counted faces (m^2).
+    pub const MOVING_AREA: usize = 15;
+    /// Aerodynamic power (W).
+    pub const POWER: usize = 16;
+    /// Area of every face, counted or not (m^2).
+    pub const ALL_AREA: usize = 17;
+    /// Vertical velocity times area, every face (m^3/s).
+    pub const VERTICAL_AREA: usize = 18;
+    /// Area of counted faces whose dorsal side faces down (m^2).
+    pub const VENTRAL_AREA: usize = 19;
+    /// How many.
+    pub const COUNT: usize = 20;
+}
+
 /// Per-face, per-frame outputs of the force loop for one frame.
 #[derive(Default)]
 pub(crate) struct FrameOut {
@@ -251,10 +282,9 @@ pub(crate) struct FrameOut {
     pub all_area: Lane,
     pub vertical_area: Lane,
     pub ventral_area: Lane,
-    /// The lanes' sums (fixed order, see `sums::sum`): the 12 force components,
-    /// then area, alpha_area, speed_area, moving_area, power, all_area,
-    /// vertical_area, ventral_area.
-    pub sums: [f64; 20],
+    /// The lanes' sums (fixed order, see `sums::sum`), at the positions of
+    /// [`sum`].
+    pub sums: [f64; sum::COUNT],
 }
 
 /// The finite difference `sum_j w_j c[o_j]` of every lane, plus `shift`
@@ -376,21 +406,23 @@ pub(crate) fn centroid(s: &Lanes, l: usize, i: usize) -> DVec3 {
 }
 
 /// Faces counted at local frame `l` when nothing is masked and the elements
-/// are square: `counted[i]` is 1 for the group's lanes with an area (the
-/// others must be zero already). Returns (faces with no area, counted faces
-/// at rest).
+/// are square: `counted[i]` is 1 for the lanes with an area, else 0 (the
+/// lanes past the group's faces have none). Returns (the group's faces with
+/// no area, counted faces at rest).
 #[inline(always)]
 pub(crate) fn count_plain(s: &Lanes, l: usize, counted: &mut Lane) -> (u32, u32) {
     let l = slot(l);
     let (area, speed) = (&s.area[l], &s.speed[l]);
+    // Over every lane, so that the loop vectorises: the lanes past `m` have
+    // no area, and are taken off the count of faces without area after.
     let (mut zero, mut rest) = (0u32, 0u32);
-    for i in 0..s.m {
+    for i in 0..LANES {
         let has = area[i] != 0.0;
         counted[i] = if has { 1.0 } else { 0.0 };
         zero += u32::from(!has);
         rest += u32::from(has && !(speed[i] > REST_SPEED));
     }
-    (zero, rest)
+    (zero - (LANES - s.m) as u32, rest)
 }
 
 /// Area, speed, angle of attack and unit normal of lane `i` at frame `l`.

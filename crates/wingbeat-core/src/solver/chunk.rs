@@ -8,7 +8,7 @@ use glam::DVec3;
 use super::FaceMask;
 use super::{Accum, ChunkResult, FaceRecord, SolveOptions, Window};
 use crate::analysis::TermVectors;
-use crate::kernel::{self, FrameOut, KernelParams, LaneInputs, Lanes, Simd, LANES};
+use crate::kernel::{self, sum, FrameOut, KernelParams, LaneInputs, Lanes, Simd, LANES};
 use crate::kinematics::{Stencil, REST_SPEED};
 use crate::mesh::{Timing, Topology};
 use crate::model::ElementRule;
@@ -159,13 +159,13 @@ impl Context<'_> {
                 let st = stencils[l].expect("output frames have a full stencil");
                 kernel::coefficients::<FMA>(&lanes, l, &params, &mut inp);
                 kernel::square_c2l(&lanes, l, &mut inp.c2l);
-                inp.counted = [0.0; LANES];
                 if plain {
                     let (zero, rest) = kernel::count_plain(&lanes, l, &mut inp.counted);
                     a.zero_area += zero;
                     a.counted += m as u32 - zero;
                     a.at_rest += rest;
                 } else {
+                    inp.counted = [0.0; LANES];
                     starts.clear();
                     for i in 0..m {
                         let f = g0 + i;
@@ -209,25 +209,13 @@ impl Context<'_> {
                     }
                 }
                 kernel::forces::<FMA, W>(&lanes, l, st, &inp, &params, &mut out);
-                let fv = |j: usize| out.sums[j];
-                a.forces.lift += DVec3::new(fv(0), fv(1), fv(2));
-                a.forces.drag += DVec3::new(fv(3), fv(4), fv(5));
-                a.forces.added_mass += DVec3::new(fv(6), fv(7), fv(8));
-                a.forces.rotational += DVec3::new(fv(9), fv(10), fv(11));
-                a.area += out.sums[12];
-                a.alpha_area += out.sums[13];
-                a.speed_area += out.sums[14];
-                a.moving_area += out.sums[15];
-                a.power += out.sums[16];
-                a.all_area += out.sums[17];
-                a.vertical_area += out.sums[18];
-                a.ventral_area += out.sums[19];
+                a.add_sums(&out.sums);
                 let row = (l - w.lo) * ng;
                 if one_group {
                     let g = &mut gacc[row + lane_group[0]];
-                    g[0] += out.sums[12];
-                    g[1] += out.sums[13];
-                    g[2] += out.sums[15];
+                    g[0] += out.sums[sum::AREA];
+                    g[1] += out.sums[sum::ALPHA_AREA];
+                    g[2] += out.sums[sum::MOVING_AREA];
                 } else {
                     for i in 0..m {
                         let g = &mut gacc[row + lane_group[i]];

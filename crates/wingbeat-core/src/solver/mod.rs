@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use crate::analysis::{Analysis, FrameTotals, PerFaceFields, TermVectors, Warnings};
 use crate::error::CoreError;
-use crate::kernel::Simd;
+use crate::kernel::{sum, Simd};
 use crate::kinematics::Stencil;
 use crate::mesh::{AnimatedMesh, FrameSource, Timing, Topology};
 use crate::model::{ElementRule, ForceModel};
@@ -320,18 +320,11 @@ fn first_non_finite(frames: &[Cow<'_, [DVec3]>], window: &Window) -> CoreError {
     }
 }
 
-/// Per-frame sums over faces.
+/// Per-frame sums over faces: the lane sums in the kernel's order
+/// (`kernel::sum`), and counts of faces.
 #[derive(Debug, Clone, Copy, Default)]
 struct Accum {
-    forces: TermVectors,
-    area: f64,
-    alpha_area: f64,
-    speed_area: f64,
-    moving_area: f64,
-    power: f64,
-    all_area: f64,
-    vertical_area: f64,
-    ventral_area: f64,
+    sums: [f64; sum::COUNT],
     counted: u32,
     zero_area: u32,
     at_rest: u32,
@@ -341,23 +334,35 @@ struct Accum {
 
 impl Accum {
     fn add(&mut self, o: &Accum) {
-        self.forces.lift += o.forces.lift;
-        self.forces.drag += o.forces.drag;
-        self.forces.added_mass += o.forces.added_mass;
-        self.forces.rotational += o.forces.rotational;
-        self.area += o.area;
-        self.alpha_area += o.alpha_area;
-        self.speed_area += o.speed_area;
-        self.moving_area += o.moving_area;
-        self.power += o.power;
-        self.all_area += o.all_area;
-        self.vertical_area += o.vertical_area;
-        self.ventral_area += o.ventral_area;
+        self.add_sums(&o.sums);
         self.counted += o.counted;
         self.zero_area += o.zero_area;
         self.at_rest += o.at_rest;
         self.occluded += o.occluded;
         self.strip_fallback += o.strip_fallback;
+    }
+
+    /// Adds one frame's lane sums.
+    #[inline(always)]
+    fn add_sums(&mut self, sums: &[f64; sum::COUNT]) {
+        for (a, b) in self.sums.iter_mut().zip(sums) {
+            *a += b;
+        }
+    }
+
+    fn get(&self, k: usize) -> f64 {
+        self.sums[k]
+    }
+
+    /// The four terms (N).
+    fn forces(&self) -> TermVectors {
+        let v = |k: usize| DVec3::from_slice(&self.sums[k..k + 3]);
+        TermVectors {
+            lift: v(sum::LIFT),
+            drag: v(sum::DRAG),
+            added_mass: v(sum::ADDED_MASS),
+            rotational: v(sum::ROTATIONAL),
+        }
     }
 }
 
@@ -401,27 +406,27 @@ fn build_analysis(
             warnings.rest_face_frames += u64::from(a.at_rest);
             warnings.occluded_face_frames += u64::from(a.occluded);
             warnings.strip_fallback_face_frames += u64::from(a.strip_fallback);
-            let vertical_velocity = if a.all_area > 0.0 {
-                a.vertical_area / a.all_area
+            let vertical_velocity = if a.get(sum::ALL_AREA) > 0.0 {
+                a.get(sum::VERTICAL_AREA) / a.get(sum::ALL_AREA)
             } else {
                 0.0
             };
             FrameTotals {
                 frame: k,
                 time: k as f64 * timing.dt,
-                area: a.area,
-                mean_alpha: if a.moving_area > 0.0 {
-                    a.alpha_area / a.moving_area
+                area: a.get(sum::AREA),
+                mean_alpha: if a.get(sum::MOVING_AREA) > 0.0 {
+                    a.get(sum::ALPHA_AREA) / a.get(sum::MOVING_AREA)
                 } else {
                     0.0
                 },
-                mean_speed: if a.area > 0.0 {
-                    a.speed_area / a.area
+                mean_speed: if a.get(sum::AREA) > 0.0 {
+                    a.get(sum::SPEED_AREA) / a.get(sum::AREA)
                 } else {
                     0.0
                 },
-                forces: a.forces,
-                power: a.power,
+                forces: a.forces(),
+                power: a.get(sum::POWER),
                 vertical_velocity,
                 downstroke: vertical_velocity < 0.0,
                 counted_faces: a.counted as usize,
@@ -437,8 +442,9 @@ fn build_analysis(
         .min_by(|a, b| a.1.vertical_velocity.total_cmp(&b.1.vertical_velocity))
     {
         let a = &totals[k];
-        if a.area > 0.0 && a.ventral_area > 0.5 * a.area {
-            warnings.ventral_mid_downstroke = Some((k, a.ventral_area / a.area));
+        if a.get(sum::AREA) > 0.0 && a.get(sum::VENTRAL_AREA) > 0.5 * a.get(sum::AREA) {
+            warnings.ventral_mid_downstroke =
+                Some((k, a.get(sum::VENTRAL_AREA) / a.get(sum::AREA)));
         }
     }
     let faces = topology.face_count();
