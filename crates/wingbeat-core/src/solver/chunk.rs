@@ -155,7 +155,6 @@ impl Context<'_> {
                     continue;
                 };
                 let a = &mut acc[l - w.lo];
-                let k = w.frame(l);
                 let st = stencils[l].expect("output frames have a full stencil");
                 kernel::coefficients::<FMA>(&lanes, l, &params, &mut inp);
                 kernel::square_c2l(&lanes, l, &mut inp.c2l);
@@ -167,6 +166,9 @@ impl Context<'_> {
                 } else {
                     inp.counted = [0.0; LANES];
                     starts.clear();
+                    // The frame number, for the mask (a division: not in the
+                    // plain path).
+                    let k = w.frame(l);
                     for i in 0..m {
                         let f = g0 + i;
                         let (area, speed, _, _) = kernel::state(&lanes, l, i);
