@@ -65,18 +65,15 @@ pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
                 positions[face[3] as usize],
             );
             let area_vector = 0.5 * (p2 - p0).cross(p3 - p1);
-            let a1 = (p1 - p0).cross(p2 - p0);
-            let a2 = (p2 - p0).cross(p3 - p0);
-            let w1 = a1.dot(area_vector);
-            let w2 = a2.dot(area_vector);
-            // The triangles' centroids are their corner sums over 3; their
-            // doubled area vectors sum to twice the quad's, so the weights
-            // sum to `2 |v|^2`.
-            let s1 = p0 + p1 + p2;
-            let s2 = p0 + p2 + p3;
+            // The triangles (p0 p1 p2) and (p0 p2 p3) have centroids s1 / 3
+            // and s2 / 3 (corner sums) and weights w1 and w2 (twice their
+            // area vectors dotted with the quad's); those area vectors sum
+            // to the quad's, so w1 + w2 = 2 |v|^2 =: w, and the weighted
+            // mean (s1 w1 + s2 w2) / (3 w) is s2 / 3 - (p3 - p1) w1 / (3 w).
+            let w1 = (p1 - p0).cross(p2 - p0).dot(area_vector);
             let w = 2.0 * area_vector.length_squared();
             let centroid = if w > 0.0 {
-                (s1 * w1 + s2 * w2) * (1.0 / (3.0 * w))
+                (p0 + p2 + p3) * (1.0 / 3.0) - (p3 - p1) * (w1 / (3.0 * w))
             } else {
                 (p0 + p1 + p2 + p3) * 0.25
             };
@@ -137,6 +134,43 @@ mod tests {
         let g5 = general(&p, &[0, 1, 2, 3]);
         assert!((g5.area_vector - g.area_vector).length() < 1e-15);
         assert!((g5.centroid - g.centroid).length() < 1e-15);
+    }
+
+    #[test]
+    fn quad_centroid_is_its_two_triangles_weighted() {
+        // Irregular quads, non-planar and one concave (a dart), and a
+        // triangle given as a quad with its last corner repeated: the quad
+        // formula agrees with the general polygon's fan of triangles.
+        let quads = [
+            [
+                (0.0, 0.0, 0.0),
+                (3.0, 0.2, 0.1),
+                (2.5, 1.9, -0.4),
+                (0.3, 1.1, 0.2),
+            ],
+            [
+                (0.0, 0.0, 0.0),
+                (2.0, 1.0, 0.0),
+                (4.0, 0.0, 0.0),
+                (2.0, 3.0, 0.5),
+            ],
+            [
+                (1.0, -2.0, 0.5),
+                (1.2, 0.7, 0.4),
+                (-0.8, 0.9, 0.1),
+                (-0.8, 0.9, 0.1),
+            ],
+        ];
+        for q in quads {
+            let p = q.map(|(x, y, z)| DVec3::new(x, y, z));
+            let g = polygon(&p, &[0, 1, 2, 3]);
+            let fan = general(&p, &[0, 1, 2, 3]);
+            assert!((g.area_vector - fan.area_vector).length() < 1e-14);
+            assert!((g.centroid - fan.centroid).length() < 1e-14, "{q:?}");
+        }
+        let p = quads[2].map(|(x, y, z)| DVec3::new(x, y, z));
+        let g = polygon(&p, &[0, 1, 2, 3]);
+        assert!((g.centroid - (p[0] + p[1] + p[2]) / 3.0).length() < 1e-15);
     }
 
     #[test]

@@ -65,12 +65,11 @@ pub(crate) fn geometry<const FMA: bool, const W: u8>(
         quads::<FMA, W>(s, k, pos);
     } else {
         general::<FMA>(s, faces, k, pos);
-    }
-    // Every corner enters its face's centroid, so a non-finite position
-    // makes a centroid lane non-finite: `x - x` is then NaN, else zero.
-    let (cx, cy, cz, check) = (&s.cx[k], &s.cy[k], &s.cz[k], &mut s.check);
-    for i in 0..LANES {
-        check[i] += (cx[i] - cx[i]) + (cy[i] - cy[i]) + (cz[i] - cz[i]);
+        // As in `quads`: a non-finite position makes a centroid non-finite.
+        let (cx, cy, cz, check) = (&s.cx[k], &s.cy[k], &s.cz[k], &mut s.check);
+        for i in 0..LANES {
+            check[i] += (cx[i] - cx[i]) + (cy[i] - cy[i]) + (cz[i] - cz[i]);
+        }
     }
 }
 
@@ -124,6 +123,8 @@ fn area_and_inverse<const FMA: bool>(vx: f64, vy: f64, vz: f64) -> (f64, f64) {
 /// corners coincide, for which the quad formulas reduce to the triangle's.
 /// Empty lanes get zero.
 #[inline(always)]
+// `x - x` is the point: it is zero exactly when `x` is finite.
+#[allow(clippy::eq_op)]
 fn quads<const FMA: bool, const W: u8>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
     super::corners::gather_corners::<W>(s, pos);
     let [p0, p1, p2, p3] = &*s.corners;
@@ -134,47 +135,54 @@ fn quads<const FMA: bool, const W: u8>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
     let (cx, cy, cz) = (&mut s.cx[l], &mut s.cy[l], &mut s.cz[l]);
     let (ax, ay, az) = (&mut s.nx[l], &mut s.ny[l], &mut s.nz[l]);
     let ar = &mut s.area[l];
+    let check = &mut s.check;
     for i in 0..LANES {
         let (x0, y0, z0) = (p0[0][i], p0[1][i], p0[2][i]);
         let (x1, y1, z1) = (p1[0][i], p1[1][i], p1[2][i]);
         let (x2, y2, z2) = (p2[0][i], p2[1][i], p2[2][i]);
         let (x3, y3, z3) = (p3[0][i], p3[1][i], p3[2][i]);
-        // e20 = p2 - p0, e31 = p3 - p1, e10 = p1 - p0, e30 = p3 - p0.
+        // e20 = p2 - p0, e31 = p3 - p1, e10 = p1 - p0.
         let (ex, ey, ez) = (x2 - x0, y2 - y0, z2 - z0);
         let (fx, fy, fz) = (x3 - x1, y3 - y1, z3 - z1);
         let (gx, gy, gz) = (x1 - x0, y1 - y0, z1 - z0);
-        let (hx, hy, hz) = (x3 - x0, y3 - y0, z3 - z0);
         // Area vector: half of e20 x e31.
         let vx = 0.5 * (ey * fz - ez * fy);
         let vy = 0.5 * (ez * fx - ex * fz);
         let vz = 0.5 * (ex * fy - ey * fx);
-        // Weights of the two triangles (p0 p1 p2) and (p0 p2 p3). The cross
-        // products are not fused, so that parallel edges give exactly zero.
+        // Weight of the triangle (p0 p1 p2), twice its area vector dotted
+        // with v. The cross product is not fused, so that parallel edges
+        // give exactly zero.
         let (k1x, k1y, k1z) = (gy * ez - gz * ey, gz * ex - gx * ez, gx * ey - gy * ex);
         let w1 = madd::<FMA>(k1x, vx, madd::<FMA>(k1y, vy, k1z * vz));
-        let (k2x, k2y, k2z) = (ey * hz - ez * hy, ez * hx - ex * hz, ex * hy - ey * hx);
-        let w2 = madd::<FMA>(k2x, vx, madd::<FMA>(k2y, vy, k2z * vz));
-        // The triangles' centroids are their corner sums over 3, so the
-        // weighted mean is `(s1 w1 + s2 w2) / (3 (w1 + w2))`; and since the
-        // triangles' doubled area vectors sum to `2 v`, `w1 + w2 = 2 |v|^2`.
-        // So the area's inverse, needed for the unit normal, gives the
-        // centroid without a division of its own.
+        // The triangles' centroids are their corner sums s1 and s2 over 3,
+        // weighted by w1 and w2; their doubled area vectors sum to 2 v, so
+        // w1 + w2 = 2 |v|^2 =: w, and the weighted mean
+        // (s1 w1 + s2 w2) / (3 w) is s2 / 3 - (p3 - p1) w1 / (3 w). The
+        // area's inverse, needed for the unit normal, gives 1 / w.
         let (a, inv) = area_and_inverse::<FMA>(vx, vy, vz);
         let ok = inv > 0.0;
-        let scale = inv * inv * (1.0 / 6.0);
-        let centroid = |a: f64, b: f64, e: f64, f: f64| {
+        let t = w1 * (inv * inv * (1.0 / 6.0));
+        let centroid = |a: f64, b: f64, e: f64, f: f64, d: f64| {
             if ok {
-                madd::<FMA>(a + b + e, w1, (a + e + f) * w2) * scale
+                madd::<FMA>(-d, t, (a + e + f) * (1.0 / 3.0))
             } else {
                 (a + b + e + f) * 0.25
             }
         };
-        cx[i] = centroid(x0, x1, x2, x3);
-        cy[i] = centroid(y0, y1, y2, y3);
-        cz[i] = centroid(z0, z1, z2, z3);
+        let (px, py, pz) = (
+            centroid(x0, x1, x2, x3, fx),
+            centroid(y0, y1, y2, y3, fy),
+            centroid(z0, z1, z2, z3, fz),
+        );
+        cx[i] = px;
+        cy[i] = py;
+        cz[i] = pz;
         ax[i] = vx * inv;
         ay[i] = vy * inv;
         az[i] = vz * inv;
         ar[i] = a;
+        // Every corner enters its face's centroid, so a non-finite position
+        // makes a centroid non-finite: `x - x` is then NaN, else zero.
+        check[i] += (px - px) + (py - py) + (pz - pz);
     }
 }
