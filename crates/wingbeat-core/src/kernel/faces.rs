@@ -6,47 +6,44 @@ use glam::DVec3;
 use super::{madd, slot, Lanes, LANES};
 use crate::geometry::{self, DEGENERATE_AREA};
 
-/// The smallest and largest of `ids`, found once per group for
-/// [`prefetch`], which uses them in every frame.
-pub(crate) fn id_span(ids: &[u32]) -> Option<(usize, usize)> {
-    let &first = ids.first()?;
-    let (lo, hi) = ids
-        .iter()
-        .fold((first, first), |(lo, hi), &v| (lo.min(v), hi.max(v)));
-    Some((lo as usize, hi as usize))
+/// The cache lines (64-byte blocks from the start of a frame's positions)
+/// that hold the vertices `ids`, each once and in order, into `lines`:
+/// found once per group for [`prefetch`], which uses them in every frame.
+pub(crate) fn cache_lines(ids: &[u32], lines: &mut Vec<u32>) {
+    const SIZE: u64 = std::mem::size_of::<DVec3>() as u64;
+    lines.clear();
+    for &v in ids {
+        // A vertex may straddle two lines.
+        let first = u64::from(v) * SIZE;
+        for byte in [first, first + SIZE - 1] {
+            // At most (2^32 * 24) / 64 < 2^32: a u32 vertex's line fits.
+            lines.push((byte / 64) as u32);
+        }
+    }
+    lines.sort_unstable();
+    lines.dedup();
 }
 
-/// Asks the processor to bring the vertices `ids` of `pos` into cache: the
-/// whole run between the smallest and largest (`span`) when it covers at
-/// most 64 cache lines (a compact group of faces), else each vertex.
+/// Asks the processor to bring the cache `lines` (see [`cache_lines`]) of
+/// the positions `pos` into cache.
 #[inline(always)]
-pub(crate) fn prefetch(pos: &[DVec3], ids: &[u32], span: Option<(usize, usize)>) {
+pub(crate) fn prefetch(pos: &[DVec3], lines: &[u32]) {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let Some((lo, hi)) = span else { return };
-        if hi >= pos.len() {
-            return;
-        }
-        let run = &pos[lo..=hi];
-        let bytes = std::mem::size_of_val(run);
-        if bytes <= 64 * 64 {
-            let base = run.as_ptr().cast::<i8>();
-            for off in (0..bytes).step_by(64) {
-                // SAFETY: `off < bytes`, so the address is inside `run`; a
+        let bytes = std::mem::size_of_val(pos);
+        let base = pos.as_ptr().cast::<i8>();
+        for &line in lines {
+            let off = line as usize * 64;
+            if off < bytes {
+                // SAFETY: `off < bytes`, so the address is inside `pos`; a
                 // prefetch only hints the cache and reads nothing.
                 unsafe { _mm_prefetch::<_MM_HINT_T0>(base.add(off)) };
-            }
-        } else {
-            for &v in ids {
-                let p: *const DVec3 = &pos[v as usize];
-                // SAFETY: as above, for one vertex in `pos`.
-                unsafe { _mm_prefetch::<_MM_HINT_T0>(p.cast::<i8>()) };
             }
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = (pos, ids, span);
+    let _ = (pos, lines);
 }
 
 /// Area, unit normal and centroid of the group's faces (as given to
@@ -184,5 +181,24 @@ fn quads<const FMA: bool, const W: u8>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
         // Every corner enters its face's centroid, so a non-finite position
         // makes a centroid non-finite: `x - x` is then NaN, else zero.
         check[i] += (px - px) + (py - py) + (pz - pz);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cache_lines_are_every_line_a_vertex_touches_once() {
+        let mut lines = Vec::new();
+        // Vertex 2 is bytes 48..72, across lines 0 and 1; vertex 8 is line
+        // 3 (192..216); vertices 0 and 1 share line 0.
+        cache_lines(&[8, 2, 0, 1, 2], &mut lines);
+        assert_eq!(lines, [0, 1, 3]);
+        cache_lines(&[], &mut lines);
+        assert!(lines.is_empty());
+        // The last vertex a u32 can number: its line, not a wrapped one.
+        cache_lines(&[u32::MAX], &mut lines);
+        assert_eq!(lines, [1_610_612_735]);
     }
 }

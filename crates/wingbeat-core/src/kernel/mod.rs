@@ -33,7 +33,7 @@ mod flow;
 mod forces;
 mod sums;
 
-pub(crate) use faces::{geometry, id_span, prefetch};
+pub(crate) use faces::{cache_lines, geometry, prefetch};
 pub(crate) use flow::kinematics;
 pub(crate) use forces::forces;
 

@@ -111,6 +111,7 @@ impl Context<'_> {
         let mut group_records: Vec<FaceRecord> = Vec::new();
         let mut finite = true;
         let mut next_ids: Vec<u32> = Vec::with_capacity(4 * LANES);
+        let mut next_lines: Vec<u32> = Vec::with_capacity(8 * LANES);
         // Strip elements: where the chords are walked from, and the chords.
         let (mut starts, mut chords) = (Vec::new(), Vec::new());
         // Nothing masked and square elements: the counted flags in one loop.
@@ -125,7 +126,7 @@ impl Context<'_> {
             next_ids.clear();
             let ahead = g1..(g1 + LANES).min(faces.end);
             next_ids.extend(ahead.flat_map(|f| self.topology.face(f).iter().copied()));
-            let span = kernel::id_span(&next_ids);
+            kernel::cache_lines(&next_ids, &mut next_lines);
             lanes.begin(&ids);
             // The lanes' face groups, once for all frames; a single group
             // (the usual case) is summed lane-wide.
@@ -142,7 +143,7 @@ impl Context<'_> {
             // kinematics of `t - 2`, the forces of `t - 4`.
             for t in 0..w.len + 4 {
                 if t < w.len {
-                    kernel::prefetch(&frames[t], &next_ids, span);
+                    kernel::prefetch(&frames[t], &next_lines);
                     kernel::geometry::<FMA, W>(&mut lanes, &ids, t, &frames[t]);
                 }
                 if let Some(st) = t
