@@ -264,6 +264,13 @@ pub trait FrameSource: Sync {
         let _ = (k, out);
         false
     }
+    /// Whether the source holds every frame in memory already (its
+    /// [`FrameSource::frame`] borrows), so that the solver may take many
+    /// frames at a time without holding copies of them. False, the
+    /// default, for a source that poses or reads its frames on demand.
+    fn holds_frames(&self) -> bool {
+        false
+    }
 }
 
 /// A mesh with fixed topology and one position array per frame, all in
@@ -412,5 +419,8 @@ impl FrameSource for AnimatedMesh {
     }
     fn frame(&self, k: usize) -> Cow<'_, [DVec3]> {
         Cow::Borrowed(self.positions(k))
+    }
+    fn holds_frames(&self) -> bool {
+        true
     }
 }

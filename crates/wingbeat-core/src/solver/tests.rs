@@ -171,13 +171,20 @@ fn block_length_changes_no_bit_of_the_result() {
             }
         }
     }
-    // Long blocks for small meshes, the shortest for large ones and for
-    // per-face output.
-    assert_eq!(block_len(2_000, false), MAX_BLOCK);
-    assert_eq!(block_len(20_000, false), BLOCK_BYTES / (20_000 * 24));
-    assert_eq!(block_len(200_000, false), BLOCK);
-    assert_eq!(block_len(2_000, true), BLOCK);
-    assert_eq!(block_len(0, false), MAX_BLOCK);
+    // Long blocks for small meshes, shorter for large ones (and longer
+    // where the frames are held in memory); the shortest for per-face
+    // output.
+    assert_eq!(block_len(2_000, false, false), MAX_BLOCK);
+    assert_eq!(block_len(20_000, false, false), BLOCK_BYTES / (20_000 * 24));
+    assert_eq!(block_len(20_000, false, true), BLOCK_BYTES / (20_000 * 24));
+    assert_eq!(block_len(200_000, false, false), BLOCK);
+    assert_eq!(block_len(200_000, false, true), HELD_BLOCK);
+    assert_eq!(block_len(0, false, false), MAX_BLOCK);
+    assert_eq!(block_len(2_000, true, false), BLOCK);
+    assert_eq!(block_len(2_000, true, true), BLOCK);
+    let posed = FlappingWing::blackbird_like(2, 2, 4).unwrap();
+    assert!(!posed.holds_frames());
+    assert!(posed.to_mesh().unwrap().holds_frames());
 }
 
 /// A source whose frames 5 and 9 (of 12) are one vertex short.
