@@ -76,7 +76,7 @@ pub(super) fn lane_sums<const W: u8>(out: &mut FrameOut) {
 #[inline(always)]
 unsafe fn sums8(v: &[&Lane], r: &mut [f64]) {
     use std::arch::x86_64::{
-        __m512d, _mm512_add_pd, _mm512_loadu_pd, _mm512_permutexvar_pd, _mm512_setr_epi64,
+        _mm512_add_pd, _mm512_loadu_pd, _mm512_permutexvar_pd, _mm512_setr_epi64,
         _mm512_setzero_pd, _mm512_shuffle_f64x2, _mm512_storeu_pd, _mm512_unpackhi_pd,
         _mm512_unpacklo_pd,
     };
@@ -85,32 +85,35 @@ unsafe fn sums8(v: &[&Lane], r: &mut [f64]) {
     // `8c <= LANES - 8` inside an array, and the store writes the eight of
     // `r`.
     unsafe {
-        let acc: [__m512d; 8] = std::array::from_fn(|k| {
-            let p = v[k].as_ptr();
-            let mut a = _mm512_setzero_pd();
+        // Loops, not closures: a closure is compiled without the
+        // instruction set, and the intrinsics in it would be calls.
+        let mut acc = [_mm512_setzero_pd(); 8];
+        for (a, v) in acc.iter_mut().zip(v) {
+            let p = v.as_ptr();
             for c in 0..LANES / 8 {
-                a = _mm512_add_pd(a, _mm512_loadu_pd(p.add(8 * c)));
+                *a = _mm512_add_pd(*a, _mm512_loadu_pd(p.add(8 * c)));
             }
-            a
-        });
+        }
         // Lanes j and j + 4 of arrays k and k + 1: [k 04, k 15, k 26, k 37,
         // k+1 04, ...] (128-bit blocks 0 1 of each, then 2 3 of each).
-        let s: [__m512d; 4] = std::array::from_fn(|k| {
+        let mut s = [_mm512_setzero_pd(); 4];
+        for (k, s) in s.iter_mut().enumerate() {
             let (a, b) = (acc[2 * k], acc[2 * k + 1]);
-            _mm512_add_pd(
+            *s = _mm512_add_pd(
                 _mm512_shuffle_f64x2::<0x44>(a, b),
                 _mm512_shuffle_f64x2::<0xEE>(a, b),
-            )
-        });
+            );
+        }
         // Then (04 + 26) and (15 + 37) of four arrays: [kA, kB, ...] for
         // arrays 0 1 2 3 and 4 5 6 7 (blocks 0 2 of each, then 1 3).
-        let t: [__m512d; 2] = std::array::from_fn(|k| {
+        let mut t = [_mm512_setzero_pd(); 2];
+        for (k, t) in t.iter_mut().enumerate() {
             let (a, b) = (s[2 * k], s[2 * k + 1]);
-            _mm512_add_pd(
+            *t = _mm512_add_pd(
                 _mm512_shuffle_f64x2::<0x88>(a, b),
                 _mm512_shuffle_f64x2::<0xDD>(a, b),
-            )
-        });
+            );
+        }
         // Then A + B: [0, 4, 1, 5, 2, 6, 3, 7], put back in order.
         let u = _mm512_add_pd(
             _mm512_unpacklo_pd(t[0], t[1]),
@@ -131,7 +134,7 @@ unsafe fn sums8(v: &[&Lane], r: &mut [f64]) {
 #[inline(always)]
 unsafe fn sums4(v: &[&Lane], r: &mut [f64]) {
     use std::arch::x86_64::{
-        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
+        _mm256_add_pd, _mm256_loadu_pd, _mm256_permute2f128_pd, _mm256_permute4x64_pd,
         _mm256_setzero_pd, _mm256_storeu_pd, _mm256_unpackhi_pd, _mm256_unpacklo_pd,
     };
     assert!(v.len() == 4 && r.len() == 4);
@@ -139,24 +142,26 @@ unsafe fn sums4(v: &[&Lane], r: &mut [f64]) {
     // `8c + 4 <= LANES - 4` inside an array, and the store writes the four
     // of `r`.
     unsafe {
-        // [k 04, k 15, k 26, k 37].
-        let s: [__m256d; 4] = std::array::from_fn(|k| {
-            let p = v[k].as_ptr();
+        // [k 04, k 15, k 26, k 37]. Loops, not closures (see `sums8`).
+        let mut s = [_mm256_setzero_pd(); 4];
+        for (s, v) in s.iter_mut().zip(v) {
+            let p = v.as_ptr();
             let (mut lo, mut hi) = (_mm256_setzero_pd(), _mm256_setzero_pd());
             for c in 0..LANES / 8 {
                 lo = _mm256_add_pd(lo, _mm256_loadu_pd(p.add(8 * c)));
                 hi = _mm256_add_pd(hi, _mm256_loadu_pd(p.add(8 * c + 4)));
             }
-            _mm256_add_pd(lo, hi)
-        });
+            *s = _mm256_add_pd(lo, hi);
+        }
         // [kA, kB, k+1 A, k+1 B].
-        let t: [__m256d; 2] = std::array::from_fn(|k| {
+        let mut t = [_mm256_setzero_pd(); 2];
+        for (k, t) in t.iter_mut().enumerate() {
             let (a, b) = (s[2 * k], s[2 * k + 1]);
-            _mm256_add_pd(
+            *t = _mm256_add_pd(
                 _mm256_permute2f128_pd::<0x20>(a, b),
                 _mm256_permute2f128_pd::<0x31>(a, b),
-            )
-        });
+            );
+        }
         // A + B: [0, 2, 1, 3], put back in order.
         let u = _mm256_add_pd(
             _mm256_unpacklo_pd(t[0], t[1]),
