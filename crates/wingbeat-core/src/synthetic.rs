@@ -98,15 +98,25 @@ impl FlappingWing {
     /// Pose of a rest point at time `t` (s).
     #[must_use]
     pub fn pose(&self, p: DVec3, t: f64) -> DVec3 {
+        self.pose_at(t)(p)
+    }
+
+    /// The pose at time `t` (s), as a map from rest points: the angles'
+    /// sines and cosines are found once for all the points of a frame.
+    fn pose_at(&self, t: f64) -> impl Fn(DVec3) -> DVec3 {
         let w = TAU * t / self.period;
         let phi = self.stroke_amplitude * w.cos();
         let eta = self.pitch_mean - self.pitch_amplitude * w.sin();
-        // Pitch about the z axis through the quarter chord (x = 0): nose up.
         let (se, ce) = eta.sin_cos();
-        let (x, y) = (p.x * ce - p.y * se, p.x * se + p.y * ce);
-        // Elevation about the x axis: positive phi lifts the tip (+z -> +y).
         let (sp, cp) = phi.sin_cos();
-        DVec3::new(x, y * cp + p.z * sp, -y * sp + p.z * cp)
+        move |p: DVec3| {
+            // Pitch about the z axis through the quarter chord (x = 0): nose
+            // up.
+            let (x, y) = (p.x * ce - p.y * se, p.x * se + p.y * ce);
+            // Elevation about the x axis: positive phi lifts the tip
+            // (+z -> +y).
+            DVec3::new(x, y * cp + p.z * sp, -y * sp + p.z * cp)
+        }
     }
 
     /// Every frame in memory.
@@ -129,8 +139,9 @@ impl FrameSource for FlappingWing {
     }
     fn frame_into(&self, k: usize, out: &mut Vec<DVec3>) -> bool {
         let t = k as f64 * self.period / self.frames as f64;
+        let pose = self.pose_at(t);
         out.clear();
-        out.extend(self.rest.iter().map(|&p| self.pose(p, t)));
+        out.extend(self.rest.iter().map(|&p| pose(p)));
         true
     }
 }
