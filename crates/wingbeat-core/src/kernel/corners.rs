@@ -4,7 +4,9 @@
 
 use glam::DVec3;
 
-use super::{Lane, Lanes, LANES};
+#[cfg(any(test, target_arch = "x86_64"))]
+use super::Lane;
+use super::{Lanes, LANES};
 
 /// The corners of the group's faces at one frame into the scratch
 /// `corners`, `[corner][axis][lane]`: every lane below `m` (the faces) is
