@@ -43,6 +43,9 @@ impl FrameSource for Borrowed<'_> {
     fn frame(&self, k: usize) -> Cow<'_, [DVec3]> {
         Cow::Borrowed(&self.data[k * self.vertices..(k + 1) * self.vertices])
     }
+    fn holds_frames(&self) -> bool {
+        true
+    }
 }
 
 /// The positions as `[DVec3]`: borrowed when the array is C-contiguous
