@@ -19,34 +19,33 @@ use super::{Lanes, LANES};
 pub(super) fn gather_corners<const W: u8>(s: &mut Lanes, pos: &[DVec3]) {
     let m = s.m;
     assert!(s.max_id < pos.len(), "a face's vertex is not in the frame");
-    #[cfg(target_arch = "x86_64")]
-    if W > 0 && s.offsets_fit {
-        for (j, corner) in s.corners.iter_mut().enumerate() {
-            let off = &s.corner_offsets[j];
-            if W == 2 {
-                for c in 0..LANES / 8 {
-                    // SAFETY: W = 2 only in the copy compiled for AVX-512F.
-                    unsafe { corner_block_avx512(corner, off, c, s.runs[j][c], pos) };
-                }
-            } else {
-                for c in 0..LANES / 4 {
-                    // SAFETY: W = 1 only in the copy compiled for AVX2.
-                    unsafe { corner_block_avx2(corner, off, c, pos) };
+    let vector = cfg!(target_arch = "x86_64") && W > 0 && s.offsets_fit;
+    for (j, corner) in s.corners.iter_mut().enumerate() {
+        if vector {
+            #[cfg(target_arch = "x86_64")]
+            {
+                let off = &s.corner_offsets[j];
+                if W == 2 {
+                    for c in 0..LANES / 8 {
+                        // SAFETY: W = 2 only in the copy compiled for
+                        // AVX-512F.
+                        unsafe { corner_block_avx512(corner, off, c, s.runs[j][c], pos) };
+                    }
+                } else {
+                    for c in 0..LANES / 4 {
+                        // SAFETY: W = 1 only in the copy compiled for AVX2.
+                        unsafe { corner_block_avx2(corner, off, c, pos) };
+                    }
                 }
             }
-            for axis in corner.iter_mut() {
-                axis[m..].fill(0.0);
+        } else {
+            for (i, &id) in s.corner_ids[j][..m].iter().enumerate() {
+                // SAFETY: `id <= max_id < pos.len()`, checked just above.
+                let v = unsafe { *pos.get_unchecked(id as usize) };
+                corner[0][i] = v.x;
+                corner[1][i] = v.y;
+                corner[2][i] = v.z;
             }
-        }
-        return;
-    }
-    for (corner, ids) in s.corners.iter_mut().zip(s.corner_ids.iter()) {
-        for (i, &id) in ids[..m].iter().enumerate() {
-            // SAFETY: `id <= max_id < pos.len()`, checked just above.
-            let v = unsafe { *pos.get_unchecked(id as usize) };
-            corner[0][i] = v.x;
-            corner[1][i] = v.y;
-            corner[2][i] = v.z;
         }
         for axis in corner.iter_mut() {
             axis[m..].fill(0.0);
