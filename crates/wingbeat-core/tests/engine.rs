@@ -784,21 +784,14 @@ fn the_solver_refuses_a_source_that_poses_a_non_finite_vertex() {
 
 #[test]
 fn finite_coordinates_too_large_to_compute_with_are_an_error_not_nan() {
+    // Whether `e` is an overflow at frame 0 in `want`.
+    let overflow = |e: &CoreError, want: &str| matches!(e, CoreError::Overflow { frame: 0, what } if *what == want);
     let mesh = flapping(3, 4, 12);
     // Sizes of 1e80 m overflow the area (the square of a size squared),
     // though every coordinate is finite.
     let big = mesh.map_positions(|p| p * 1e80);
     let e = analyze(&big, &options(Preset::Thesis, ElementRule::Square, V)).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            CoreError::Overflow {
-                frame: 0,
-                what: "the force"
-            }
-        ),
-        "{e}"
-    );
+    assert!(overflow(&e, "the force"), "{e}");
     // Coordinates near the largest finite number overflow the sums of a
     // face's corners, and so its centroid.
     let largest = (0..mesh.frame_count())
@@ -806,16 +799,7 @@ fn finite_coordinates_too_large_to_compute_with_are_an_error_not_nan() {
         .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
     let huge = mesh.map_positions(|p| p / largest * (0.9 * f64::MAX));
     let e = analyze(&huge, &options(Preset::Thesis, ElementRule::Square, V)).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            CoreError::Overflow {
-                frame: 0,
-                what: "a face's centroid"
-            }
-        ),
-        "{e}"
-    );
+    assert!(overflow(&e, "a face's centroid"), "{e}");
     // Speeds alone: a small wing moving 1e200 m/s through the air.
     let fast = options(
         Preset::Thesis,
@@ -823,16 +807,7 @@ fn finite_coordinates_too_large_to_compute_with_are_an_error_not_nan() {
         DVec3::new(1e200, 0.0, 0.0),
     );
     let e = analyze(&mesh, &fast).unwrap_err();
-    assert!(
-        matches!(
-            e,
-            CoreError::Overflow {
-                frame: 0,
-                what: "the force"
-            }
-        ),
-        "{e}"
-    );
+    assert!(overflow(&e, "the force"), "{e}");
     assert!(e.to_string().contains("too large to compute with"), "{e}");
 }
 
