@@ -50,6 +50,19 @@ fn mixed_wing(periodic: bool) -> AnimatedMesh {
     AnimatedMesh::new(topology, frames, timing).unwrap()
 }
 
+/// A mask that hides, at frame `k`, every `step`-th face from face
+/// `k % period`, so that every frame hides different faces.
+fn striped_mask(mesh: &AnimatedMesh, period: usize, step: usize) -> FaceMask {
+    let (n, nf) = (mesh.frame_count(), mesh.topology.face_count());
+    let mut mask = FaceMask::new(n, nf, true);
+    for k in 0..n {
+        for f in (k % period..nf).step_by(step) {
+            mask.set(k, f, false);
+        }
+    }
+    mask
+}
+
 #[test]
 fn instruction_sets_agree() {
     let levels = Simd::available();
@@ -57,14 +70,7 @@ fn instruction_sets_agree() {
     let mut cases = Vec::new();
     for periodic in [true, false] {
         let mesh = mixed_wing(periodic);
-        let nf = mesh.topology.face_count();
-        let n = mesh.frame_count();
-        let mut mask = FaceMask::new(n, nf, true);
-        for k in 0..n {
-            for f in (k % 5..nf).step_by(5) {
-                mask.set(k, f, false);
-            }
-        }
+        let mask = striped_mask(&mesh, 5, 5);
         let mut thin = SolveOptions {
             flight_velocity: DVec3::new(4.0, -0.3, 0.1),
             per_face: true,
@@ -131,14 +137,7 @@ fn instruction_sets_agree() {
 fn block_length_changes_no_bit_of_the_result() {
     for periodic in [true, false] {
         let mesh = mixed_wing(periodic);
-        let nf = mesh.topology.face_count();
-        let n = mesh.frame_count();
-        let mut mask = FaceMask::new(n, nf, true);
-        for k in 0..n {
-            for f in (k % 3..nf).step_by(7) {
-                mask.set(k, f, false);
-            }
-        }
+        let mask = striped_mask(&mesh, 3, 7);
         let mut strip = SolveOptions {
             flight_velocity: DVec3::new(4.0, -0.3, 0.1),
             per_face: true,
@@ -166,6 +165,7 @@ fn block_length_changes_no_bit_of_the_result() {
             // Shorter than the halo, one that does not divide the 24 frames,
             // the usual, and longer than the clip.
             let want = run(BLOCK);
+            let n = mesh.frame_count();
             for block in [2, 7, n, 3 * n] {
                 assert!(run(block) == want, "periodic {periodic}, block {block}");
             }
