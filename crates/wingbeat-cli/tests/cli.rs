@@ -665,3 +665,59 @@ fn a_mesh_far_too_large_for_metres_gets_a_units_hint() {
         assert!(a.iter().all(|a| !a.contains("spans")), "{units}: {a:?}");
     }
 }
+
+#[test]
+fn a_mesh_of_both_wings_is_warned_about() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (one, mesh) = fixture(tmp.path());
+    // The wing and its mirror image in the sagittal plane (winding reversed,
+    // so that its normals stay dorsal), as one mesh.
+    let v = mesh.topology.vertex_count() as u32;
+    let polygons: Vec<Vec<u32>> = mesh
+        .topology
+        .faces()
+        .map(<[u32]>::to_vec)
+        .chain(
+            mesh.topology
+                .faces()
+                .map(|f| f.iter().rev().map(|&i| i + v).collect()),
+        )
+        .collect();
+    let frames = (0..mesh.frame_count())
+        .map(|k| {
+            let p = mesh.positions(k);
+            p.iter()
+                .copied()
+                .chain(p.iter().map(|q| DVec3::new(q.x, q.y, -q.z)))
+                .collect()
+        })
+        .collect();
+    let topology = wingbeat_core::Topology::new(2 * v as usize, &polygons).unwrap();
+    let both = wingbeat_core::AnimatedMesh::new(topology, frames, mesh.timing).unwrap();
+    let dir = tmp.path().join("both");
+    wingbeat_formats::sequence::write_obj_sequence(&both, &dir, "wings").unwrap();
+    let dt = mesh.timing.dt.to_string();
+    let run = |d: &Path| -> serde_json::Value {
+        let o = wingbeat(&[
+            "analyze",
+            d.to_str().unwrap(),
+            "--dt",
+            &dt,
+            "--flight-velocity",
+            "4.36,0,0",
+            "--json",
+            "--no-plots",
+            "--out",
+            tmp.path().join("o").to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let w = run(&dir)["warnings"].to_string();
+    assert!(
+        w.contains("seems to hold both wings") && w.contains("50% of the area at z < 0"),
+        "{w}"
+    );
+    let w = run(&one)["warnings"].to_string();
+    assert!(!w.contains("both wings"), "{w}");
+}

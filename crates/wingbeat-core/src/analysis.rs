@@ -154,6 +154,12 @@ pub struct Warnings {
     /// The mesh is a closed surface ([`crate::Topology::is_closed`]): a
     /// thick wing's two surfaces both count.
     pub closed_surface: bool,
+    /// `(share at z < 0, share at z > 0)`: the mesh seems to hold both
+    /// wings. Separate pieces of it lie wholly on either side of the
+    /// sagittal plane `z = 0`, with at least these shares of the area, at
+    /// every one of up to eight frames spread over the clip; the both-wings
+    /// totals, which mirror the mesh, then count each wing twice.
+    pub both_sides: Option<(f64, f64)>,
 }
 
 impl Warnings {
@@ -184,6 +190,13 @@ impl Warnings {
                 "the mesh is a closed surface (no boundary edge): every face is a blade element, so a thick wing's upper and lower surfaces both count and its lift and drag come out about twice what they should; give the wing as a sheet (its mid-surface, or one side)"
                     .into(),
             );
+        }
+        if let Some((neg, pos)) = self.both_sides {
+            m.push(format!(
+                "the mesh seems to hold both wings: separate pieces of it lie on either side of the sagittal plane z = 0 ({:.0}% of the area at z < 0, {:.0}% at z > 0) at every frame looked at; the both-wings figures and the lift ratio take the mesh as one wing and mirror it, so they count each wing twice: give one wing's mesh",
+                neg * 100.0,
+                pos * 100.0
+            ));
         }
         if let Some((k, frac)) = self.ventral_mid_downstroke {
             m.push(format!(

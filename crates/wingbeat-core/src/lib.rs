@@ -41,6 +41,7 @@ pub mod kinematics;
 pub mod mesh;
 pub mod model;
 pub mod planform;
+mod sides;
 pub mod solver;
 mod strip;
 pub mod stroke;

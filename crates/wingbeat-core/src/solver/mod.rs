@@ -18,6 +18,7 @@ use crate::kernel::{sum, Simd};
 use crate::kinematics::Stencil;
 use crate::mesh::{AnimatedMesh, FrameSource, Timing, Topology};
 use crate::model::{ElementRule, ForceModel};
+use crate::sides::Sides;
 use crate::strip::Adjacency;
 
 mod chunk;
@@ -158,6 +159,8 @@ fn solve(
     let chunks = nf.div_ceil(CHUNK);
     // Buffers a posing source writes its frames into, reused block to block.
     let mut pool: Vec<Vec<DVec3>> = Vec::new();
+    // Whether the mesh seems to hold both wings, from frames the blocks load.
+    let mut sides = Sides::new(n);
     for b0 in (0..n).step_by(block) {
         let b1 = (b0 + block).min(n);
         let window = Window::new(b0, b1, n, timing.periodic);
@@ -180,6 +183,11 @@ fn solve(
         // whether all were finite; only then is the window searched.
         if results.iter().any(|r| !r.finite) {
             return Err(first_non_finite(&frames, &window));
+        }
+        for l in window.lo..window.hi {
+            if sides.wants(window.frame(l)) {
+                sides.look(topology, &frames[l]);
+            }
         }
         for (c, r) in results.into_iter().enumerate() {
             for (i, a) in r.frames.iter().enumerate() {
@@ -207,7 +215,7 @@ fn solve(
             mean_alpha: if g[2] > 0.0 { g[1] / g[2] } else { 0.0 },
         })
         .collect();
-    let mut a = build_analysis(totals, timing, topology, v, per_face)?;
+    let mut a = build_analysis(totals, timing, topology, v, per_face, sides.both())?;
     a.groups = crate::analysis::GroupSeries {
         groups: ng,
         frames: groups,
@@ -405,9 +413,11 @@ fn build_analysis(
     topology: &Topology,
     flight_velocity: DVec3,
     per_face: Option<PerFaceFields>,
+    both_sides: Option<(f64, f64)>,
 ) -> Result<Analysis, CoreError> {
     let mut warnings = Warnings {
         closed_surface: topology.is_closed(),
+        both_sides,
         ..Warnings::default()
     };
     let frames: Vec<FrameTotals> = totals
