@@ -459,7 +459,7 @@ impl WingScenario {
             if !(b.mass_kg.is_finite() && b.mass_kg > 0.0) {
                 return Err(BirdError::field(
                     "body.mass_kg",
-                    format!("must be a positive number, got {}", b.mass_kg),
+                    format!("must be a positive number, got {:?}", b.mass_kg),
                 ));
             }
         }

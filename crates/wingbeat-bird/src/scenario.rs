@@ -265,7 +265,7 @@ pub(crate) fn check_flight_and_air(f: &FlightSection, a: &AirSection) -> Result<
         if !(v.is_finite() && v > 0.0) {
             return Err(BirdError::field(
                 name,
-                format!("must be a positive number, got {v}"),
+                format!("must be a positive number, got {v:?}"),
             ));
         }
     }
@@ -431,7 +431,7 @@ impl Scenario {
             } else {
                 Err(BirdError::field(
                     name,
-                    format!("must be a positive number, got {v}"),
+                    format!("must be a positive number, got {v:?}"),
                 ))
             }
         };
@@ -441,7 +441,7 @@ impl Scenario {
             } else {
                 Err(BirdError::field(
                     name,
-                    format!("must be zero or positive, got {v}"),
+                    format!("must be zero or positive, got {v:?}"),
                 ))
             }
         };
@@ -494,13 +494,13 @@ impl Scenario {
             if !(0.0..=1.0).contains(&f.position) {
                 return Err(BirdError::field(
                     &at("position"),
-                    format!("must be 0..1 along the bone, got {}", f.position),
+                    format!("must be 0..1 along the bone, got {:?}", f.position),
                 ));
             }
             if !(0.0..=1.0).contains(&f.shape.outer_vane_fraction) {
                 return Err(BirdError::field(
                     &at("outer_vane_fraction"),
-                    format!("must be 0..1, got {}", f.shape.outer_vane_fraction),
+                    format!("must be 0..1, got {:?}", f.shape.outer_vane_fraction),
                 ));
             }
             for (field, v) in [

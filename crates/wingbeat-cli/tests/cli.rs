@@ -323,6 +323,20 @@ fn bad_input_gets_a_message_naming_what_is_wrong() {
         &["analyze", f, "--fps", "500", "--rho", "0", "--out", o],
         "--rho",
     );
+    // A huge value is shown compactly, not as three hundred digits.
+    bad(
+        &[
+            "analyze",
+            f,
+            "--fps",
+            "500",
+            "--pitch-axis",
+            "1e300",
+            "--out",
+            o,
+        ],
+        "0..1, got 1e300",
+    );
     bad(
         &[
             "analyze",

@@ -61,7 +61,7 @@ pub enum CoreError {
     )]
     TooFewFrames(usize),
     /// The frame interval is not a positive finite number.
-    #[error("frame interval must be a positive number of seconds, got {0}")]
+    #[error("frame interval must be a positive number of seconds, got {0:?}")]
     BadInterval(f64),
     /// The mesh has no faces.
     #[error("the mesh has no faces")]

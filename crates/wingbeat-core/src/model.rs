@@ -171,14 +171,17 @@ impl ForceModel {
         if !(air.density.is_finite() && air.density > 0.0) {
             return Err(CoreError::param(
                 "rho",
-                format!("air density must be positive (kg/m^3), got {}", air.density),
+                format!(
+                    "air density must be positive (kg/m^3), got {:?}",
+                    air.density
+                ),
             ));
         }
         if !(air.viscosity.is_finite() && air.viscosity > 0.0) {
             return Err(CoreError::param(
                 "mu",
                 format!(
-                    "air viscosity must be positive (kg/(m s)), got {}",
+                    "air viscosity must be positive (kg/(m s)), got {:?}",
                     air.viscosity
                 ),
             ));
@@ -187,7 +190,7 @@ impl ForceModel {
             return Err(CoreError::param(
                 "pitch-axis",
                 format!(
-                    "x0 is a fraction of the chord from the leading edge, 0..1, got {}",
+                    "x0 is a fraction of the chord from the leading edge, 0..1, got {:?}",
                     self.pitch_axis
                 ),
             ));

@@ -89,13 +89,13 @@ impl Planform {
         if !(root_offset.is_finite() && root_offset >= 0.0) {
             return Err(CoreError::field(
                 "wing.root_offset_m",
-                format!("must be zero or positive, got {root_offset}"),
+                format!("must be zero or positive, got {root_offset:?}"),
             ));
         }
         if !(0.0..=1.0).contains(&pitch_axis) {
             return Err(CoreError::field(
                 "model.pitch_axis",
-                format!("must be a fraction of the chord in 0..1, got {pitch_axis}"),
+                format!("must be a fraction of the chord in 0..1, got {pitch_axis:?}"),
             ));
         }
         Ok(Planform {
@@ -302,7 +302,7 @@ fn positive(name: &str, v: f64) -> Result<(), CoreError> {
     } else {
         Err(CoreError::field(
             name,
-            format!("must be a positive number, got {v}"),
+            format!("must be a positive number, got {v:?}"),
         ))
     }
 }

@@ -110,7 +110,7 @@ impl AngleSeries {
             } else {
                 Err(CoreError::field(
                     &format!("{name}.{what}"),
-                    format!("must be a finite number, got {v}"),
+                    format!("must be a finite number, got {v:?}"),
                 ))
             }
         };
@@ -130,7 +130,7 @@ impl AngleSeries {
                 if !(0.0..=1.0).contains(k) {
                     return Err(CoreError::field(
                         &format!("{name}.k"),
-                        format!("Berman & Wang's K must be in 0..1, got {k}"),
+                        format!("Berman & Wang's K must be in 0..1, got {k:?}"),
                     ));
                 }
             }
@@ -146,7 +146,7 @@ impl AngleSeries {
                 if !(c.is_finite() && *c >= 0.0) {
                     return Err(CoreError::field(
                         &format!("{name}.c"),
-                        format!("Berman & Wang's C must be zero or positive, got {c}"),
+                        format!("Berman & Wang's C must be zero or positive, got {c:?}"),
                     ));
                 }
             }
@@ -264,7 +264,7 @@ impl StrokeKinematics {
         if !(self.frequency.is_finite() && self.frequency > 0.0) {
             return Err(CoreError::field(
                 "motion.frequency_hz",
-                format!("must be a positive number, got {}", self.frequency),
+                format!("must be a positive number, got {:?}", self.frequency),
             ));
         }
         if !(3..=100_000).contains(&self.frames) {

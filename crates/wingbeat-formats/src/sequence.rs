@@ -116,7 +116,7 @@ pub fn read_obj_sequence(input: &Path, options: &LoadOptions) -> Result<Animated
     if !(options.scale.is_finite() && options.scale > 0.0) {
         return Err(FormatError::content(
             input,
-            format!("unit scale must be positive, got {}", options.scale),
+            format!("unit scale must be positive, got {:?}", options.scale),
         ));
     }
     let frames: Vec<obj::ObjFrame> = files

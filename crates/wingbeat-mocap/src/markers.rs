@@ -25,7 +25,7 @@ impl MarkerSet {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(MocapError::Parameter {
                 name: "fps",
-                message: format!("the frame interval must be positive, got {dt} s"),
+                message: format!("the frame interval must be positive, got {dt:?} s"),
             });
         }
         if names.is_empty() || !data.len().is_multiple_of(names.len()) {

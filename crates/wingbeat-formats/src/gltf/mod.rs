@@ -131,7 +131,7 @@ fn parse_checked(
     if !(options.scale.is_finite() && options.scale > 0.0) {
         return Err(bad(
             path,
-            format!("unit scale must be positive, got {}", options.scale),
+            format!("unit scale must be positive, got {:?}", options.scale),
         ));
     }
     precheck(bytes, path)?;
@@ -197,7 +197,7 @@ fn parse_checked(
     }
     let (fps, from_keys) = match options.fps {
         Some(f) if f.is_finite() && f > 0.0 => (f, false),
-        Some(f) => return Err(bad(path, format!("--fps must be positive, got {f}"))),
+        Some(f) => return Err(bad(path, format!("--fps must be positive, got {f:?}"))),
         None => {
             let step = all()
                 .flat_map(|s| s.times.windows(2).map(|w| w[1] - w[0]))
