@@ -184,9 +184,9 @@ fn solve(
         if results.iter().any(|r| !r.finite) {
             return Err(first_non_finite(&frames, &window));
         }
-        for l in window.lo..window.hi {
+        for (l, f) in frames.iter().enumerate().take(window.hi).skip(window.lo) {
             if sides.wants(window.frame(l)) {
-                sides.look(topology, &frames[l]);
+                sides.look(topology, f);
             }
         }
         for (c, r) in results.into_iter().enumerate() {
