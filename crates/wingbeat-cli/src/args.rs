@@ -397,6 +397,10 @@ pub struct AnalyzeArgs {
     /// The OBJ that gives a .pc2 point cache its polygons.
     #[arg(long, value_name = "OBJ")]
     pub base: Option<PathBuf>,
+    /// Only the faces of these face groups (OBJ `g`/`o` names, glTF
+    /// meshes), comma-separated: one wing of a mesh that holds both, say.
+    #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
+    pub groups: Vec<String>,
     /// Frames per second of the animation (for glTF: the rate to sample
     /// it at, by default the rate of its keys).
     #[arg(long, conflicts_with = "dt")]

@@ -706,13 +706,23 @@ fn a_mesh_of_both_wings_is_warned_about() {
                 .collect()
         })
         .collect();
-    let topology = wingbeat_core::Topology::new(2 * v as usize, &polygons).unwrap();
+    let nf = mesh.topology.face_count() as u32;
+    let topology = wingbeat_core::Topology::with_groups(
+        2 * v as usize,
+        &polygons,
+        vec![
+            ("right".into(), (0..nf).collect()),
+            ("left".into(), (nf..2 * nf).collect()),
+        ],
+    )
+    .unwrap();
     let both = wingbeat_core::AnimatedMesh::new(topology, frames, mesh.timing).unwrap();
     let dir = tmp.path().join("both");
     wingbeat_formats::sequence::write_obj_sequence(&both, &dir, "wings").unwrap();
     let dt = mesh.timing.dt.to_string();
-    let run = |d: &Path| -> serde_json::Value {
-        let o = wingbeat(&[
+    let out = tmp.path().join("o");
+    let run = |d: &Path, extra: &[&str]| -> serde_json::Value {
+        let mut args = vec![
             "analyze",
             d.to_str().unwrap(),
             "--dt",
@@ -722,16 +732,55 @@ fn a_mesh_of_both_wings_is_warned_about() {
             "--json",
             "--no-plots",
             "--out",
-            tmp.path().join("o").to_str().unwrap(),
-        ]);
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = wingbeat(&args);
         assert!(o.status.success(), "{}", stderr(&o));
         serde_json::from_slice(&o.stdout).unwrap()
     };
-    let w = run(&dir)["warnings"].to_string();
+    let w = run(&dir, &[])["warnings"].to_string();
     assert!(
         w.contains("seems to hold both wings") && w.contains("50% of the area at z < 0"),
         "{w}"
     );
-    let w = run(&one)["warnings"].to_string();
+    let alone = run(&one, &[]);
+    let w = alone["warnings"].to_string();
     assert!(!w.contains("both wings"), "{w}");
+    // Either wing's group alone is the wing: the same impulse, mirrored for
+    // the left one, and no warning; the summary says what was kept.
+    for (group, side) in [("right", 1.0), ("left", -1.0)] {
+        let s = run(&dir, &["--groups", group]);
+        let w = s["warnings"].to_string();
+        assert!(!w.contains("both wings"), "{w}");
+        for i in 0..3 {
+            let sign = if i == 2 { side } else { 1.0 };
+            let (x, y) = (
+                alone["impulse_one_wing_n_s"][i].as_f64().unwrap(),
+                s["impulse_one_wing_n_s"][i].as_f64().unwrap(),
+            );
+            close(sign * x, y, 1e-9, group);
+        }
+        assert!(
+            s["assumptions"].to_string().contains(&format!(
+                "Only the face groups {group} were analysed ({nf} of the mesh's {} faces",
+                2 * nf
+            )),
+            "{}",
+            s["assumptions"]
+        );
+    }
+    bad(
+        &[
+            "analyze",
+            dir.to_str().unwrap(),
+            "--dt",
+            &dt,
+            "--groups",
+            "right,tail",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        "--groups: the mesh has no face group `tail`; it has: right, left",
+    );
 }

@@ -193,7 +193,7 @@ impl Warnings {
         }
         if let Some((neg, pos)) = self.both_sides {
             m.push(format!(
-                "the mesh seems to hold both wings: separate pieces of it lie on either side of the sagittal plane z = 0 ({:.0}% of the area at z < 0, {:.0}% at z > 0) at every frame looked at; the both-wings figures and the lift ratio take the mesh as one wing and mirror it, so they count each wing twice: give one wing's mesh",
+                "the mesh seems to hold both wings: separate pieces of it lie on either side of the sagittal plane z = 0 ({:.0}% of the area at z < 0, {:.0}% at z > 0) at every frame looked at; the both-wings figures and the lift ratio take the mesh as one wing and mirror it, so they count each wing twice: analyse one wing, as a mesh of its own or as its face groups alone",
                 neg * 100.0,
                 pos * 100.0
             ));

@@ -182,6 +182,42 @@ impl Topology {
         self.face_group[face] as usize
     }
 
+    /// The faces of the groups named `names` (in any order), renumbered in
+    /// their order in this topology, with their groups; the vertices stay
+    /// (those no face uses are not read). For a mesh that holds more than
+    /// a wing, say both wings as two groups.
+    pub fn only_groups(&self, names: &[String]) -> Result<Topology, CoreError> {
+        let mut chosen = vec![false; self.groups.len()];
+        for name in names {
+            let Some(g) = self.groups.iter().position(|g| &g.name == name) else {
+                let have: Vec<&str> = self.groups.iter().map(|g| g.name.as_str()).collect();
+                return Err(CoreError::param(
+                    "groups",
+                    format!(
+                        "the mesh has no face group `{name}`; it has: {}",
+                        have.join(", ")
+                    ),
+                ));
+            };
+            chosen[g] = true;
+        }
+        let kept: Vec<usize> = (0..self.face_count())
+            .filter(|&f| chosen[self.group_of(f)])
+            .collect();
+        let polygons: Vec<Vec<u32>> = kept.iter().map(|&f| self.face(f).to_vec()).collect();
+        // Each chosen group's place among the chosen, and its new faces.
+        let mut place = vec![usize::MAX; self.groups.len()];
+        let mut groups: Vec<(String, Vec<u32>)> = Vec::new();
+        for (g, group) in self.groups.iter().enumerate().filter(|&(g, _)| chosen[g]) {
+            place[g] = groups.len();
+            groups.push((group.name.clone(), Vec::new()));
+        }
+        for (i, &f) in kept.iter().enumerate() {
+            groups[place[self.group_of(f)]].1.push(i as u32);
+        }
+        Topology::with_groups(self.vertex_count, &polygons, groups)
+    }
+
     /// The same topology with every polygon's winding reversed, which flips
     /// every normal (dorsal becomes ventral).
     #[must_use]

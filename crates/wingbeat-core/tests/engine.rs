@@ -965,3 +965,59 @@ fn a_closed_mesh_is_warned_of_because_both_its_surfaces_count() {
     let tri = Topology::new(3, &[vec![0, 1, 2, 2]]).unwrap();
     assert!(!tri.is_closed());
 }
+
+#[test]
+fn a_mesh_cut_to_some_of_its_groups_gives_those_groups_forces() {
+    let mesh = flapping(4, 6, 70);
+    // Three groups, the middle one listed first: root, tip, and a middle band.
+    let faces: Vec<Vec<u32>> = mesh.topology.faces().map(|f| f.to_vec()).collect();
+    let topo = Topology::with_groups(
+        mesh.topology.vertex_count(),
+        &faces,
+        vec![
+            ("middle".into(), (8..16).collect()),
+            ("root".into(), (0..8).collect()),
+            ("tip".into(), (16..24).collect()),
+        ],
+    )
+    .unwrap();
+    let o = options(Preset::Thesis, ElementRule::Square, V);
+    let whole = analyze(&mesh.with_topology(topo.clone()).unwrap(), &o).unwrap();
+    let names = |n: &[&str]| n.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let tip = topo.only_groups(&names(&["tip"])).unwrap();
+    assert_eq!(tip.face_count(), 8);
+    assert_eq!(tip.face(0), topo.face(16));
+    let rest = topo.only_groups(&names(&["root", "middle"])).unwrap();
+    // In the mesh's order of faces; the groups keep their order too.
+    assert_eq!(rest.face(0), topo.face(0));
+    assert_eq!(rest.face(8), topo.face(8));
+    let gnames: Vec<&str> = rest.groups().iter().map(|g| g.name.as_str()).collect();
+    assert_eq!(gnames, ["middle", "root"]);
+    assert_eq!(rest.groups()[0].faces, (8..16).collect::<Vec<u32>>());
+    let a = analyze(&mesh.with_topology(tip).unwrap(), &o).unwrap();
+    let b = analyze(&mesh.with_topology(rest).unwrap(), &o).unwrap();
+    // The parts' forces add up to the whole's, frame by frame.
+    for k in 0..whole.frames.len() {
+        let (w, x, y) = (&whole.frames[k], &a.frames[k], &b.frames[k]);
+        close(x.area + y.area, w.area, 1e-12, "area");
+        for (p, q, r) in [
+            (x.forces.lift, y.forces.lift, w.forces.lift),
+            (
+                x.forces.added_mass,
+                y.forces.added_mass,
+                w.forces.added_mass,
+            ),
+        ] {
+            assert!(
+                (p + q - r).length() <= 1e-12 * r.length().max(1e-12),
+                "frame {k}"
+            );
+        }
+    }
+    let e = topo.only_groups(&names(&["tip", "feather"])).unwrap_err();
+    let m = e.to_string();
+    assert!(
+        m.contains("no face group `feather`") && m.contains("middle, root, tip"),
+        "{m}"
+    );
+}
