@@ -36,6 +36,23 @@ impl PolygonGeometry {
     }
 }
 
+/// The area vector alone (m^2, analysis frame): the same as
+/// [`polygon`]'s, bit for bit, without the centroid's work.
+#[must_use]
+#[inline]
+pub fn area_vector(positions: &[DVec3], face: &[u32]) -> DVec3 {
+    let p = |j: usize| positions[face[j] as usize];
+    match face.len() {
+        3 => 0.5 * (p(1) - p(0)).cross(p(2) - p(0)),
+        4 => 0.5 * (p(2) - p(0)).cross(p(3) - p(1)),
+        n => {
+            0.5 * (0..n)
+                .map(|j| p(j).cross(p((j + 1) % n)))
+                .fold(DVec3::ZERO, |a, c| a + c)
+        }
+    }
+}
+
 /// Geometry of the polygon whose vertices are `positions[i]` for `i` in
 /// `face`, by Newell's method (exact for planar polygons; for non-planar ones
 /// the vector area of the closed loop). The centroid is the area-weighted
@@ -53,7 +70,7 @@ pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
                 positions[face[2] as usize],
             );
             PolygonGeometry {
-                area_vector: 0.5 * (p1 - p0).cross(p2 - p0),
+                area_vector: area_vector(positions, face),
                 centroid: (p0 + p1 + p2) / 3.0,
             }
         }
@@ -64,7 +81,7 @@ pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
                 positions[face[2] as usize],
                 positions[face[3] as usize],
             );
-            let area_vector = 0.5 * (p2 - p0).cross(p3 - p1);
+            let area_vector = area_vector(positions, face);
             // The triangles (p0 p1 p2) and (p0 p2 p3) have centroids s1 / 3
             // and s2 / 3 (corner sums) and weights w1 and w2 (twice their
             // area vectors dotted with the quad's); those area vectors sum
@@ -88,13 +105,7 @@ pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
 
 fn general(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
     let n = face.len();
-    let mut area_vector = DVec3::ZERO;
-    for j in 0..n {
-        let p = positions[face[j] as usize];
-        let q = positions[face[(j + 1) % n] as usize];
-        area_vector += p.cross(q);
-    }
-    area_vector *= 0.5;
+    let area_vector = area_vector(positions, face);
     let p0 = positions[face[0] as usize];
     let mut weighted = DVec3::ZERO;
     let mut total = 0.0;
@@ -119,6 +130,42 @@ fn general(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_area_vector_is_newells_sum_for_any_polygon() {
+        // Non-planar and irregular: the triangle, quad (diagonal) and
+        // general formulas all equal half the sum of the edges' cross
+        // products, written out here independently.
+        let p: Vec<DVec3> = (0..6)
+            .map(|i| {
+                let a = 1.1 * i as f64;
+                DVec3::new(a.cos() * 0.3, 0.01 * a * a, a.sin() * 0.7)
+            })
+            .collect();
+        let faces: [&[u32]; 4] = [
+            &[0, 1, 2],
+            &[0, 1, 2, 3],
+            &[5, 1, 4, 2, 3],
+            &[0, 1, 2, 3, 4, 5],
+        ];
+        for f in faces {
+            let n = f.len();
+            let mut newell = DVec3::ZERO;
+            for j in 0..n {
+                let (a, b) = (p[f[j] as usize], p[f[(j + 1) % n] as usize]);
+                newell.x += (a.y - b.y) * (a.z + b.z);
+                newell.y += (a.z - b.z) * (a.x + b.x);
+                newell.z += (a.x - b.x) * (a.y + b.y);
+            }
+            let newell = 0.5 * newell;
+            let a = area_vector(&p, f);
+            assert!(
+                (a - newell).length() <= 1e-14 * newell.length(),
+                "{f:?}: {a} vs {newell}"
+            );
+            assert_eq!(a, polygon(&p, f).area_vector);
+        }
+    }
 
     #[test]
     fn unit_square_counter_clockwise_points_up_z() {

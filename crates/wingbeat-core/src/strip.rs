@@ -113,7 +113,7 @@ impl Walk {
         // the side of the line an edge's ends fall on needs only the sign of
         // `(v x d) . (a - p)`; this spares the normal's square root and two
         // divisions.
-        let v = crate::geometry::polygon(positions, verts).area_vector;
+        let v = crate::geometry::area_vector(positions, verts);
         let vv = v.length_squared();
         if !(vv > 0.0 && vv.is_finite()) {
             return false;
