@@ -226,9 +226,18 @@ impl BirdWing {
     /// angles, bend and twist at P9 (rad).
     #[must_use]
     pub fn pose(&self, angles: &JointAngles, bend: f64, twist: f64) -> Vec<DVec3> {
+        let mut out = Vec::new();
+        self.pose_into(angles, bend, twist, &mut out);
+        out
+    }
+
+    /// [`BirdWing::pose`] into `out` (replacing what it held, and reusing
+    /// its memory).
+    pub fn pose_into(&self, angles: &JointAngles, bend: f64, twist: f64, out: &mut Vec<DVec3>) {
         let m = &self.model;
         let arm = ArmPose::new(m.shoulder, &m.bones, angles);
-        let mut out = vec![DVec3::ZERO; self.topology.vertex_count()];
+        out.clear();
+        out.resize(self.topology.vertex_count(), DVec3::ZERO);
         self.pose_arm(&arm, &mut out[..self.arm_vertices]);
         let mut local = Vec::new();
         for (j, f) in m.feathers.iter().enumerate() {
@@ -245,7 +254,6 @@ impl BirdWing {
                 *slot = root + rot * *p;
             }
         }
-        out
     }
 
     /// Feather `j`'s calamus (m, body frame), the rotation from its local
@@ -345,8 +353,21 @@ impl BirdWing {
     /// Vertex positions at `phase` of the wingbeat.
     #[must_use]
     pub fn pose_at(&self, phase: f64) -> Vec<DVec3> {
+        let mut out = Vec::new();
+        self.pose_at_into(phase, &mut out);
+        out
+    }
+
+    /// [`BirdWing::pose_at`] into `out` (replacing what it held, and
+    /// reusing its memory).
+    pub fn pose_at_into(&self, phase: f64, out: &mut Vec<DVec3>) {
         let wb = &self.wingbeat;
-        self.pose(&wb.angles(phase), wb.bend.at(phase), wb.twist.at(phase))
+        self.pose_into(
+            &wb.angles(phase),
+            wb.bend.at(phase),
+            wb.twist.at(phase),
+            out,
+        );
     }
 
     /// The wing fully extended (straight joints, no bend or twist).
@@ -416,6 +437,10 @@ impl FrameSource for BirdWing {
     }
     fn frame(&self, k: usize) -> Cow<'_, [DVec3]> {
         Cow::Owned(self.pose_at(k as f64 / self.wingbeat.frames as f64))
+    }
+    fn frame_into(&self, k: usize, out: &mut Vec<DVec3>) -> bool {
+        self.pose_at_into(k as f64 / self.wingbeat.frames as f64, out);
+        true
     }
 }
 

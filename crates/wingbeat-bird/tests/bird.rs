@@ -376,3 +376,20 @@ const PINNED_LIFT_RATIOS: [f64; 4] = [
     0.7605177523553263,
     0.8376048692731831,
 ];
+
+#[test]
+fn posing_into_a_used_buffer_gives_the_same_frame() {
+    use wingbeat_core::FrameSource;
+    let (_, wing) = blackbird();
+    let n = wing.frame_count();
+    // A buffer that held another frame, and one of the wrong size.
+    let mut buf = wing.frame(n / 2).into_owned();
+    let mut short = vec![DVec3::splat(f64::NAN); 3];
+    for k in [0, 1, n / 3, n - 1] {
+        let want = wing.frame(k);
+        assert!(wing.frame_into(k, &mut buf));
+        assert!(wing.frame_into(k, &mut short));
+        assert_eq!(&buf[..], &want[..], "frame {k}");
+        assert_eq!(&short[..], &want[..], "frame {k}");
+    }
+}
