@@ -35,6 +35,26 @@ fn close(a: f64, b: f64, rel: f64, what: &str) {
     );
 }
 
+/// `wingbeat analyze` at frame interval `dt` (s), flying at 4.36 m/s, with
+/// `args` (the mesh among them), into `out` without plots: its JSON summary.
+fn summary(dt: &str, out: &Path, args: &[&str]) -> serde_json::Value {
+    let mut v = vec![
+        "analyze",
+        "--dt",
+        dt,
+        "--flight-velocity",
+        "4.36,0,0",
+        "--json",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    v.extend_from_slice(args);
+    let o = wingbeat(&v);
+    assert!(o.status.success(), "{}", stderr(&o));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
 #[test]
 fn analyze_writes_summary_forces_and_per_face_equal_to_the_library() {
     let tmp = tempfile::tempdir().unwrap();
@@ -428,24 +448,9 @@ fn a_y_up_z_forward_mesh_gives_the_same_forces_with_up_and_forward() {
     let native = tmp.path().join("native");
     wingbeat_formats::sequence::write_obj_sequence(&mesh, &native, "wing").unwrap();
     let dt = mesh.timing.dt.to_string();
-    let run = |dir: &Path, extra: &[&str]| -> serde_json::Value {
-        let mut args = vec![
-            "analyze",
-            dir.to_str().unwrap(),
-            "--dt",
-            &dt,
-            "--flight-velocity",
-            "4.36,0,0",
-            "--json",
-            "--no-plots",
-            "--out",
-        ];
-        let out = tmp.path().join("o");
-        args.push(out.to_str().unwrap());
-        args.extend_from_slice(extra);
-        let o = wingbeat(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        serde_json::from_slice(&o.stdout).unwrap()
+    let out = tmp.path().join("o");
+    let run = |dir: &Path, extra: &[&str]| {
+        summary(&dt, &out, &[&[dir.to_str().unwrap()], extra].concat())
     };
     let a = run(&native, &[]);
     let b = run(&frames, &["--up", "y", "--forward", "z"]);
@@ -569,24 +574,8 @@ fn a_pc2_point_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
     std::fs::write(&pc2, wingbeat_formats::pc2::to_bytes(&mesh)).unwrap();
     let base = frames.join("wing_0000.obj");
     let dt = mesh.timing.dt.to_string();
-    let run = |args: &[&str]| -> serde_json::Value {
-        let out = tmp.path().join("o");
-        let mut v = vec![
-            "analyze",
-            "--dt",
-            &dt,
-            "--flight-velocity",
-            "4.36,0,0",
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        v.extend_from_slice(args);
-        let o = wingbeat(&v);
-        assert!(o.status.success(), "{}", stderr(&o));
-        serde_json::from_slice(&o.stdout).unwrap()
-    };
+    let out = tmp.path().join("o");
+    let run = |args: &[&str]| summary(&dt, &out, args);
     let a = run(&[frames.to_str().unwrap()]);
     let b = run(&[pc2.to_str().unwrap(), "--base", base.to_str().unwrap()]);
     for i in 0..2 {
@@ -721,24 +710,8 @@ fn a_mesh_of_both_wings_is_warned_about() {
     wingbeat_formats::sequence::write_obj_sequence(&both, &dir, "wings").unwrap();
     let dt = mesh.timing.dt.to_string();
     let out = tmp.path().join("o");
-    let run = |d: &Path, extra: &[&str]| -> serde_json::Value {
-        let mut args = vec![
-            "analyze",
-            d.to_str().unwrap(),
-            "--dt",
-            &dt,
-            "--flight-velocity",
-            "4.36,0,0",
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let o = wingbeat(&args);
-        assert!(o.status.success(), "{}", stderr(&o));
-        serde_json::from_slice(&o.stdout).unwrap()
-    };
+    let run =
+        |d: &Path, extra: &[&str]| summary(&dt, &out, &[&[d.to_str().unwrap()], extra].concat());
     let w = run(&dir, &[])["warnings"].to_string();
     assert!(
         w.contains("seems to hold both wings") && w.contains("50% of the area at z < 0"),

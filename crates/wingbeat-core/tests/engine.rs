@@ -723,20 +723,21 @@ const PINNED: [f64; 5] = [
     3.031986642218575,
 ];
 
+/// The mesh's polygons in the named groups of faces.
+fn grouped(mesh: &AnimatedMesh, groups: &[(&str, std::ops::Range<u32>)]) -> Topology {
+    let faces: Vec<Vec<u32>> = mesh.topology.faces().map(|f| f.to_vec()).collect();
+    let groups = groups
+        .iter()
+        .map(|(name, r)| (name.to_string(), r.clone().collect()))
+        .collect();
+    Topology::with_groups(mesh.topology.vertex_count(), &faces, groups).unwrap()
+}
+
 #[test]
 fn group_series_add_up_to_the_frame_totals() {
     let mesh = flapping(4, 6, 70);
     // Two groups: the root half and the tip half of the span.
-    let faces: Vec<Vec<u32>> = mesh.topology.faces().map(|f| f.to_vec()).collect();
-    let topo = Topology::with_groups(
-        mesh.topology.vertex_count(),
-        &faces,
-        vec![
-            ("root".into(), (0..12).collect()),
-            ("tip".into(), (12..24).collect()),
-        ],
-    )
-    .unwrap();
+    let topo = grouped(&mesh, &[("root", 0..12), ("tip", 12..24)]);
     let mesh = mesh.with_topology(topo).unwrap();
     let r = analyze(&mesh, &options(Preset::Thesis, ElementRule::Square, V)).unwrap();
     assert_eq!(r.groups.groups, 2);
@@ -970,17 +971,7 @@ fn a_closed_mesh_is_warned_of_because_both_its_surfaces_count() {
 fn a_mesh_cut_to_some_of_its_groups_gives_those_groups_forces() {
     let mesh = flapping(4, 6, 70);
     // Three groups, the middle one listed first: root, tip, and a middle band.
-    let faces: Vec<Vec<u32>> = mesh.topology.faces().map(|f| f.to_vec()).collect();
-    let topo = Topology::with_groups(
-        mesh.topology.vertex_count(),
-        &faces,
-        vec![
-            ("middle".into(), (8..16).collect()),
-            ("root".into(), (0..8).collect()),
-            ("tip".into(), (16..24).collect()),
-        ],
-    )
-    .unwrap();
+    let topo = grouped(&mesh, &[("middle", 8..16), ("root", 0..8), ("tip", 16..24)]);
     let o = options(Preset::Thesis, ElementRule::Square, V);
     let whole = analyze(&mesh.with_topology(topo.clone()).unwrap(), &o).unwrap();
     let names = |n: &[&str]| n.iter().map(|s| s.to_string()).collect::<Vec<_>>();
