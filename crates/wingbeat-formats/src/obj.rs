@@ -29,13 +29,148 @@ pub struct ObjFrame {
 
 /// Parses OBJ text; `path` is only used in error messages.
 pub fn parse(text: &str, path: &Path) -> Result<ObjFrame, FormatError> {
-    let mut vertices = Vec::new();
-    let mut faces: Vec<Vec<u32>> = Vec::new();
-    let mut groups: Vec<(String, Vec<u32>)> = Vec::new();
-    let mut current: Option<usize> = None;
+    let mut keep = Keep::default();
+    let vertices = scan(text, path, 0, &mut keep)?;
+    if keep.faces.is_empty() {
+        return Err(FormatError::content(
+            path,
+            "no faces (`f` lines) in the file",
+        ));
+    }
+    let Keep {
+        faces, mut groups, ..
+    } = keep;
+    groups.retain(|(_, f)| !f.is_empty());
+    Ok(ObjFrame {
+        vertices,
+        faces,
+        groups,
+    })
+}
+
+/// Reads and parses one OBJ file.
+pub fn read(path: &Path) -> Result<ObjFrame, FormatError> {
+    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    parse(&text, path)
+}
+
+/// Reads one OBJ file's vertices if its polygons are exactly `reference`'s
+/// (the same faces in the same order; groups are not compared), without
+/// keeping its polygons: the frames after the first of a sequence.
+/// `Ok(None)` if they differ, for [`read`] to describe; an error the file
+/// has is the error [`read`] would give.
+pub fn read_matching(path: &Path, reference: &ObjFrame) -> Result<Option<Vec<DVec3>>, FormatError> {
+    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let mut m = Match {
+        reference: &reference.faces,
+        seen: 0,
+        unlike: false,
+    };
+    let vertices = scan(&text, path, reference.vertices.len(), &mut m)?;
+    let same = !m.unlike && m.seen == reference.faces.len();
+    Ok(same.then_some(vertices))
+}
+
+/// What a scan does with the polygons and group lines it meets.
+trait Faces {
+    /// A polygon (0-based indices, at least three); false stops the scan.
+    fn face(&mut self, poly: &[u32]) -> bool;
+    /// A `g` or `o` line's name tokens.
+    fn group(&mut self, name: std::str::SplitAsciiWhitespace<'_>);
+}
+
+/// Keeps the polygons and their groups.
+#[derive(Default)]
+struct Keep {
+    faces: Vec<Vec<u32>>,
+    groups: Vec<(String, Vec<u32>)>,
+    current: Option<usize>,
+}
+
+impl Faces for Keep {
+    fn face(&mut self, poly: &[u32]) -> bool {
+        let gi = match self.current {
+            Some(g) => g,
+            None => {
+                self.groups.push(("default".into(), Vec::new()));
+                self.current = Some(self.groups.len() - 1);
+                self.groups.len() - 1
+            }
+        };
+        self.groups[gi].1.push(self.faces.len() as u32);
+        self.faces.push(poly.to_vec());
+        true
+    }
+    fn group(&mut self, name: std::str::SplitAsciiWhitespace<'_>) {
+        let name: Vec<&str> = name.collect();
+        let name = if name.is_empty() {
+            "default".to_string()
+        } else {
+            name.join(" ")
+        };
+        self.current = Some(match self.groups.iter().position(|(n, _)| *n == name) {
+            Some(g) => g,
+            None => {
+                self.groups.push((name, Vec::new()));
+                self.groups.len() - 1
+            }
+        });
+    }
+}
+
+/// Compares the polygons with a reference's, in order, and stops at the
+/// first that differs.
+struct Match<'a> {
+    reference: &'a [Vec<u32>],
+    seen: usize,
+    unlike: bool,
+}
+
+impl Faces for Match<'_> {
+    fn face(&mut self, poly: &[u32]) -> bool {
+        // Element by element: polygons are short, and a call to memcmp
+        // for each cost more than the comparison.
+        let same = self
+            .reference
+            .get(self.seen)
+            .is_some_and(|r| r.len() == poly.len() && r.iter().zip(poly).all(|(a, b)| a == b));
+        self.seen += 1;
+        self.unlike = !same;
+        same
+    }
+    fn group(&mut self, _: std::str::SplitAsciiWhitespace<'_>) {}
+}
+
+/// The vertices of OBJ text, handing each polygon and group line to
+/// `faces` (until it says stop); `hint` vertices are expected.
+fn scan(
+    text: &str,
+    path: &Path,
+    hint: usize,
+    faces: &mut impl Faces,
+) -> Result<Vec<DVec3>, FormatError> {
+    let mut vertices = Vec::with_capacity(hint);
+    // One polygon's indices, reused from face to face.
+    let mut poly: Vec<u32> = Vec::new();
+    // `#` starts a comment. The next one in the text is found ahead, once,
+    // rather than looked for in every line.
+    let bytes = text.as_bytes();
+    let mut hash = memchr::memchr(b'#', bytes);
     for (i, raw) in text.lines().enumerate() {
         let line_no = i + 1;
-        let line = raw.split('#').next().unwrap_or("").trim();
+        let start = raw.as_ptr() as usize - bytes.as_ptr() as usize;
+        let mut line = raw;
+        while let Some(h) = hash.filter(|&h| h < start + raw.len()) {
+            if h >= start {
+                // ASCII, so the cut is a char boundary.
+                line = &raw[..h - start];
+                hash = memchr::memchr(b'#', &bytes[start + raw.len()..])
+                    .map(|k| k + start + raw.len());
+                break;
+            }
+            hash = memchr::memchr(b'#', &bytes[start..]).map(|k| k + start);
+        }
+        let line = line.trim();
         let mut it = line.split_ascii_whitespace();
         let Some(tag) = it.next() else { continue };
         match tag {
@@ -68,9 +203,10 @@ pub fn parse(text: &str, path: &Path) -> Result<ObjFrame, FormatError> {
                 vertices.push(DVec3::from_array(c));
             }
             "f" => {
-                let mut poly = Vec::new();
+                poly.clear();
                 for tok in it {
-                    let idx = tok.split('/').next().unwrap_or("");
+                    // The vertex index, before any `/t` or `/t/n`.
+                    let idx = &tok[..tok.bytes().position(|b| b == b'/').unwrap_or(tok.len())];
                     let k: i64 = idx.parse().map_err(|_| {
                         FormatError::syntax(
                             path,
@@ -96,53 +232,15 @@ pub fn parse(text: &str, path: &Path) -> Result<ObjFrame, FormatError> {
                         format!("a face needs at least 3 vertices, found {}", poly.len()),
                     ));
                 }
-                let gi = match current {
-                    Some(g) => g,
-                    None => {
-                        groups.push(("default".into(), Vec::new()));
-                        current = Some(groups.len() - 1);
-                        groups.len() - 1
-                    }
-                };
-                groups[gi].1.push(faces.len() as u32);
-                faces.push(poly);
+                if !faces.face(&poly) {
+                    break;
+                }
             }
-            "g" | "o" => {
-                let name: Vec<&str> = it.collect();
-                let name = if name.is_empty() {
-                    "default".to_string()
-                } else {
-                    name.join(" ")
-                };
-                current = Some(match groups.iter().position(|(n, _)| *n == name) {
-                    Some(g) => g,
-                    None => {
-                        groups.push((name, Vec::new()));
-                        groups.len() - 1
-                    }
-                });
-            }
+            "g" | "o" => faces.group(it),
             _ => {}
         }
     }
-    if faces.is_empty() {
-        return Err(FormatError::content(
-            path,
-            "no faces (`f` lines) in the file",
-        ));
-    }
-    groups.retain(|(_, f)| !f.is_empty());
-    Ok(ObjFrame {
-        vertices,
-        faces,
-        groups,
-    })
-}
-
-/// Reads and parses one OBJ file.
-pub fn read(path: &Path) -> Result<ObjFrame, FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
-    parse(&text, path)
+    Ok(vertices)
 }
 
 /// OBJ text for one frame: vertices, then each group's faces under a `g` line.
@@ -201,6 +299,50 @@ mod tests {
         assert!(e.to_string().contains("no faces"));
         let e = parse("v 0 0\n", Path::new("w.obj")).unwrap_err();
         assert!(e.to_string().contains("needs 3 coordinates"));
+    }
+
+    /// `read_matching` on `text` against the reference `base`.
+    fn matching(base: &str, text: &str) -> Result<Option<Vec<DVec3>>, FormatError> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("w.obj");
+        std::fs::write(&path, text).unwrap();
+        let reference = parse(base, Path::new("base.obj")).unwrap();
+        read_matching(&path, &reference)
+    }
+
+    #[test]
+    fn a_later_frame_is_read_for_its_vertices_if_its_polygons_match() {
+        let base = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\ng a\nf 1 2 3 4\nf 1 3 4\n";
+        // Other vertices, comments (whole lines, after numbers, `#` with no
+        // space), CRLF endings, other index forms and groups: the same
+        // polygons.
+        let text = "# frame 7\r\nv 0 0 1 # lifted\r\nv 1 0 1#x\r\nv 1 1 1\r\nv 0 1 1\r\n\
+                    o other\r\nf 1/1 2/2/2 3//3 -1 # quad\r\nf 1 3 4\r\n# end\r\n";
+        let v = matching(base, text).unwrap().expect("the same polygons");
+        assert_eq!(v, parse(text, Path::new("w.obj")).unwrap().vertices);
+        assert_eq!(v[0], DVec3::new(0.0, 0.0, 1.0));
+        assert_eq!(v[1], DVec3::new(1.0, 0.0, 1.0));
+        // A `#` inside a face line cuts it there: a triangle, not the quad.
+        assert_eq!(
+            matching(base, &text.replace("-1 # quad", "# -1")).unwrap(),
+            None
+        );
+        // Another polygon, one more, one fewer: not the same.
+        for other in [
+            text.replace("f 1 3 4", "f 1 2 4"),
+            format!("{text}f 2 3 4\n"),
+            text.replace("f 1 3 4\r\n", ""),
+        ] {
+            assert_eq!(matching(base, &other).unwrap(), None, "{other}");
+        }
+        // An error in the file is the one a whole read gives.
+        let bad = text.replace("v 1 1 1", "v 1 x 1");
+        let e = matching(base, &bad).unwrap_err().to_string();
+        assert!(
+            e.ends_with("w.obj:4: vertex coordinate `x` is not a number"),
+            "{e}"
+        );
+        assert!(matching(base, "v 0 0 0\n").unwrap().is_none());
     }
 
     #[test]

@@ -119,41 +119,29 @@ pub fn read_obj_sequence(input: &Path, options: &LoadOptions) -> Result<Animated
             format!("unit scale must be positive, got {:?}", options.scale),
         ));
     }
-    let frames: Vec<obj::ObjFrame> = files
+    // The first file fixes the polygons; the others are read for their
+    // vertices, in parallel, each checked against the first as it is read.
+    let first = obj::read(&files[0])?;
+    let (s, axes) = (options.scale, options.axes);
+    let place =
+        |v: Vec<DVec3>| -> Vec<DVec3> { v.into_iter().map(|p| axes.apply(p * s)).collect() };
+    let rest: Vec<Result<Option<Vec<DVec3>>, FormatError>> = files[1..]
         .par_iter()
-        .map(|f| obj::read(f))
-        .collect::<Result<_, _>>()?;
-    let first = &frames[0];
-    for (f, path) in frames.iter().zip(&files).skip(1) {
-        if f.vertices.len() != first.vertices.len() {
-            return Err(FormatError::content(
-                path,
-                format!(
-                    "has {} vertices, but the first frame {} has {}; every frame needs the same topology",
-                    f.vertices.len(),
-                    files[0].display(),
-                    first.vertices.len()
-                ),
-            ));
+        .map(|f| Ok(obj::read_matching(f, &first)?.map(place)))
+        .collect();
+    let mut positions = Vec::with_capacity(files.len());
+    positions.push(place(first.vertices.clone()));
+    // In file order, so that the first bad file is the one reported.
+    for (r, path) in rest.into_iter().zip(&files[1..]) {
+        let vertices = match r? {
+            Some(v) => v,
+            // Polygons unlike the first frame's: read again, whole, to say how.
+            None => place(like_first(obj::read(path)?, path, &first, &files[0])?),
+        };
+        if vertices.len() != first.vertices.len() {
+            return Err(unlike_vertices(path, vertices.len(), &first, &files[0]));
         }
-        if f.faces != first.faces {
-            let i = f
-                .faces
-                .iter()
-                .zip(&first.faces)
-                .position(|(a, b)| a != b)
-                .unwrap_or(f.faces.len().min(first.faces.len()));
-            return Err(FormatError::content(
-                path,
-                format!(
-                    "polygon list differs from the first frame {} ({} faces here, {} there; first difference at face {})",
-                    files[0].display(),
-                    f.faces.len(),
-                    first.faces.len(),
-                    i + 1
-                ),
-            ));
-        }
+        positions.push(vertices);
     }
     let topology = Topology::with_groups(first.vertices.len(), &first.faces, first.groups.clone())
         .map_err(|e| FormatError::core(&files[0], e))?;
@@ -162,12 +150,58 @@ pub fn read_obj_sequence(input: &Path, options: &LoadOptions) -> Result<Animated
     } else {
         topology
     };
-    let (s, axes) = (options.scale, options.axes);
-    let positions: Vec<Vec<DVec3>> = frames
-        .into_iter()
-        .map(|f| f.vertices.into_iter().map(|p| axes.apply(p * s)).collect())
-        .collect();
     AnimatedMesh::new(topology, positions, options.timing).map_err(|e| FormatError::core(input, e))
+}
+
+/// The vertices of frame `f` (read from `path`) if it has the first
+/// frame's vertex count and polygons, else the error that says how it
+/// differs.
+fn like_first(
+    f: obj::ObjFrame,
+    path: &Path,
+    first: &obj::ObjFrame,
+    first_path: &Path,
+) -> Result<Vec<DVec3>, FormatError> {
+    if f.vertices.len() != first.vertices.len() {
+        return Err(unlike_vertices(path, f.vertices.len(), first, first_path));
+    }
+    if f.faces != first.faces {
+        let i = f
+            .faces
+            .iter()
+            .zip(&first.faces)
+            .position(|(a, b)| a != b)
+            .unwrap_or(f.faces.len().min(first.faces.len()));
+        return Err(FormatError::content(
+            path,
+            format!(
+                "polygon list differs from the first frame {} ({} faces here, {} there; first difference at face {})",
+                first_path.display(),
+                f.faces.len(),
+                first.faces.len(),
+                i + 1
+            ),
+        ));
+    }
+    Ok(f.vertices)
+}
+
+/// The error for a frame (`path`) of `count` vertices where the first
+/// frame has another number.
+fn unlike_vertices(
+    path: &Path,
+    count: usize,
+    first: &obj::ObjFrame,
+    first_path: &Path,
+) -> FormatError {
+    FormatError::content(
+        path,
+        format!(
+            "has {count} vertices, but the first frame {} has {}; every frame needs the same topology",
+            first_path.display(),
+            first.vertices.len()
+        ),
+    )
 }
 
 /// Writes an animated mesh as an OBJ sequence `dir/{stem}_{k:04}.obj`, in

@@ -107,6 +107,34 @@ fn corrupted_obj_frames() {
     }
 }
 
+/// A later frame of a sequence is read for its vertices against the first
+/// frame's polygons: whatever the damage, the outcome agrees with a whole
+/// read's (the same vertices where the polygons match, the same error
+/// where it finds one first), and never panics.
+#[test]
+fn corrupted_later_obj_frames() {
+    let good = "# a wing\no wing\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0.5 1\n\
+                g panel_a\nf 1 2 3 4\ng panel_b\nf 1/1 3/2/3 4//1\nvt 0 1\n";
+    let reference = obj::parse(good, file()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("corrupt.input");
+    for t in text_variants(good) {
+        std::fs::write(&path, &t).unwrap();
+        let whole = obj::parse(&t, &path);
+        match (obj::read_matching(&path, &reference), whole) {
+            (Ok(Some(v)), Ok(f)) => {
+                assert_eq!(f.faces, reference.faces, "{t:?}");
+                assert_eq!(v, f.vertices, "{t:?}");
+            }
+            (Ok(None), Ok(f)) => assert_ne!(f.faces, reference.faces, "{t:?}"),
+            // A polygon unlike the first frame's came before the error.
+            (Ok(None), Err(_)) => {}
+            (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{t:?}"),
+            (a, b) => panic!("{t:?}: read_matching {a:?}, parse {b:?}"),
+        }
+    }
+}
+
 #[test]
 fn corrupted_coefficient_tables() {
     let good = "alpha_deg,cl,cd\n0,0,0.05\n15,0.8,0.2\n45,1.6,1.5\n90,0,3\n";
