@@ -4,6 +4,8 @@
 
 use std::fmt::Write as _;
 
+use base64::prelude::{Engine as _, BASE64_STANDARD};
+
 use wingbeat_formats::results::Summary;
 use wingbeat_formats::study::StudyRecord;
 
@@ -118,7 +120,7 @@ pub fn report(
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\nbody {{ font-family: 'DejaVu Sans', Helvetica, Arial, sans-serif; max-width: 1120px; margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }}\ntable {{ border-collapse: collapse; margin: 0.8em 0 1.4em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }}\nthead th {{ background: #f1f1f1; }}\nfigure {{ margin: 1.5em 0; }}\nfigure svg {{ max-width: 100%; height: auto; border: 1px solid #eee; }}\nfigcaption {{ color: #555; font-size: 0.92em; }}\n.note {{ background: #fff7e0; border-left: 4px solid #e6a700; padding: 0.6em 1em; }}\n</style>\n</head>\n<body>",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\nbody {{ font-family: 'DejaVu Sans', Helvetica, Arial, sans-serif; max-width: 1120px; margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }}\ntable {{ border-collapse: collapse; margin: 0.8em 0 1.4em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }}\nthead th {{ background: #f1f1f1; }}\nfigure {{ margin: 1.5em 0; }}\nfigure svg, figure img {{ max-width: 100%; height: auto; border: 1px solid #eee; }}\nfigcaption {{ color: #555; font-size: 0.92em; }}\n.note {{ background: #fff7e0; border-left: 4px solid #e6a700; padding: 0.6em 1em; }}\n</style>\n</head>\n<body>",
         esc(title)
     );
     let _ = writeln!(o, "<h1>{}</h1>", esc(title));
@@ -161,17 +163,37 @@ pub fn report(
     }
     let _ = writeln!(o, "<h2>Figures</h2><p>Time in milliseconds from the first frame; the downstroke (when the wing moves up and down) is shaded grey. Forces are of one (the right) wing, x forward, y up, z to the side.</p>");
     for p in plots {
-        let _ = writeln!(
-            o,
-            "<figure id=\"{}\">\n{}\n<figcaption>{}</figcaption>\n</figure>",
-            esc(&p.key),
-            strip_xml_header(&p.svg),
-            esc(&p.caption)
-        );
+        let _ = writeln!(o, "<figure id=\"{}\">", esc(&p.key));
+        if p.svg.len() <= MAX_INLINE_SVG {
+            let _ = writeln!(o, "{}", strip_xml_header(&p.svg));
+            let _ = writeln!(o, "<figcaption>{}</figcaption>", esc(&p.caption));
+        } else {
+            // A drawing of many faces: as an image, so that the page stays
+            // light enough to open.
+            let _ = writeln!(
+                o,
+                "<img src=\"data:image/png;base64,{}\" alt=\"{}\">",
+                BASE64_STANDARD.encode(&p.png),
+                esc(&p.caption)
+            );
+            let _ = writeln!(
+                o,
+                "<figcaption>{} (shown as an image; the drawing, plots/{}.svg, is {:.0} MB)</figcaption>",
+                esc(&p.caption),
+                esc(&p.key),
+                p.svg.len() as f64 / 1e6
+            );
+        }
+        let _ = writeln!(o, "</figure>");
     }
     let _ = writeln!(o, "</body>\n</html>");
     o
 }
+
+/// The largest drawing (bytes of SVG) put in the page as it is; a larger
+/// one (the snapshots of a mesh of tens of thousands of faces) is put in
+/// as its PNG.
+const MAX_INLINE_SVG: usize = 2_000_000;
 
 fn strip_xml_header(svg: &str) -> &str {
     match svg.find("<svg") {

@@ -77,6 +77,99 @@ fn polygons(mesh: &AnimatedMesh, k: usize, shift: DVec3, view: View) -> Vec<Vec<
         .collect()
 }
 
+/// Above this many faces a snapshot draws the mesh's outline, not every
+/// face: at the panels' size a denser mesh's faces fill the wing solid, and
+/// drawing them all makes drawings of tens of megabytes.
+const DENSE: usize = 4000;
+
+/// The mesh's boundary (the edges used by one face only) as chains of
+/// vertices, each drawn as one line.
+fn outline(topology: &wingbeat_core::Topology) -> Vec<Vec<u32>> {
+    let edges = boundary_edges(topology);
+    let mut at: std::collections::HashMap<u32, Vec<usize>> = std::collections::HashMap::new();
+    for (i, &(a, b)) in edges.iter().enumerate() {
+        at.entry(a).or_default().push(i);
+        at.entry(b).or_default().push(i);
+    }
+    let mut used = vec![false; edges.len()];
+    let mut chains = Vec::new();
+    for first in 0..edges.len() {
+        if used[first] {
+            continue;
+        }
+        used[first] = true;
+        let mut chain = vec![edges[first].0, edges[first].1];
+        // Onward from the last vertex while an unused edge leaves it.
+        while let Some(&e) = at[chain.last().expect("two vertices")]
+            .iter()
+            .find(|&&e| !used[e])
+        {
+            used[e] = true;
+            let (a, b) = edges[e];
+            chain.push(if a == *chain.last().expect("two vertices") {
+                b
+            } else {
+                a
+            });
+        }
+        chains.push(chain);
+    }
+    chains
+}
+
+/// The edges used by one face only, as vertex pairs.
+fn boundary_edges(topology: &wingbeat_core::Topology) -> Vec<(u32, u32)> {
+    let mut edges: Vec<(u32, u32)> = topology
+        .faces()
+        .flat_map(|f| (0..f.len()).map(move |j| (f[j], f[(j + 1) % f.len()])))
+        .filter(|(a, b)| a != b)
+        .map(|(a, b)| (a.min(b), a.max(b)))
+        .collect();
+    edges.sort_unstable();
+    let mut once = Vec::new();
+    for run in edges.chunk_by(|a, b| a == b) {
+        if run.len() == 1 {
+            once.push(run[0]);
+        }
+    }
+    once
+}
+
+/// The `chains` of vertices at frame `k` as lines on the page.
+fn lines(
+    mesh: &AnimatedMesh,
+    k: usize,
+    shift: DVec3,
+    view: View,
+    chains: &[Vec<u32>],
+) -> Vec<Vec<(f64, f64)>> {
+    let p = mesh.positions(k);
+    chains
+        .iter()
+        .map(|c| straight(c.iter().map(|&v| view.project(p[v as usize] + shift))))
+        .collect()
+}
+
+/// A line's points without those where it runs straight on (turning by
+/// under about a tenth of a degree): a mesh's edge of a hundred short
+/// segments is drawn as one, and drawn whole rather than dotted.
+fn straight(points: impl Iterator<Item = (f64, f64)>) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    for q in points {
+        if let [.., a, b] = out[..] {
+            let (u, w) = ((b.0 - a.0, b.1 - a.1), (q.0 - b.0, q.1 - b.1));
+            let cross = u.0 * w.1 - u.1 * w.0;
+            let dot = u.0 * w.0 + u.1 * w.1;
+            if dot > 0.0 && cross.abs() <= 2e-3 * dot {
+                *out.last_mut().expect("two points") = q;
+                continue;
+            }
+        }
+        out.push(q);
+    }
+    out
+}
+
 fn bounds(polys: &[Vec<(f64, f64)>], aspect: f64) -> ((f64, f64), (f64, f64)) {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for p in polys.iter().flatten() {
@@ -151,6 +244,17 @@ fn draw_snapshots<DB: DrawingBackend>(
         .map_err(|e| format!("{e:?}"))?;
     let n = mesh.frame_count();
     let frames: Vec<usize> = (0..count).map(|i| i * n / count).collect();
+    let faces = mesh.topology.face_count();
+    let edges = if faces > DENSE {
+        outline(&mesh.topology)
+    } else {
+        Vec::new()
+    };
+    let what = if edges.is_empty() {
+        String::new()
+    } else {
+        format!(", outlines ({faces} faces)")
+    };
     for (area, view) in root.split_evenly((2, 2)).iter().zip(View::ALL) {
         let layers: Vec<_> = frames
             .iter()
@@ -161,16 +265,17 @@ fn draw_snapshots<DB: DrawingBackend>(
                 } else {
                     DVec3::ZERO
                 };
-                (
-                    polygons(mesh, k, shift, view),
-                    PALETTE[j % PALETTE.len()],
-                    None,
-                )
+                let lines = if edges.is_empty() {
+                    polygons(mesh, k, shift, view)
+                } else {
+                    lines(mesh, k, shift, view, &edges)
+                };
+                (lines, PALETTE[j % PALETTE.len()], None)
             })
             .collect();
         panel(
             area,
-            &format!("{} view, {} frames", view.name(), frames.len()),
+            &format!("{} view, {} frames{what}", view.name(), frames.len()),
             &layers,
         )?;
     }
@@ -257,4 +362,48 @@ pub fn occlusion(
         frame,
     )?;
     Ok((svg, png_bytes(buf, SIZE)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_grids_outline_is_one_closed_chain_round_its_border() {
+        let mesh = wingbeat_core::synthetic::FlappingWing::blackbird_like(3, 2, 3)
+            .unwrap()
+            .to_mesh()
+            .unwrap();
+        let chains = outline(&mesh.topology);
+        assert_eq!(chains.len(), 1);
+        let c = &chains[0];
+        // 2 (3 + 2) border edges: 10 vertices and the first again.
+        assert_eq!(c.len(), 11);
+        assert_eq!(c.first(), c.last());
+        let mut inner: Vec<u32> = c[..10].to_vec();
+        inner.sort_unstable();
+        inner.dedup();
+        assert_eq!(inner.len(), 10, "each border vertex once");
+        // The grid's two interior vertices are not on it.
+        assert!(!c.contains(&5) && !c.contains(&6), "{c:?}");
+    }
+
+    #[test]
+    fn straight_runs_become_one_segment_and_corners_stay() {
+        let pts = [
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (2.0, 1e-5),
+            (3.0, 0.0),
+            (3.0, 1.0),
+            (3.0, 2.0),
+        ];
+        assert_eq!(
+            straight(pts.into_iter()),
+            vec![(0.0, 0.0), (3.0, 0.0), (3.0, 2.0)]
+        );
+        // Turning back is not running on.
+        let back = [(0.0, 0.0), (1.0, 0.0), (0.5, 0.0)];
+        assert_eq!(straight(back.into_iter()), back.to_vec());
+    }
 }

@@ -215,3 +215,31 @@ fn plots_of_a_wing_a_thousand_times_too_large_draw() {
     .unwrap();
     assert!(!plots.is_empty());
 }
+
+#[test]
+fn a_dense_mesh_is_drawn_by_its_outline_and_a_large_drawing_goes_in_as_an_image() {
+    // 4,100 faces: over the limit, so the snapshots draw each frame's
+    // outline, a few lines, not every face.
+    let mesh = FlappingWing::blackbird_like(41, 100, 4)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let a = analyze(&mesh, &SolveOptions::default()).unwrap();
+    let plots = analysis_plots(&a, &mesh.topology, None, Some(&mesh), None, DVec3::ZERO).unwrap();
+    let snap = plots.iter().find(|p| p.key == "snapshots").unwrap();
+    assert!(snap.svg.contains("outlines (4100 faces)"));
+    assert!(snap.svg.len() < 100_000, "{} bytes", snap.svg.len());
+    // The small wing's snapshots draw its faces.
+    let (small, b) = analysis();
+    let plots = analysis_plots(&b, &small.topology, None, Some(&small), None, DVec3::ZERO).unwrap();
+    let snap_small = plots.iter().find(|p| p.key == "snapshots").unwrap();
+    assert!(!snap_small.svg.contains("outlines"));
+    // A drawing of more than 2 MB goes into the page as its PNG.
+    let mut huge = snap_small.clone();
+    huge.svg = format!("<svg>{}</svg>", " ".repeat(3_000_000));
+    let page = html::report("test", None, None, &[snap_small.clone(), huge]);
+    assert_eq!(page.matches("<svg").count(), 1);
+    assert_eq!(page.matches("<img src=\"data:image/png;base64,").count(), 1);
+    assert!(page.contains("the drawing, plots/snapshots.svg, is 3 MB"));
+    assert!(page.len() < 1_000_000);
+}
