@@ -81,6 +81,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
     // holds the per-face fields.
     if let Source::Mesh(m) = &source {
         let (faces, frames) = (m.mesh.topology.face_count(), m.mesh.frame_count());
+        wingbeat_viewer::fits_page(faces, frames).map_err(anyhow::Error::msg)?;
         wingbeat_formats::memory::per_face_fits(faces, frames)
             .map_err(|e| anyhow::anyhow!("the viewer's {e}; serve fewer frames or faces"))?;
     }

@@ -44,6 +44,24 @@ static ORBIT: &str = include_str!("../assets/vendor/three/OrbitControls.js");
 /// Largest request body accepted (bytes).
 pub const BODY_LIMIT: usize = 16 * 1024;
 
+/// The most face-frames a mesh may have to be viewed: every recompute
+/// sends the page each face at every frame (positions, colours, forces),
+/// about 100 bytes of JSON a face-frame, so this is a page of about 100 MB.
+/// Browsers fail to parse a few hundred.
+pub const MAX_FACE_FRAMES: usize = 1_000_000;
+
+/// Whether a mesh of `faces` x `frames` is small enough to view, or why not.
+pub fn fits_page(faces: usize, frames: usize) -> Result<(), String> {
+    let n = faces.saturating_mul(frames);
+    if n <= MAX_FACE_FRAMES {
+        return Ok(());
+    }
+    Err(format!(
+        "the viewer sends every face at every frame to the browser, about 100 bytes each; {faces} faces x {frames} frames is {n} face-frames, over its limit of {MAX_FACE_FRAMES}: serve a coarser mesh or fewer frames (one in {} would do), or analyse this one with `wingbeat analyze`",
+        n.div_ceil(MAX_FACE_FRAMES)
+    ))
+}
+
 /// What the viewer shows.
 pub enum Source {
     /// A bird scenario (the built-in blackbird, or a file), with what it refers to.

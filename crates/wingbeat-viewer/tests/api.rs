@@ -259,3 +259,36 @@ async fn a_mesh_source_starts_from_its_own_force_model() {
         .iter()
         .all(|d| d == false));
 }
+
+#[tokio::test]
+async fn a_page_costs_about_a_hundred_bytes_a_face_frame_and_large_meshes_are_refused() {
+    let mesh = wingbeat_core::synthetic::FlappingWing::blackbird_like(10, 20, 30)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let app = router(Viewer::new(Source::Mesh(Box::new(MeshSource {
+        mesh,
+        velocity: glam::DVec3::new(4.36, 0.0, 0.0),
+        weight: None,
+        model: wingbeat_core::ForceModel::default(),
+    }))));
+    let req = Request::builder()
+        .method("POST")
+        .uri("/api/compute")
+        .header("content-type", "application/json")
+        .body(Body::from("{}"))
+        .unwrap();
+    let res = app.oneshot(req).await.unwrap();
+    assert_eq!(res.status(), StatusCode::OK);
+    let bytes = res.into_body().collect().await.unwrap().to_bytes().len();
+    // The estimate behind MAX_FACE_FRAMES.
+    let per = bytes as f64 / (200.0 * 30.0);
+    assert!((50.0..130.0).contains(&per), "{per} bytes a face-frame");
+    assert!(wingbeat_viewer::fits_page(20_000, 50).is_ok());
+    let e = wingbeat_viewer::fits_page(20_000, 400).unwrap_err();
+    assert!(
+        e.contains("20000 faces x 400 frames is 8000000 face-frames") && e.contains("one in 8"),
+        "{e}"
+    );
+    assert!(wingbeat_viewer::fits_page(usize::MAX, 3).is_err());
+}
