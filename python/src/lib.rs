@@ -344,9 +344,11 @@ fn analyze<'py>(
 /// Reads an animated mesh: an OBJ sequence (directory or pattern), a .pc2
 /// point cache with its `base` OBJ, or a glTF animation (.gltf/.glb, in
 /// glTF's axes mapped to wingbeat's, sampled at `fps` or at its keys' rate).
-/// Returns (positions (frames, vertices, 3) in m, faces, dt).
+/// `groups` keeps only the faces of the named face groups (OBJ `g`/`o`
+/// names, glTF meshes). Returns (positions (frames, vertices, 3) in m,
+/// faces, dt).
 #[pyfunction]
-#[pyo3(signature = (path, fps=None, dt=None, units="m", flip_normals=false, periodic=true, base=None, animation=None, mesh_name=None))]
+#[pyo3(signature = (path, fps=None, dt=None, units="m", flip_normals=false, periodic=true, base=None, animation=None, mesh_name=None, groups=None))]
 #[allow(clippy::too_many_arguments)]
 fn load_mesh<'py>(
     py: Python<'py>,
@@ -359,6 +361,7 @@ fn load_mesh<'py>(
     base: Option<&str>,
     animation: Option<&str>,
     mesh_name: Option<&str>,
+    groups: Option<Vec<String>>,
 ) -> PyResult<(Bound<'py, PyAny>, Vec<Vec<u32>>, f64)> {
     let p = std::path::Path::new(path);
     let ext = p
@@ -420,6 +423,14 @@ fn load_mesh<'py>(
             }
             _ => wingbeat_formats::sequence::read_obj_sequence(p, &load).map_err(format_error)?,
         }
+    };
+    // Only the named face groups' faces (one wing of a mesh of both).
+    let mesh = match groups {
+        Some(names) => {
+            let part = mesh.topology.only_groups(&names).map_err(value_error)?;
+            mesh.with_topology(part).map_err(value_error)?
+        }
+        None => mesh,
     };
     Ok(mesh_tuple(py, &mesh))
 }

@@ -244,3 +244,25 @@ def test_per_face_output_that_cannot_fit_is_refused_before_solving():
     faces = [[0, 1, 2]] * 300_000
     with pytest.raises(MemoryError, match="per-face output would hold .* GB in memory"):
         wingbeat.analyze(pos, faces, 0.001, per_face=True)
+
+
+def test_load_mesh_keeps_the_named_face_groups(tmp_path):
+    # The example wing and its mirror image, as groups `right` and `left`.
+    for f in sorted(EXAMPLE.glob("*.obj")):
+        lines = f.read_text().splitlines()
+        vs = [l for l in lines if l.startswith("v ")]
+        fs = [l for l in lines if l.startswith("f ")]
+        mirrored = [" ".join(l.split()[:3] + [repr(-float(l.split()[3]))]) for l in vs]
+        left = ["f " + " ".join(str(int(i) + len(vs)) for i in reversed(l.split()[1:])) for l in fs]
+        text = vs + mirrored + ["g right"] + fs + ["g left"] + left
+        (tmp_path / f.name).write_text("\n".join(text) + "\n")
+    pos, faces, dt = wingbeat.load_mesh(str(EXAMPLE), fps=500)
+    bpos, bfaces, bdt = wingbeat.load_mesh(str(tmp_path), fps=500, groups=["right"])
+    assert bfaces == faces and bpos.shape[1] == 2 * pos.shape[1]
+    a = wingbeat.analyze(pos, faces, dt, flight_velocity=(4.36, 0, 0))
+    b = wingbeat.analyze(bpos, bfaces, bdt, flight_velocity=(4.36, 0, 0))
+    np.testing.assert_allclose(b.impulse_one_wing_n_s, a.impulse_one_wing_n_s, rtol=1e-12, atol=1e-15)
+    _, both, _ = wingbeat.load_mesh(str(tmp_path), fps=500)
+    assert len(both) == 2 * len(faces)
+    with pytest.raises(ValueError, match="no face group `tail`; it has: right, left"):
+        wingbeat.load_mesh(str(tmp_path), fps=500, groups=["tail"])
