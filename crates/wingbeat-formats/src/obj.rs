@@ -149,6 +149,8 @@ fn scan(
     hint: usize,
     faces: &mut impl Faces,
 ) -> Result<Vec<DVec3>, FormatError> {
+    // A byte-order mark (some Windows editors write one) is not content.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut vertices = Vec::with_capacity(hint);
     // One polygon's indices, reused from face to face.
     let mut poly: Vec<u32> = Vec::new();
@@ -278,6 +280,17 @@ mod tests {
             o.groups,
             vec![("plate".into(), vec![0]), ("tip".into(), vec![1])]
         );
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_not_content() {
+        let o = parse(
+            "\u{feff}v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n",
+            Path::new("t.obj"),
+        )
+        .unwrap();
+        assert_eq!(o.vertices.len(), 3);
+        assert_eq!(o.faces, vec![vec![0, 1, 2]]);
     }
 
     #[test]
