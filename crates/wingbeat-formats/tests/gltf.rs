@@ -556,3 +556,39 @@ fn sparse_morph_targets_read_as_their_dense_equivalent() {
         );
     }
 }
+
+#[test]
+fn vertices_that_meet_at_rest_but_move_apart_are_not_welded() {
+    // Two triangles whose vertices 1 and 3 coincide in the first frame and
+    // part in the others (a slit that opens): same position, other offsets.
+    let frame = |k: usize| {
+        let gap = 0.01 * k as f64;
+        vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(0.1, 0.0, 0.0),
+            DVec3::new(0.0, 0.0, 0.1),
+            DVec3::new(0.1, gap, 0.0),
+            DVec3::new(0.1, 0.0, 0.1),
+        ]
+    };
+    let topology = wingbeat_core::Topology::new(5, &[vec![0, 1, 2], vec![3, 4, 2]]).unwrap();
+    let timing = wingbeat_core::Timing {
+        dt: 0.01,
+        periodic: true,
+    };
+    let mesh =
+        wingbeat_core::AnimatedMesh::new(topology, (0..4).map(frame).collect(), timing).unwrap();
+    let bytes = to_glb(&mesh, None).unwrap();
+    let read = GltfOptions {
+        axes: gltf_axes(),
+        ..opts(None, true)
+    };
+    let (back, _) = parse(&bytes, file(), &read).unwrap();
+    assert_eq!(back.topology.vertex_count(), 5);
+    let p = back.positions(3);
+    let (a, b) = (
+        p[back.topology.face(0)[1] as usize],
+        p[back.topology.face(1)[0] as usize],
+    );
+    assert!((a - b).length() > 0.02, "{a} {b}");
+}

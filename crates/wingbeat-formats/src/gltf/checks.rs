@@ -98,11 +98,14 @@ pub(super) fn precheck(bytes: &[u8], path: &Path) -> Result<(), FormatError> {
 
 /// The buffers' bytes: the GLB's binary chunk, data URIs, or files beside
 /// the glTF.
-pub(super) fn load_buffers(g: &gltf::Gltf, path: &Path) -> Result<Vec<Vec<u8>>, FormatError> {
+pub(super) fn load_buffers(g: &mut gltf::Gltf, path: &Path) -> Result<Vec<Vec<u8>>, FormatError> {
     let mut out = Vec::new();
+    // The binary chunk is taken from the document, not copied (a wing's
+    // animation can be hundreds of megabytes).
+    let mut blob = g.blob.take();
     for b in g.document.buffers() {
         let data = match b.source() {
-            gltf::buffer::Source::Bin => g.blob.clone().ok_or_else(|| {
+            gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
                 bad(
                     path,
                     format!(

@@ -18,6 +18,7 @@
 //! to wingbeat's x forward, y up, z side as `(z, y, -x)`; another
 //! [`AxisMap`] can be given.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -104,13 +105,22 @@ pub(super) fn bad(path: &Path, message: impl Into<String>) -> FormatError {
 /// Reads a glTF animation into an animated mesh.
 pub fn read(path: &Path, options: &GltfOptions) -> Result<(AnimatedMesh, GltfInfo), FormatError> {
     let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
-    parse(&bytes, path, options)
+    // Handed over, so that the file's bytes are let go once parsed.
+    guarded_parse(Cow::Owned(bytes), path, options)
 }
 
 /// Parses glTF or GLB bytes; `path` names the file in errors and locates
 /// external buffers.
 pub fn parse(
     bytes: &[u8],
+    path: &Path,
+    options: &GltfOptions,
+) -> Result<(AnimatedMesh, GltfInfo), FormatError> {
+    guarded_parse(Cow::Borrowed(bytes), path, options)
+}
+
+fn guarded_parse(
+    bytes: Cow<'_, [u8]>,
     path: &Path,
     options: &GltfOptions,
 ) -> Result<(AnimatedMesh, GltfInfo), FormatError> {
@@ -124,7 +134,7 @@ pub fn parse(
 }
 
 fn parse_checked(
-    bytes: &[u8],
+    bytes: Cow<'_, [u8]>,
     path: &Path,
     options: &GltfOptions,
 ) -> Result<(AnimatedMesh, GltfInfo), FormatError> {
@@ -134,10 +144,12 @@ fn parse_checked(
             format!("unit scale must be positive, got {:?}", options.scale),
         ));
     }
-    precheck(bytes, path)?;
-    let g = gltf::Gltf::from_slice(bytes)
+    precheck(&bytes, path)?;
+    let mut g = gltf::Gltf::from_slice(&bytes)
         .map_err(|e| bad(path, format!("not a valid glTF 2.0 file: {e}")))?;
-    let buffers = load_buffers(&g, path)?;
+    // The document holds its own copy of the binary chunk.
+    drop(bytes);
+    let buffers = load_buffers(&mut g, path)?;
     check_accessors(&g.document, &buffers, path)?;
     let doc = &g.document;
 
@@ -313,22 +325,28 @@ fn parse_checked(
         .map_err(|e| FormatError::core(path, e))?;
 
     // Pose every frame.
+    // Straight into the one array the mesh keeps, a frame per chunk.
     let (scale, axes) = (options.scale, options.axes);
-    let positions: Vec<Vec<DVec3>> = (0..frames)
-        .into_par_iter()
-        .map(|k| {
+    let nv = offset as usize;
+    let mut positions = vec![DVec3::ZERO; frames * nv];
+    positions
+        .par_chunks_mut(nv.max(1))
+        .enumerate()
+        .for_each_init(Vec::new, |posed, (k, frame)| {
             let t = t0 + k as f64 * dt;
             let global = globals(t, &order, &parent, &rest, &channels);
-            let mut out = Vec::with_capacity(offset as usize);
+            posed.clear();
             for part in &parts {
-                pose_part(part, t, &global, &channels, &mut out);
+                pose_part(part, t, &global, &channels, posed);
             }
-            out.into_iter().map(|p| axes.apply(p * scale)).collect()
-        })
-        .collect();
-    let mesh = AnimatedMesh::new(
+            for (slot, p) in frame.iter_mut().zip(posed.iter()) {
+                *slot = axes.apply(*p * scale);
+            }
+        });
+    let mesh = AnimatedMesh::from_flat(
         topology,
         positions,
+        frames,
         Timing {
             dt,
             periodic: options.periodic,

@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use glam::{DMat4, DVec3};
+use glam::{DMat4, DVec3, Vec3};
 
 use super::bad;
 use super::channels::NodeChannels;
@@ -15,8 +15,10 @@ use crate::error::FormatError;
 pub(super) struct Part {
     node: usize,
     pub(super) base: Vec<DVec3>,
-    /// Morph offsets per target, per vertex.
-    targets: Vec<Vec<DVec3>>,
+    /// Morph offsets per target, per vertex, as the file gives them (32-bit
+    /// floats: half the memory of 64-bit ones, and exactly what they widen
+    /// from).
+    targets: Vec<Vec<Vec3>>,
     default_weights: Vec<f64>,
     /// Per vertex: (joint slot, weight) pairs, when skinned.
     skin: Option<Vec<Vec<(usize, f64)>>>,
@@ -83,11 +85,11 @@ pub(super) fn read_part(
     if let Some(&i) = indices.iter().find(|&&i| i as usize >= n) {
         return Err(at(&format!("index {i} is past its {n} vertices")));
     }
-    let mut targets: Vec<Vec<DVec3>> = Vec::new();
+    let mut targets: Vec<Vec<Vec3>> = Vec::new();
     for (ti, (pos, _, _)) in r.read_morph_targets().enumerate() {
-        let d: Vec<DVec3> = match pos {
-            Some(it) => it.map(|p| DVec3::from_array(p.map(f64::from))).collect(),
-            None => vec![DVec3::ZERO; n],
+        let d: Vec<Vec3> = match pos {
+            Some(it) => it.map(Vec3::from_array).collect(),
+            None => vec![Vec3::ZERO; n],
         };
         if d.len() != n || d.iter().any(|p| !p.is_finite()) {
             return Err(at(&format!(
@@ -167,29 +169,50 @@ pub(super) fn read_part(
             Some(per_vertex)
         }
     };
-    // Weld vertices whose inputs are identical.
-    let key = |v: usize| {
-        let mut k: Vec<u64> = raw[v].to_array().iter().map(|x| x.to_bits()).collect();
-        for t in &targets {
-            k.extend(t[v].to_array().iter().map(|x| x.to_bits()));
-        }
-        if let Some(s) = &skin {
-            for &(j, w) in &s[v] {
-                k.push(j as u64);
-                k.push(w.to_bits());
-            }
-        }
-        k
+    // Weld vertices whose inputs (position, every target's offset, skin)
+    // are identical, bit for bit. Vertices are bucketed by a hash of those
+    // bits and compared within a bucket, rather than keyed by the bits
+    // themselves: with hundreds of targets a key is kilobytes a vertex.
+    let bits = |v: usize| {
+        let p = raw[v].to_array().map(f64::to_bits);
+        let offsets = targets
+            .iter()
+            .flat_map(move |t| t[v].to_array().map(f32::to_bits));
+        let weights = skin
+            .iter()
+            .flat_map(move |s| s[v].iter().map(|&(j, w)| (j, w.to_bits())));
+        (p, offsets, weights)
     };
-    let mut map: HashMap<Vec<u64>, u32> = HashMap::new();
+    let same = |a: usize, b: usize| {
+        let ((pa, oa, wa), (pb, ob, wb)) = (bits(a), bits(b));
+        pa == pb && oa.eq(ob) && wa.eq(wb)
+    };
+    let hash = |v: usize| {
+        use std::hash::Hasher;
+        let mut h = std::hash::DefaultHasher::new();
+        let (p, o, w) = bits(v);
+        p.iter().for_each(|&x| h.write_u64(x));
+        o.for_each(|x| h.write_u32(x));
+        w.for_each(|(j, x)| {
+            h.write_usize(j);
+            h.write_u64(x);
+        });
+        h.finish()
+    };
+    let mut buckets: HashMap<u64, Vec<u32>> = HashMap::new();
     let mut remap = Vec::with_capacity(n);
-    let mut keep = Vec::new();
+    let mut keep: Vec<usize> = Vec::new();
     for v in 0..n {
-        let next = keep.len() as u32;
-        let id = *map.entry(key(v)).or_insert(next);
-        if id == next {
-            keep.push(v);
-        }
+        let bucket = buckets.entry(hash(v)).or_default();
+        let id = match bucket.iter().find(|&&k| same(keep[k as usize], v)) {
+            Some(&k) => k,
+            None => {
+                let k = keep.len() as u32;
+                keep.push(v);
+                bucket.push(k);
+                k
+            }
+        };
         remap.push(id);
     }
     let triangles = indices
@@ -205,10 +228,15 @@ pub(super) fn read_part(
     Ok(Part {
         node: node.index(),
         base: keep.iter().map(|&v| raw[v]).collect(),
-        targets: targets
-            .iter()
-            .map(|t| keep.iter().map(|&v| t[v]).collect())
-            .collect(),
+        // Nothing welded (each vertex kept, in order): the targets as they are.
+        targets: if keep.len() == n {
+            targets
+        } else {
+            targets
+                .iter()
+                .map(|t| keep.iter().map(|&v| t[v]).collect())
+                .collect()
+        },
         default_weights,
         skin: skin.map(|s| keep.iter().map(|&v| s[v].clone()).collect()),
         joints: joint_list,
@@ -236,7 +264,7 @@ pub(super) fn pose_part(
         .collect();
     // Only the targets that are on at this time (an exported animation turns
     // on one target per frame out of hundreds).
-    let active: Vec<(&Vec<DVec3>, f64)> = part
+    let active: Vec<(&Vec<Vec3>, f64)> = part
         .targets
         .iter()
         .zip(weights.iter().copied())
@@ -245,7 +273,7 @@ pub(super) fn pose_part(
     for (v, &b) in part.base.iter().enumerate() {
         let mut p = b;
         for &(target, w) in &active {
-            p += target[v] * w;
+            p += target[v].as_dvec3() * w;
         }
         let q = match &part.skin {
             Some(skin) => {
