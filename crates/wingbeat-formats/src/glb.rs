@@ -39,28 +39,38 @@ pub struct FaceColouring {
 /// The GLB container around a JSON document and a binary chunk.
 #[must_use]
 pub fn glb_bytes(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(28 + bin.len() + 4096);
+    write_glb_chunks(&mut out, json, bin).expect("writing to memory does not fail");
+    out
+}
+
+/// Writes a GLB container (the JSON chunk, then the binary chunk, each
+/// padded to 4 bytes) to `w`, without copying `bin`.
+fn write_glb_chunks(
+    w: &mut impl std::io::Write,
+    json: &serde_json::Value,
+    bin: &[u8],
+) -> std::io::Result<()> {
     let mut j = serde_json::to_vec(json).expect("JSON always serialises");
     while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
-    let mut b = bin.to_vec();
-    while !b.len().is_multiple_of(4) {
-        b.push(0);
+    let pad = (4 - bin.len() % 4) % 4;
+    let b_len = bin.len() + pad;
+    let total = 12 + 8 + j.len() + if b_len == 0 { 0 } else { 8 + b_len };
+    w.write_all(b"glTF")?;
+    w.write_all(&2u32.to_le_bytes())?;
+    w.write_all(&(total as u32).to_le_bytes())?;
+    w.write_all(&(j.len() as u32).to_le_bytes())?;
+    w.write_all(b"JSON")?;
+    w.write_all(&j)?;
+    if b_len > 0 {
+        w.write_all(&(b_len as u32).to_le_bytes())?;
+        w.write_all(b"BIN\0")?;
+        w.write_all(bin)?;
+        w.write_all(&[0u8; 3][..pad])?;
     }
-    let total = 12 + 8 + j.len() + if b.is_empty() { 0 } else { 8 + b.len() };
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&j);
-    if !b.is_empty() {
-        out.extend_from_slice(&(b.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&b);
-    }
-    out
+    Ok(())
 }
 
 /// Accumulates a glTF binary chunk with its buffer views and accessors
@@ -174,6 +184,15 @@ fn ramp(t: f64) -> [f32; 4] {
 
 /// The animation as GLB bytes.
 pub fn to_glb(mesh: &AnimatedMesh, colouring: Option<&FaceColouring>) -> Result<Vec<u8>, String> {
+    let (doc, bin) = document(mesh, colouring)?;
+    Ok(glb_bytes(&doc, &bin))
+}
+
+/// The glTF document of [`to_glb`] and its binary chunk.
+fn document(
+    mesh: &AnimatedMesh,
+    colouring: Option<&FaceColouring>,
+) -> Result<(serde_json::Value, Vec<u8>), String> {
     let topo = &mesh.topology;
     if let Some(c) = colouring {
         if c.values.len() != topo.face_count() {
@@ -286,7 +305,7 @@ pub fn to_glb(mesh: &AnimatedMesh, colouring: Option<&FaceColouring>) -> Result<
         "bufferViews": b.views,
         "accessors": b.accessors,
     });
-    Ok(glb_bytes(&doc, &b.bin))
+    Ok((doc, b.bin))
 }
 
 /// Writes the animation to `path` as GLB.
@@ -295,6 +314,12 @@ pub fn write_glb(
     colouring: Option<&FaceColouring>,
     path: &Path,
 ) -> Result<(), FormatError> {
-    let bytes = to_glb(mesh, colouring).map_err(|m| FormatError::content(path, m))?;
-    std::fs::write(path, bytes).map_err(|e| FormatError::io(path, e))
+    let (doc, bin) = document(mesh, colouring).map_err(|m| FormatError::content(path, m))?;
+    // Streamed to the file: the binary chunk is not copied into the file's
+    // bytes first (it can be hundreds of megabytes).
+    let file = std::fs::File::create(path).map_err(|e| FormatError::io(path, e))?;
+    let mut w = std::io::BufWriter::new(file);
+    write_glb_chunks(&mut w, &doc, &bin)
+        .and_then(|()| std::io::Write::flush(&mut w))
+        .map_err(|e| FormatError::io(path, e))
 }

@@ -592,3 +592,30 @@ fn vertices_that_meet_at_rest_but_move_apart_are_not_welded() {
     );
     assert!((a - b).length() > 0.02, "{a} {b}");
 }
+
+#[test]
+fn a_written_glb_file_is_the_same_bytes_as_to_glb() {
+    let wing = FlappingWing::blackbird_like(3, 5, 7)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for colour in [false, true] {
+        let c = FaceColouring {
+            quantity: "face index".into(),
+            unit: "-".into(),
+            values: (0..wing.topology.face_count()).map(|f| f as f64).collect(),
+        };
+        let c = colour.then_some(&c);
+        let path = dir.path().join("w.glb");
+        wingbeat_formats::glb::write_glb(&wing, c, &path).unwrap();
+        let bytes = to_glb(&wing, c).unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), bytes);
+        // The container's length field and 4-byte chunks.
+        assert_eq!(
+            u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize,
+            bytes.len()
+        );
+        assert_eq!(bytes.len() % 4, 0);
+    }
+}
