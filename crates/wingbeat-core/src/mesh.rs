@@ -147,6 +147,13 @@ impl Topology {
         self.closed
     }
 
+    /// The boundary: the edges used by one polygon only, as (lower,
+    /// higher) vertex pairs in ascending order. Empty for a closed surface.
+    #[must_use]
+    pub fn boundary_edges(&self) -> Vec<(u32, u32)> {
+        boundary_edges(&self.offsets, &self.indices).1
+    }
+
     /// Number of vertices every frame must have.
     #[must_use]
     pub fn vertex_count(&self) -> usize {
@@ -231,22 +238,34 @@ impl Topology {
     }
 }
 
-/// Whether every edge of the polygons is shared by at least two of them
-/// (edges between two corners that coincide are not edges).
+/// Whether the polygons have edges and every one is shared by at least two
+/// of them.
 fn no_boundary_edge(offsets: &[u32], indices: &[u32]) -> bool {
-    let mut edges: Vec<u64> = Vec::with_capacity(indices.len());
+    let (edges, boundary) = boundary_edges(offsets, indices);
+    edges > 0 && boundary.is_empty()
+}
+
+/// How many edges the polygons have (edges between two corners that
+/// coincide are not edges), and those used by one polygon only, as
+/// (lower, higher) vertex pairs in ascending order.
+fn boundary_edges(offsets: &[u32], indices: &[u32]) -> (usize, Vec<(u32, u32)>) {
+    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(indices.len());
     for w in offsets.windows(2) {
         let f = &indices[w[0] as usize..w[1] as usize];
         for j in 0..f.len() {
             let (a, b) = (f[j], f[(j + 1) % f.len()]);
             if a != b {
-                edges.push((u64::from(a.min(b)) << 32) | u64::from(a.max(b)));
+                edges.push((a.min(b), a.max(b)));
             }
         }
     }
     edges.sort_unstable();
-    let runs = edges.chunk_by(|a, b| a == b);
-    !edges.is_empty() && runs.into_iter().all(|run| run.len() >= 2)
+    let once = edges
+        .chunk_by(|a, b| a == b)
+        .filter(|run| run.len() == 1)
+        .map(|run| run[0])
+        .collect();
+    (edges.len(), once)
 }
 
 /// The time base of an animation.

@@ -915,6 +915,7 @@ fn a_closed_mesh_is_warned_of_because_both_its_surfaces_count() {
     ];
     let topo = Topology::new(8, &quads).unwrap();
     assert!(topo.is_closed());
+    assert!(topo.boundary_edges().is_empty());
     let pitch = glam::DQuat::from_rotation_z(10f64.to_radians());
     let frames: Vec<Vec<DVec3>> = (0..10)
         .map(|k| {
@@ -954,6 +955,7 @@ fn a_closed_mesh_is_warned_of_because_both_its_surfaces_count() {
     // Its top alone (an open sheet) is not warned of.
     let top = Topology::new(8, &quads[1..2]).unwrap();
     assert!(!top.is_closed());
+    assert_eq!(top.boundary_edges(), [(2, 3), (2, 6), (3, 7), (6, 7)]);
     let sheet = AnimatedMesh::new(top, frames, timing).unwrap();
     let b = analyze(&sheet, &o).unwrap();
     assert!(!b.warnings.closed_surface);
@@ -965,6 +967,7 @@ fn a_closed_mesh_is_warned_of_because_both_its_surfaces_count() {
     // A degenerate edge (a triangle written as a quad) is not an edge.
     let tri = Topology::new(3, &[vec![0, 1, 2, 2]]).unwrap();
     assert!(!tri.is_closed());
+    assert_eq!(tri.boundary_edges(), [(0, 1), (0, 2), (1, 2)]);
 }
 
 #[test]

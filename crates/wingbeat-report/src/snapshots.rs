@@ -85,7 +85,7 @@ const DENSE: usize = 4000;
 /// The mesh's boundary (the edges used by one face only) as chains of
 /// vertices, each drawn as one line.
 fn outline(topology: &wingbeat_core::Topology) -> Vec<Vec<u32>> {
-    let edges = boundary_edges(topology);
+    let edges = topology.boundary_edges();
     let mut at: std::collections::HashMap<u32, Vec<usize>> = std::collections::HashMap::new();
     for (i, &(a, b)) in edges.iter().enumerate() {
         at.entry(a).or_default().push(i);
@@ -115,24 +115,6 @@ fn outline(topology: &wingbeat_core::Topology) -> Vec<Vec<u32>> {
         chains.push(chain);
     }
     chains
-}
-
-/// The edges used by one face only, as vertex pairs.
-fn boundary_edges(topology: &wingbeat_core::Topology) -> Vec<(u32, u32)> {
-    let mut edges: Vec<(u32, u32)> = topology
-        .faces()
-        .flat_map(|f| (0..f.len()).map(move |j| (f[j], f[(j + 1) % f.len()])))
-        .filter(|(a, b)| a != b)
-        .map(|(a, b)| (a.min(b), a.max(b)))
-        .collect();
-    edges.sort_unstable();
-    let mut once = Vec::new();
-    for run in edges.chunk_by(|a, b| a == b) {
-        if run.len() == 1 {
-            once.push(run[0]);
-        }
-    }
-    once
 }
 
 /// The `chains` of vertices at frame `k` as lines on the page.
