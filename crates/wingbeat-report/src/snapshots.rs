@@ -211,11 +211,14 @@ fn panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// `edges`: the outline's chains to draw for a dense mesh, or empty to draw
+/// every face.
 fn draw_snapshots<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     mesh: &AnimatedMesh,
     v: DVec3,
     count: usize,
+    edges: &[Vec<u32>],
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
     let root = root
@@ -226,16 +229,10 @@ fn draw_snapshots<DB: DrawingBackend>(
         .map_err(|e| format!("{e:?}"))?;
     let n = mesh.frame_count();
     let frames: Vec<usize> = (0..count).map(|i| i * n / count).collect();
-    let faces = mesh.topology.face_count();
-    let edges = if faces > DENSE {
-        outline(&mesh.topology)
-    } else {
-        Vec::new()
-    };
     let what = if edges.is_empty() {
         String::new()
     } else {
-        format!(", outlines ({faces} faces)")
+        format!(", outlines ({} faces)", mesh.topology.face_count())
     };
     for (area, view) in root.split_evenly((2, 2)).iter().zip(View::ALL) {
         let layers: Vec<_> = frames
@@ -250,7 +247,7 @@ fn draw_snapshots<DB: DrawingBackend>(
                 let lines = if edges.is_empty() {
                     polygons(mesh, k, shift, view)
                 } else {
-                    lines(mesh, k, shift, view, &edges)
+                    lines(mesh, k, shift, view, edges)
                 };
                 (lines, PALETTE[j % PALETTE.len()], None)
             })
@@ -305,12 +302,19 @@ pub fn snapshots(
     count: usize,
 ) -> Result<(String, Vec<u8>), String> {
     register_font();
+    // Found once for both drawings.
+    let edges = if mesh.topology.face_count() > DENSE {
+        outline(&mesh.topology)
+    } else {
+        Vec::new()
+    };
     let mut svg = String::new();
     draw_snapshots(
         SVGBackend::with_string(&mut svg, SIZE).into_drawing_area(),
         mesh,
         flight_velocity,
         count,
+        &edges,
     )?;
     let mut buf = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
     draw_snapshots(
@@ -318,6 +322,7 @@ pub fn snapshots(
         mesh,
         flight_velocity,
         count,
+        &edges,
     )?;
     Ok((svg, png_bytes(buf, SIZE)?))
 }
