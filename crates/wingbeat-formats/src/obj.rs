@@ -129,7 +129,7 @@ struct Match<'a> {
 impl Faces for Match<'_> {
     fn face(&mut self, poly: &[u32]) -> bool {
         // Element by element: polygons are short, and a call to memcmp
-        // for each cost more than the comparison.
+        // for each showed in profiles.
         let same = self
             .reference
             .get(self.seen)
@@ -161,18 +161,18 @@ fn scan(
     for (i, raw) in text.lines().enumerate() {
         let line_no = i + 1;
         let start = raw.as_ptr() as usize - bytes.as_ptr() as usize;
-        let mut line = raw;
-        while let Some(h) = hash.filter(|&h| h < start + raw.len()) {
-            if h >= start {
+        let end = start + raw.len();
+        // `hash` is never before this line: only line breaks lie between
+        // the lines, and it moves past each line it cuts.
+        let line = match hash {
+            Some(h) if h < end => {
+                hash = memchr::memchr(b'#', &bytes[end..]).map(|k| k + end);
                 // ASCII, so the cut is a char boundary.
-                line = &raw[..h - start];
-                hash = memchr::memchr(b'#', &bytes[start + raw.len()..])
-                    .map(|k| k + start + raw.len());
-                break;
+                &raw[..h - start]
             }
-            hash = memchr::memchr(b'#', &bytes[start..]).map(|k| k + start);
+            _ => raw,
         }
-        let line = line.trim();
+        .trim();
         let mut it = line.split_ascii_whitespace();
         let Some(tag) = it.next() else { continue };
         match tag {
@@ -280,6 +280,30 @@ mod tests {
             o.groups,
             vec![("plate".into(), vec![0]), ("tip".into(), vec![1])]
         );
+    }
+
+    #[test]
+    fn a_comment_anywhere_cuts_its_line_there() {
+        // A `#` put at each place of a file in turn reads as the file with
+        // that line cut at it (and nothing else changed).
+        let good = "v 0 0 0\nv 1 0 0 # c\r\nv 1 1 0\ng a#b\nf 1 2 3\n# x\nv 0 1 0\nf 1 3 4\n";
+        for i in 0..good.len() {
+            let mut t = good.to_string();
+            t.replace_range(i..=i, "#");
+            let cut: String = t
+                .split_inclusive('\n')
+                .map(|l| match l.find('#') {
+                    Some(h) => format!("{}\n", &l[..h]),
+                    None => l.to_string(),
+                })
+                .collect();
+            let (a, b) = (parse(&t, Path::new("t")), parse(&cut, Path::new("t")));
+            match (a, b) {
+                (Ok(a), Ok(b)) => assert_eq!(a, b, "{t:?}"),
+                (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{t:?}"),
+                (a, b) => panic!("{t:?}: {a:?} vs {b:?}"),
+            }
+        }
     }
 
     #[test]
