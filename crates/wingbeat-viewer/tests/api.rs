@@ -18,7 +18,23 @@ fn bird() -> axum::Router {
     )))
 }
 
-async fn call(app: axum::Router, method: &str, uri: &str, body: &str) -> (StatusCode, Value) {
+/// The synthetic flapping wing of `nc x ns` faces and `frames` frames,
+/// flying at 4.36 m/s with the default model, as a viewer's router.
+fn flapping(nc: usize, ns: usize, frames: usize) -> axum::Router {
+    let mesh = wingbeat_core::synthetic::FlappingWing::blackbird_like(nc, ns, frames)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    router(Viewer::new(Source::Mesh(Box::new(MeshSource {
+        mesh,
+        velocity: glam::DVec3::new(4.36, 0.0, 0.0),
+        weight: None,
+        model: wingbeat_core::ForceModel::default(),
+    }))))
+}
+
+/// A request's status and the answer's bytes.
+async fn send(app: axum::Router, method: &str, uri: &str, body: &str) -> (StatusCode, Vec<u8>) {
     let req = Request::builder()
         .method(method)
         .uri(uri)
@@ -28,6 +44,11 @@ async fn call(app: axum::Router, method: &str, uri: &str, body: &str) -> (Status
     let res = app.oneshot(req).await.unwrap();
     let status = res.status();
     let bytes = res.into_body().collect().await.unwrap().to_bytes();
+    (status, bytes.to_vec())
+}
+
+async fn call(app: axum::Router, method: &str, uri: &str, body: &str) -> (StatusCode, Value) {
+    let (status, bytes) = send(app, method, uri, body).await;
     (
         status,
         serde_json::from_slice(&bytes).unwrap_or(Value::Null),
@@ -192,16 +213,7 @@ async fn concurrent_requests_agree() {
 
 #[tokio::test]
 async fn a_mesh_source_refuses_bird_only_controls() {
-    let mesh = wingbeat_core::synthetic::FlappingWing::blackbird_like(3, 4, 30)
-        .unwrap()
-        .to_mesh()
-        .unwrap();
-    let app = router(Viewer::new(Source::Mesh(Box::new(MeshSource {
-        mesh,
-        velocity: glam::DVec3::new(4.36, 0.0, 0.0),
-        weight: None,
-        model: wingbeat_core::ForceModel::default(),
-    }))));
+    let app = flapping(3, 4, 30);
     let (s, v) = call(app.clone(), "POST", "/api/compute", r#"{"thesis_a": 2.0}"#).await;
     assert_eq!(s, StatusCode::OK, "{v}");
     let (s, v) = call(app, "POST", "/api/compute", r#"{"twist_deg": 2.0}"#).await;
@@ -262,27 +274,10 @@ async fn a_mesh_source_starts_from_its_own_force_model() {
 
 #[tokio::test]
 async fn a_page_costs_about_a_hundred_bytes_a_face_frame_and_large_meshes_are_refused() {
-    let mesh = wingbeat_core::synthetic::FlappingWing::blackbird_like(10, 20, 30)
-        .unwrap()
-        .to_mesh()
-        .unwrap();
-    let app = router(Viewer::new(Source::Mesh(Box::new(MeshSource {
-        mesh,
-        velocity: glam::DVec3::new(4.36, 0.0, 0.0),
-        weight: None,
-        model: wingbeat_core::ForceModel::default(),
-    }))));
-    let req = Request::builder()
-        .method("POST")
-        .uri("/api/compute")
-        .header("content-type", "application/json")
-        .body(Body::from("{}"))
-        .unwrap();
-    let res = app.oneshot(req).await.unwrap();
-    assert_eq!(res.status(), StatusCode::OK);
-    let bytes = res.into_body().collect().await.unwrap().to_bytes().len();
+    let (status, bytes) = send(flapping(10, 20, 30), "POST", "/api/compute", "{}").await;
+    assert_eq!(status, StatusCode::OK);
     // The estimate behind MAX_FACE_FRAMES.
-    let per = bytes as f64 / (200.0 * 30.0);
+    let per = bytes.len() as f64 / (200.0 * 30.0);
     assert!((50.0..130.0).contains(&per), "{per} bytes a face-frame");
     assert!(wingbeat_viewer::fits_page(20_000, 50).is_ok());
     let e = wingbeat_viewer::fits_page(20_000, 400).unwrap_err();
