@@ -9,7 +9,7 @@ use std::borrow::Cow;
 
 use glam::DVec3;
 use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{IntoPyArray, PyReadonlyArray3, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -254,6 +254,79 @@ fn result_dict<'py>(
     Ok(d)
 }
 
+/// Face `i`'s vertex `v`, checked against the vertex count.
+fn vertex(i: usize, v: i64, vertices: usize) -> PyResult<u32> {
+    if v < 0 || v as usize >= vertices {
+        return Err(value_error(format!(
+            "face {i} refers to vertex {v}, but positions have {vertices} vertices"
+        )));
+    }
+    Ok(v as u32)
+}
+
+/// The polygons of `faces`: a C-contiguous int64 array (faces, corners),
+/// read in place, or a sequence of sequences of integers (lists are read
+/// without going through Python's iteration protocol).
+fn polygons(faces: &Bound<'_, PyAny>, vertices: usize) -> PyResult<Vec<Vec<u32>>> {
+    if let Ok(array) = faces.cast::<PyArray2<i64>>() {
+        let array = array.readonly();
+        let corners = array.shape()[1];
+        if corners < 3 {
+            return Err(value_error(format!(
+                "faces must have at least 3 columns (vertices per face), got {corners}"
+            )));
+        }
+        let flat = array.as_slice().map_err(|_| {
+            value_error("faces: an integer array must be C-contiguous (np.ascontiguousarray)")
+        })?;
+        return flat
+            .chunks_exact(corners)
+            .enumerate()
+            .map(|(i, f)| f.iter().map(|&v| vertex(i, v, vertices)).collect())
+            .collect();
+    }
+    let face = |i: usize, f: Bound<'_, PyAny>| -> PyResult<Vec<u32>> {
+        let corner = |j: usize, v: Bound<'_, PyAny>| -> PyResult<u32> {
+            let v: i64 = v.extract().map_err(|_| {
+                value_error(format!(
+                    "face {i}, corner {j}: {} is not an integer vertex index",
+                    v.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+                ))
+            })?;
+            vertex(i, v, vertices)
+        };
+        let p: Vec<u32> = match f.cast::<PyList>() {
+            Ok(list) => list
+                .iter()
+                .enumerate()
+                .map(|(j, v)| corner(j, v))
+                .collect::<PyResult<_>>(),
+            Err(_) => f
+                .try_iter()
+                .map_err(|_| value_error(format!("face {i} is not a sequence of vertex indices")))?
+                .enumerate()
+                .map(|(j, v)| corner(j, v?))
+                .collect::<PyResult<_>>(),
+        }?;
+        if p.len() < 3 {
+            return Err(value_error(format!(
+                "face {i} has {} vertices; a polygon needs at least 3",
+                p.len()
+            )));
+        }
+        Ok(p)
+    };
+    match faces.cast::<PyList>() {
+        Ok(list) => list.iter().enumerate().map(|(i, f)| face(i, f)).collect(),
+        Err(_) => faces
+            .try_iter()
+            .map_err(|_| value_error("faces must be a sequence of polygons or an integer array"))?
+            .enumerate()
+            .map(|(i, f)| face(i, f?))
+            .collect(),
+    }
+}
+
 /// Analyses an animated mesh (see `wingbeat.analyze` for the parameters).
 #[pyfunction]
 #[pyo3(signature = (positions, faces, dt, periodic, flight_velocity, mass, g, preset, coefficients, thesis_a, thesis_b, element, pitch_axis, rho, mu, terms, per_face, groups))]
@@ -261,7 +334,7 @@ fn result_dict<'py>(
 fn analyze<'py>(
     py: Python<'py>,
     positions: PyReadonlyArray3<'py, f64>,
-    faces: Vec<Vec<i64>>,
+    faces: &Bound<'py, PyAny>,
     dt: f64,
     periodic: bool,
     flight_velocity: [f64; 3],
@@ -280,19 +353,7 @@ fn analyze<'py>(
     groups: Option<Vec<(String, Vec<u32>)>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (data, frames, vertices) = self::positions(&positions)?;
-    let mut polys = Vec::with_capacity(faces.len());
-    for (i, f) in faces.iter().enumerate() {
-        let mut p = Vec::with_capacity(f.len());
-        for &v in f {
-            if v < 0 || v as usize >= vertices {
-                return Err(value_error(format!(
-                    "face {i} refers to vertex {v}, but positions have {vertices} vertices"
-                )));
-            }
-            p.push(v as u32);
-        }
-        polys.push(p);
-    }
+    let polys = polygons(faces, vertices)?;
     let topology = match groups {
         Some(g) => Topology::with_groups(vertices, &polys, g),
         None => Topology::new(vertices, &polys),

@@ -98,8 +98,17 @@ def test_shapes_and_dtypes():
     d = r.to_dict()
     json.dumps(d)
     assert d["lift_ratio"] == r.lift_ratio
-    # An (n, 4) integer array of faces works as well as lists.
+    # An (n, 4) integer array of faces works as well as lists, in any
+    # integer type and layout, and so do tuples and a generator.
     r2 = wingbeat.analyze(pos, np.array(faces), dt, flight_velocity=(4.36, 0, 0))
+    for other in (
+        np.asfortranarray(np.array(faces, dtype=np.int32)),
+        np.array(faces, dtype=np.uint16)[::-1][::-1],
+        tuple(tuple(f) for f in faces),
+        (np.array(f) for f in faces),
+    ):
+        again = wingbeat.analyze(pos, other, dt, flight_velocity=(4.36, 0, 0))
+        np.testing.assert_array_equal(again.total_n, r2.total_n)
     np.testing.assert_array_equal(r2.total_n, r.total_n)
 
 
@@ -124,6 +133,10 @@ def test_no_copy_for_c_contiguous_float64_and_the_same_result_otherwise():
         (lambda p, f, d: (p, [[0, 1, 999]], d, {}), ValueError, "vertex 999"),
         (lambda p, f, d: (p, [[0, 1, -1]], d, {}), ValueError, "vertex -1"),
         (lambda p, f, d: (p, [[0, 1]], d, {}), ValueError, "at least 3"),
+        (lambda p, f, d: (p, [[0, 1, 2], [0, 1, 2.5]], d, {}), ValueError, "face 1, corner 2: 2.5 is not an integer"),
+        (lambda p, f, d: (p, [[0, 1, 2], 5], d, {}), ValueError, "face 1 is not a sequence"),
+        (lambda p, f, d: (p, 7, d, {}), ValueError, "faces must be a sequence"),
+        (lambda p, f, d: (p, np.array([[0, 1], [1, 2]]), d, {}), ValueError, "shape (n, 3) or (n, 4)"),
         (lambda p, f, d: (p, f, d, {"model": "magic"}), ValueError, "not a model"),
         (lambda p, f, d: (p, f, d, {"element": "round"}), ValueError, "element"),
         (lambda p, f, d: (p, f, d, {"mass": -1.0}), ValueError, "mass must be positive"),

@@ -99,18 +99,15 @@ class Result:
         return out
 
 
-def _faces(faces: Union[Sequence[Sequence[int]], np.ndarray]) -> List[List[int]]:
+def _faces(faces: Union[Sequence[Sequence[int]], np.ndarray]) -> Union[Sequence[Sequence[int]], np.ndarray]:
+    """Faces as the engine reads them: an integer array as C-contiguous
+    int64 (read in place), anything else as it is (the engine checks each
+    polygon and names the first that is wrong)."""
     if isinstance(faces, np.ndarray):
         if faces.ndim != 2 or faces.shape[1] < 3 or not np.issubdtype(faces.dtype, np.integer):
             raise ValueError(f"faces must be an integer array of shape (n, 3) or (n, 4), got {faces.dtype} {faces.shape}")
-        return faces.tolist()
-    out = []
-    for i, f in enumerate(faces):
-        f = list(f)
-        if len(f) < 3:
-            raise ValueError(f"face {i} has {len(f)} vertices; a polygon needs at least 3")
-        out.append([int(v) for v in f])
-    return out
+        return np.ascontiguousarray(faces, dtype=np.int64)
+    return faces
 
 
 def analyze(
@@ -136,7 +133,8 @@ def analyze(
 
     positions: float64 array (frames, vertices, 3), metres, x forward, y up,
         z side. A C-contiguous float64 array is read without a copy.
-    faces: polygons as vertex-index lists, or an (n, 3|4) integer array;
+    faces: polygons as vertex-index lists, or an (n, k) integer array
+        (k >= 3; as C-contiguous int64 it is read without a copy);
         right-hand normals point dorsally.
     dt: frame interval (s).
     periodic: the frames are one period (differences wrap), else an open clip.
