@@ -433,8 +433,9 @@ impl AnimatedMesh {
         }
     }
 
-    /// The same mesh with its topology replaced (same vertex count).
-    pub fn with_topology(&self, topology: Topology) -> Result<AnimatedMesh, CoreError> {
+    /// The same mesh with its topology replaced (same vertex count). It
+    /// takes the mesh, so that its positions are moved, not copied.
+    pub fn with_topology(self, topology: Topology) -> Result<AnimatedMesh, CoreError> {
         if topology.vertex_count() != self.topology.vertex_count() {
             return Err(CoreError::FrameVertexCount {
                 frame: 0,
@@ -442,12 +443,7 @@ impl AnimatedMesh {
                 expected: topology.vertex_count(),
             });
         }
-        Ok(AnimatedMesh {
-            topology,
-            positions: self.positions.clone(),
-            frames: self.frames,
-            timing: self.timing,
-        })
+        Ok(AnimatedMesh { topology, ..self })
     }
 
     /// The same periodic mesh started at frame `start` (frames rotated).

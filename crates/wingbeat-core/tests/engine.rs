@@ -312,7 +312,7 @@ fn mirrored_wing_gives_mirrored_forces() {
 #[test]
 fn reversed_winding_leaves_every_term_unchanged_for_flat_plate_curves() {
     let mesh = flapping(4, 8, 40);
-    let flipped = mesh.with_topology(mesh.topology.flipped()).unwrap();
+    let flipped = mesh.clone().with_topology(mesh.topology.flipped()).unwrap();
     for preset in [Preset::Thesis, Preset::ThinPlate] {
         let a = analyze(&mesh, &options(preset, ElementRule::Square, V)).unwrap();
         let b = analyze(&flipped, &options(preset, ElementRule::Square, V)).unwrap();
@@ -976,7 +976,7 @@ fn a_mesh_cut_to_some_of_its_groups_gives_those_groups_forces() {
     // Three groups, the middle one listed first: root, tip, and a middle band.
     let topo = grouped(&mesh, &[("middle", 8..16), ("root", 0..8), ("tip", 16..24)]);
     let o = options(Preset::Thesis, ElementRule::Square, V);
-    let whole = analyze(&mesh.with_topology(topo.clone()).unwrap(), &o).unwrap();
+    let whole = analyze(&mesh.clone().with_topology(topo.clone()).unwrap(), &o).unwrap();
     let names = |n: &[&str]| n.iter().map(|s| s.to_string()).collect::<Vec<_>>();
     let tip = topo.only_groups(&names(&["tip"])).unwrap();
     assert_eq!(tip.face_count(), 8);
@@ -988,7 +988,7 @@ fn a_mesh_cut_to_some_of_its_groups_gives_those_groups_forces() {
     let gnames: Vec<&str> = rest.groups().iter().map(|g| g.name.as_str()).collect();
     assert_eq!(gnames, ["middle", "root"]);
     assert_eq!(rest.groups()[0].faces, (8..16).collect::<Vec<u32>>());
-    let a = analyze(&mesh.with_topology(tip).unwrap(), &o).unwrap();
+    let a = analyze(&mesh.clone().with_topology(tip).unwrap(), &o).unwrap();
     let b = analyze(&mesh.with_topology(rest).unwrap(), &o).unwrap();
     // The parts' forces add up to the whole's, frame by frame.
     for k in 0..whole.frames.len() {
