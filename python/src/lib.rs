@@ -403,8 +403,10 @@ fn analyze<'py>(
 }
 
 /// Reads an animated mesh: an OBJ sequence (directory or pattern), a .pc2
-/// point cache with its `base` OBJ, or a glTF animation (.gltf/.glb, in
-/// glTF's axes mapped to wingbeat's, sampled at `fps` or at its keys' rate).
+/// point cache with its `base` OBJ, a glTF animation (.gltf/.glb, in
+/// glTF's axes mapped to wingbeat's, sampled at `fps` or at its keys' rate),
+/// or a USD stage (.usd/.usda/.usdc/.usdz, in its own units and up axis,
+/// sampled at `fps` or once per time code).
 /// `groups` keeps only the faces of the named face groups (OBJ `g`/`o`
 /// names, glTF meshes). Returns (positions (frames, vertices, 3) in m,
 /// faces, dt).
@@ -429,18 +431,41 @@ fn load_mesh<'py>(
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     let gltf = matches!(ext.as_deref(), Some("gltf" | "glb"));
+    let usd = matches!(ext.as_deref(), Some("usd" | "usda" | "usdc" | "usdz"));
     let scale = match units {
         "m" => 1.0,
         "cm" => 0.01,
         "mm" => 0.001,
         other => return Err(value_error(format!("units: `{other}` is not m, cm or mm"))),
     };
-    if !gltf && (animation.is_some() || mesh_name.is_some()) {
+    if !gltf && animation.is_some() {
+        return Err(value_error("animation chooses within a glTF file"));
+    }
+    if !(gltf || usd) && mesh_name.is_some() {
         return Err(value_error(
-            "animation and mesh_name choose within a glTF file",
+            "mesh_name chooses within a glTF file or a USD stage",
         ));
     }
-    let mesh = if gltf {
+    let mesh = if usd {
+        if dt.is_some() {
+            return Err(value_error(
+                "a USD stage is sampled at fps (default: one frame per time code), not dt",
+            ));
+        }
+        wingbeat_formats::usd::read(
+            p,
+            &wingbeat_formats::usd::UsdOptions {
+                mesh_name: mesh_name.map(str::to_string),
+                fps,
+                periodic,
+                scale: (units != "m").then_some(scale),
+                flip_normals,
+                axes: None,
+            },
+        )
+        .map_err(format_error)?
+        .0
+    } else if gltf {
         if dt.is_some() {
             return Err(value_error(
                 "a glTF animation is sampled at fps (default: its keys' rate), not dt",

@@ -279,3 +279,27 @@ def test_load_mesh_keeps_the_named_face_groups(tmp_path):
     assert len(both) == 2 * len(faces)
     with pytest.raises(ValueError, match="no face group `tail`; it has: right, left"):
         wingbeat.load_mesh(str(tmp_path), fps=500, groups=["tail"])
+
+
+def test_a_usd_stage_loads_in_its_units_and_axes(tmp_path):
+    # The example wing as a y-up USD stage in centimetres: wingbeat's
+    # (x, y, z) is the file's (z, y, -x).
+    pos, faces, dt = wingbeat.load_mesh(str(EXAMPLE), fps=500)
+    n = pos.shape[0]
+    lines = ["#usda 1.0", "(", "    startTimeCode = 0", f"    endTimeCode = {n}", "    timeCodesPerSecond = 500",
+             "    metersPerUnit = 0.01", '    upAxis = "Y"', ")", 'def Mesh "Wing"', "{",
+             f"    int[] faceVertexCounts = [{', '.join(str(len(f)) for f in faces)}]",
+             f"    int[] faceVertexIndices = [{', '.join(str(v) for f in faces for v in f)}]",
+             "    point3f[] points.timeSamples = {"]
+    for k in range(n):
+        pts = ", ".join(f"({float(-p[2] * 100)!r}, {float(p[1] * 100)!r}, {float(p[0] * 100)!r})" for p in pos[k])
+        lines.append(f"        {k}: [{pts}],")
+    lines += ["    }", "}"]
+    (tmp_path / "wing.usda").write_text("\n".join(lines) + "\n")
+    upos, ufaces, udt = wingbeat.load_mesh(str(tmp_path / "wing.usda"))
+    assert ufaces == faces and abs(udt - dt) < 1e-15
+    np.testing.assert_allclose(upos, pos, rtol=0, atol=1e-7)
+    with pytest.raises(ValueError, match="not dt"):
+        wingbeat.load_mesh(str(tmp_path / "wing.usda"), dt=0.002)
+    with pytest.raises(ValueError, match="no Mesh prim named `Tail`"):
+        wingbeat.load_mesh(str(tmp_path / "wing.usda"), mesh_name="Tail")

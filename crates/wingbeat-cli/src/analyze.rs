@@ -352,6 +352,7 @@ pub(crate) enum MeshKind {
     ObjSequence,
     PointCache,
     Gltf,
+    Usd,
 }
 
 pub(crate) fn mesh_kind(p: &Path) -> MeshKind {
@@ -361,8 +362,57 @@ pub(crate) fn mesh_kind(p: &Path) -> MeshKind {
     match ext.as_deref() {
         Some("pc2") => MeshKind::PointCache,
         Some("gltf" | "glb") => MeshKind::Gltf,
+        Some("usd" | "usda" | "usdc" | "usdz") => MeshKind::Usd,
         _ => MeshKind::ObjSequence,
     }
+}
+
+/// Reads a USD stage as the flags say, noting what it assumed.
+fn read_usd(
+    a: &AnalyzeArgs,
+    periodic: bool,
+    notes: &mut Vec<String>,
+) -> Result<wingbeat_core::AnimatedMesh> {
+    let given_axes = a.axes.up.is_some() || a.axes.axes.is_some();
+    let options = wingbeat_formats::usd::UsdOptions {
+        mesh_name: a.mesh_name.clone(),
+        fps: a.fps,
+        periodic,
+        scale: (a.units != UnitsArg::M).then(|| a.units.scale()),
+        flip_normals: a.flip_normals,
+        axes: if given_axes {
+            Some(axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?)
+        } else {
+            None
+        },
+    };
+    let (mesh, info) = wingbeat_formats::usd::read(&a.mesh, &options)?;
+    notes.push(format!(
+        "USD stage: meshes {}; time codes {}..{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
+        info.meshes.join(", "),
+        info.start,
+        info.end,
+        info.time_codes_per_second,
+        info.fps,
+        if info.fps_from_stage { " (one per time code; --fps sets another)" } else { "" },
+        info.meters_per_unit,
+        if info.meters_from_stage {
+            " (the stage's metersPerUnit)"
+        } else if options.scale.is_some() {
+            " (--units)"
+        } else {
+            " (USD's fallback: the stage does not author metersPerUnit)"
+        },
+        info.up_axis,
+        if given_axes {
+            " (axes as the flags give them)"
+        } else if info.up_axis == "Z" {
+            " (mapped as z up, -y forward; --up/--forward set others)"
+        } else {
+            " (mapped as y up, +z forward; --up/--forward set others)"
+        },
+    ));
+    Ok(mesh)
 }
 
 /// The axis map the flags give, or `default` when they give none.
@@ -381,16 +431,22 @@ pub fn axes(
 
 pub fn run(a: AnalyzeArgs) -> Result<()> {
     let kind = mesh_kind(&a.mesh);
-    if kind != MeshKind::Gltf && (a.animation.is_some() || a.mesh_name.is_some()) {
-        bail!("--animation and --mesh-name choose within a glTF file (.gltf or .glb)");
+    if kind != MeshKind::Gltf && a.animation.is_some() {
+        bail!("--animation chooses within a glTF file (.gltf or .glb)");
+    }
+    if !matches!(kind, MeshKind::Gltf | MeshKind::Usd) && a.mesh_name.is_some() {
+        bail!("--mesh-name chooses within a glTF file (.gltf or .glb) or a USD stage (.usd, .usda, .usdc, .usdz)");
     }
     if kind == MeshKind::Gltf && a.dt.is_some() {
         bail!("a glTF animation is sampled at --fps N (default: the rate of its keys), not --dt");
     }
+    if kind == MeshKind::Usd && a.dt.is_some() {
+        bail!("a USD stage is sampled at --fps N (default: one frame per time code), not --dt");
+    }
     let dt = match (a.fps, a.dt) {
         (Some(fps), None) => Some(1.0 / positive(fps, "--fps", "frames per second")?),
         (None, Some(dt)) => Some(positive(dt, "--dt", "s")?),
-        _ if kind == MeshKind::Gltf => None,
+        _ if matches!(kind, MeshKind::Gltf | MeshKind::Usd) => None,
         _ => bail!("give the frame rate with --fps N or the frame interval with --dt S"),
     };
     let model = force_model(&a.model)?;
@@ -427,6 +483,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
             ));
             mesh
         }
+        MeshKind::Usd => read_usd(&a, periodic, &mut flight.assumptions)?,
         _ => {
             let load = LoadOptions {
                 scale: a.units.scale(),

@@ -20,7 +20,7 @@ pub struct Cli {
 // Parsed once per process: the size of the largest variant does not matter.
 #[allow(clippy::large_enum_variant)]
 pub enum Command {
-    /// Analyse an animated wing mesh: OBJ frames, a PC2 point cache or a glTF animation.
+    /// Analyse an animated wing mesh: OBJ frames, a PC2 point cache, a glTF animation or a USD stage.
     Analyze(AnalyzeArgs),
     /// Run a scenario: the digital bird (the built-in blackbird when no
     /// file is given) and, if its study is on, the thesis's four cases; or
@@ -385,13 +385,15 @@ pub enum ColorBy {
 #[command(allow_negative_numbers = true)]
 pub struct AnalyzeArgs {
     /// A directory of OBJ frames, a pattern such as 'frames/wing_*.obj'
-    /// (quote it), in natural order; a .pc2 point cache (with --base); or
-    /// a glTF animation (.gltf or .glb).
+    /// (quote it), in natural order; a .pc2 point cache (with --base); a
+    /// glTF animation (.gltf or .glb); or a USD stage (.usd, .usda, .usdc,
+    /// .usdz) whose meshes' points are animated.
     pub mesh: PathBuf,
     /// glTF: the animation to evaluate, by name or index (default the first).
     #[arg(long, value_name = "NAME|INDEX")]
     pub animation: Option<String>,
-    /// glTF: only the mesh (or node) of this name.
+    /// glTF: only the mesh (or node) of this name; USD: only the Mesh prims
+    /// of this path or name.
     #[arg(long, value_name = "NAME")]
     pub mesh_name: Option<String>,
     /// The OBJ that gives a .pc2 point cache its polygons.
@@ -402,7 +404,8 @@ pub struct AnalyzeArgs {
     #[arg(long, value_name = "NAME,...", value_delimiter = ',')]
     pub groups: Vec<String>,
     /// Frames per second of the animation (for glTF: the rate to sample
-    /// it at, by default the rate of its keys).
+    /// it at, by default the rate of its keys; for USD, by default one
+    /// frame per time code).
     #[arg(long, conflicts_with = "dt")]
     pub fps: Option<f64>,
     /// Frame interval (s).

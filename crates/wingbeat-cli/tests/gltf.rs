@@ -153,5 +153,12 @@ fn gltf_flags_are_checked() {
         a.to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("choose within a glTF file"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--animation chooses within a glTF file"));
+    let o = wingbeat(&["analyze", EXAMPLE, "--fps", "500", "--mesh-name", "x"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("--mesh-name chooses within a glTF file (.gltf or .glb) or a USD stage"),
+        "{e}"
+    );
 }

@@ -26,5 +26,6 @@ pub mod results;
 pub mod scenario;
 pub mod sequence;
 pub mod study;
+pub mod usd;
 
 pub use error::FormatError;

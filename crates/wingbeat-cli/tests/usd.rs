@@ -1,0 +1,132 @@
+//! `wingbeat analyze` on a USD stage: the example wing written as a `.usda`
+//! (as Blender writes one: y up, points time-sampled per frame) analyses to
+//! the forces of its OBJ frames.
+
+use std::fmt::Write;
+use std::process::{Command, Output};
+
+fn wingbeat(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
+        .args(args)
+        .output()
+        .expect("run wingbeat")
+}
+
+const EXAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/flapping_wing");
+
+fn summary(args: &[&str], out: &std::path::Path) -> serde_json::Value {
+    let mut all = args.to_vec();
+    let o = out.to_str().unwrap();
+    all.extend_from_slice(&["--mass", "0.043", "--flight-velocity", "4.36,0,0"]);
+    all.extend_from_slice(&["--out", o, "--quiet", "--no-plots"]);
+    let r = wingbeat(&all);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// The example wing as USD text: wingbeat's (x, y, z) is the file's
+/// (z, y, -x) for a y-up stage, so the file holds (-z, y, x), in
+/// centimetres (metersPerUnit 0.01), one time code per frame at 500 per
+/// second, the period ending at time code 42.
+fn example_usda() -> String {
+    let mesh = wingbeat_formats::sequence::read_obj_sequence(
+        std::path::Path::new(EXAMPLE),
+        &wingbeat_formats::sequence::LoadOptions {
+            scale: 1.0,
+            flip_normals: false,
+            axes: wingbeat_core::AxisMap::IDENTITY,
+            timing: wingbeat_core::Timing {
+                dt: 0.002,
+                periodic: true,
+            },
+        },
+    )
+    .unwrap();
+    let n = mesh.frame_count();
+    let mut s = String::new();
+    writeln!(s, "#usda 1.0\n(\n    startTimeCode = 0\n    endTimeCode = {n}\n    timeCodesPerSecond = 500\n    metersPerUnit = 0.01\n    upAxis = \"Y\"\n)\n").unwrap();
+    let counts: Vec<String> = mesh.topology.faces().map(|f| f.len().to_string()).collect();
+    let ids: Vec<String> = mesh
+        .topology
+        .faces()
+        .flatten()
+        .map(u32::to_string)
+        .collect();
+    writeln!(
+        s,
+        "def Xform \"Bird\"\n{{\n    def Mesh \"RightWing\"\n    {{"
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "        int[] faceVertexCounts = [{}]",
+        counts.join(", ")
+    )
+    .unwrap();
+    writeln!(s, "        int[] faceVertexIndices = [{}]", ids.join(", ")).unwrap();
+    writeln!(s, "        point3f[] points.timeSamples = {{").unwrap();
+    for k in 0..n {
+        let pts: Vec<String> = mesh
+            .positions(k)
+            .iter()
+            .map(|p| format!("({:e}, {:e}, {:e})", -p.z * 100.0, p.y * 100.0, p.x * 100.0))
+            .collect();
+        writeln!(s, "            {k}: [{}],", pts.join(", ")).unwrap();
+    }
+    writeln!(s, "        }}\n    }}\n}}").unwrap();
+    s
+}
+
+#[test]
+fn a_usd_stage_analyses_like_its_obj_frames() {
+    let tmp = tempfile::tempdir().unwrap();
+    let usda = tmp.path().join("wing.usda");
+    std::fs::write(&usda, example_usda()).unwrap();
+    let a = summary(&["analyze", EXAMPLE, "--fps", "500"], &tmp.path().join("a"));
+    let b = summary(&["analyze", usda.to_str().unwrap()], &tmp.path().join("b"));
+    assert_eq!(a["frames"], b["frames"]);
+    // The points are 32-bit floats in USD: agreement to their precision.
+    let (ia, ib) = (&a["impulse_one_wing_n_s"], &b["impulse_one_wing_n_s"]);
+    for i in 0..3 {
+        let (x, y) = (ia[i].as_f64().unwrap(), ib[i].as_f64().unwrap());
+        assert!(
+            (x - y).abs() <= 1e-5 * ia[1].as_f64().unwrap().abs(),
+            "{i}: {x} vs {y}"
+        );
+    }
+    let (ra, rb) = (
+        a["lift_ratio"].as_f64().unwrap(),
+        b["lift_ratio"].as_f64().unwrap(),
+    );
+    assert!((ra - rb).abs() < 1e-5 * ra, "{ra} vs {rb}");
+    let notes = b["assumptions"].to_string();
+    assert!(
+        notes.contains("USD stage: meshes /Bird/RightWing"),
+        "{notes}"
+    );
+    assert!(
+        notes.contains("0.01 m per unit (the stage's metersPerUnit)"),
+        "{notes}"
+    );
+    // --mesh-name picks it; another name is refused with the meshes there are.
+    let c = summary(
+        &[
+            "analyze",
+            usda.to_str().unwrap(),
+            "--mesh-name",
+            "RightWing",
+        ],
+        &tmp.path().join("c"),
+    );
+    assert_eq!(b["impulse_one_wing_n_s"], c["impulse_one_wing_n_s"]);
+    let r = wingbeat(&["analyze", usda.to_str().unwrap(), "--mesh-name", "LeftWing"]);
+    assert!(!r.status.success());
+    let e = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        e.contains("wing.usda") && e.contains("/Bird/RightWing"),
+        "{e}"
+    );
+    // --dt does not apply to a stage, which has its own time base.
+    let r = wingbeat(&["analyze", usda.to_str().unwrap(), "--dt", "0.002"]);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("not --dt"));
+}

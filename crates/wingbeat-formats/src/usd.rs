@@ -1,0 +1,540 @@
+//! USD stages (`.usda` text, `.usdc` binary, `.usdz` packages), read with
+//! the `openusd` crate, as Blender, Houdini, Maya and Omniverse export an
+//! animated mesh: the points of every `Mesh` prim at each time code (time
+//! samples interpolated linearly, as USD resolves them), under the
+//! transforms of the prim and its `Xform` ancestors at that time.
+//!
+//! - Each mesh becomes a face group named by its prim path.
+//! - A mesh whose `orientation` is `leftHanded` has its polygons' winding
+//!   reversed, so that right-hand normals are the ones USD means.
+//! - Units: the stage's `metersPerUnit` (USD's fallback, 0.01, when it is
+//!   not authored) unless a scale is given.
+//! - Axes: the stage's `upAxis`. `Y` maps as glTF does (y up, +z forward),
+//!   `Z` as Blender's scene is laid out (z up, -y forward).
+//! - Time: the stage's `startTimeCode..endTimeCode` (else the span of the
+//!   points' time samples) at `timeCodesPerSecond` (24 when unauthored), or
+//!   at a chosen frame rate. A periodic clip leaves out the end time code,
+//!   which is the start one period on.
+
+use std::path::Path;
+
+use glam::{DMat4, DVec3};
+use openusd::schemas::geom::{self, Gprim, PointBased, Xformable};
+use openusd::sdf;
+use openusd::usd::{self, SchemaBase, Stage, TimeCode};
+use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
+
+use crate::error::FormatError;
+
+/// How to read a USD stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UsdOptions {
+    /// Only the meshes whose prim path, or last path element, is this.
+    pub mesh_name: Option<String>,
+    /// Frames per second to sample at; `None` for one frame per time code.
+    pub fps: Option<f64>,
+    /// The time range is one period (the end time code is the start one
+    /// period on); otherwise an open clip whose last frame is the end.
+    pub periodic: bool,
+    /// Metres per file unit; `None` for the stage's `metersPerUnit`.
+    pub scale: Option<f64>,
+    /// Reverse every polygon's winding.
+    pub flip_normals: bool,
+    /// File axes to wingbeat's; `None` for the stage's `upAxis`.
+    pub axes: Option<AxisMap>,
+}
+
+/// What was read, for the summary.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UsdInfo {
+    /// The meshes' prim paths (the face groups).
+    pub meshes: Vec<String>,
+    /// The first time code sampled.
+    pub start: f64,
+    /// The last time code sampled.
+    pub end: f64,
+    /// Time codes per second.
+    pub time_codes_per_second: f64,
+    /// Frames per second used.
+    pub fps: f64,
+    /// Whether the rate is one frame per time code rather than the user's.
+    pub fps_from_stage: bool,
+    /// Metres per file unit used.
+    pub meters_per_unit: f64,
+    /// Whether the stage authored `metersPerUnit` (else USD's fallback or
+    /// the given scale was used).
+    pub meters_from_stage: bool,
+    /// The stage's up axis, `Y` or `Z`.
+    pub up_axis: String,
+}
+
+/// More frames than this is taken for a mistake (a rate far too high).
+const MAX_FRAMES: usize = 1_000_000;
+
+fn bad(path: &Path, message: impl Into<String>) -> FormatError {
+    FormatError::content(path, message)
+}
+
+/// The axis map a USD stage's `upAxis` implies.
+#[must_use]
+pub fn usd_axes(up_axis: &str) -> AxisMap {
+    if up_axis == "Z" {
+        AxisMap::from_up_forward("z", "-y").expect("a valid axis pair")
+    } else {
+        AxisMap::from_up_forward("y", "z").expect("a valid axis pair")
+    }
+}
+
+/// Reads a USD stage's animated meshes.
+pub fn read(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdInfo), FormatError> {
+    if let Err(e) = std::fs::metadata(path) {
+        return Err(FormatError::io(path, e));
+    }
+    crate::guard::guarded(
+        path,
+        "not a USD stage that could be read (the USD reader failed on it)",
+        || read_checked(path, options),
+    )
+}
+
+/// One mesh prim's fixed part.
+struct Part {
+    path: sdf::Path,
+    polygons: Vec<Vec<u32>>,
+    points: usize,
+    /// The prim and its ancestors that carry transforms, innermost first.
+    chain: Vec<Transformed>,
+}
+
+/// A prim whose transform applies to a mesh.
+enum Transformed {
+    Mesh(geom::Mesh),
+    Xform(geom::Xform),
+}
+
+impl Transformed {
+    fn local(&self, t: f64) -> anyhow::Result<openusd::gf::Matrix4d> {
+        match self {
+            Transformed::Mesh(m) => m.local_to_parent_transform(TimeCode::new(t)),
+            Transformed::Xform(x) => x.local_to_parent_transform(TimeCode::new(t)),
+        }
+    }
+
+    fn path(&self) -> &sdf::Path {
+        match self {
+            Transformed::Mesh(m) => m.prim().path(),
+            Transformed::Xform(x) => x.prim().path(),
+        }
+    }
+}
+
+fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdInfo), FormatError> {
+    let stage = Stage::open(&path.to_string_lossy()).map_err(|e| {
+        bad(
+            path,
+            format!("is not a USD stage that could be read: {e:#}"),
+        )
+    })?;
+    let (up_axis, meters, meters_from_stage) = stage_units(&stage);
+    let mut all = Vec::new();
+    stage
+        .traverse(usd::PrimPredicate::DEFAULT, |p| all.push(p.clone()))
+        .map_err(|e| bad(path, format!("its prims could not be read: {e:#}")))?;
+    let mut meshes = Vec::new();
+    for p in all {
+        if geom::Mesh::get(&stage, p.clone())
+            .map_err(|e| bad(path, format!("prim {}: {e:#}", p.as_str())))?
+            .is_some()
+        {
+            meshes.push(p);
+        }
+    }
+    if meshes.is_empty() {
+        return Err(bad(path, "has no Mesh prims"));
+    }
+    if let Some(name) = &options.mesh_name {
+        let names: Vec<String> = meshes.iter().map(|p| p.as_str().to_string()).collect();
+        meshes.retain(|p| p.as_str() == name || p.name() == Some(name.as_str()));
+        if meshes.is_empty() {
+            return Err(bad(
+                path,
+                format!(
+                    "has no Mesh prim named `{name}`; its meshes are: {}",
+                    names.join(", ")
+                ),
+            ));
+        }
+    }
+    let parts = meshes
+        .iter()
+        .map(|p| part(&stage, p, path))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (start, end) = time_range(&stage, &meshes, path)?;
+    let tcps = stage.root_layer().time_codes_per_second();
+    if !(tcps.is_finite() && tcps > 0.0) {
+        return Err(bad(
+            path,
+            format!("timeCodesPerSecond is {tcps:?}; it must be positive"),
+        ));
+    }
+    let fps = options.fps.unwrap_or(tcps);
+    let step = tcps / fps;
+    let span = (end - start) / step;
+    // A whole number of steps, allowing for rounding in the rate.
+    let whole = (span + 1e-9).floor();
+    let frames = if options.periodic { whole } else { whole + 1.0 };
+    if !(frames >= 3.0) {
+        return Err(bad(
+            path,
+            format!(
+                "time codes {start}..{end} at {fps} frames/s give {} frames; at least 3 are needed",
+                frames.max(0.0)
+            ),
+        ));
+    }
+    if frames > MAX_FRAMES as f64 {
+        return Err(bad(
+            path,
+            format!("time codes {start}..{end} at {fps} frames/s give {frames} frames, more than {MAX_FRAMES}"),
+        ));
+    }
+    let frames = frames as usize;
+    let scale = options.scale.unwrap_or(meters);
+    let axes = options.axes.unwrap_or_else(|| usd_axes(&up_axis));
+    let vertices: usize = parts.iter().map(|p| p.points).sum();
+    let mut positions = Vec::with_capacity(frames * vertices);
+    for k in 0..frames {
+        let t = start + k as f64 * step;
+        for p in &parts {
+            let world = world_transform(p, t, path)?;
+            let mesh = geom::Mesh::get(&stage, p.path.clone())
+                .ok()
+                .flatten()
+                .expect("found as a Mesh above");
+            let points = points_at(&mesh, t, path)?;
+            if points.len() != p.points {
+                return Err(bad(
+                    path,
+                    format!(
+                        "mesh {} has {} points at time code {t}, but {} at the first",
+                        p.path.as_str(),
+                        points.len(),
+                        p.points
+                    ),
+                ));
+            }
+            for (i, q) in points.into_iter().enumerate() {
+                let w = world.transform_point3(q) * scale;
+                if !w.is_finite() {
+                    return Err(bad(
+                        path,
+                        format!(
+                            "mesh {}, point {i} at time code {t}: not finite ({}, {}, {})",
+                            p.path.as_str(),
+                            w.x,
+                            w.y,
+                            w.z
+                        ),
+                    ));
+                }
+                positions.push(axes.apply(w));
+            }
+        }
+    }
+    let (mut polygons, mut groups, mut base) = (Vec::new(), Vec::new(), 0u32);
+    for p in &parts {
+        let first = polygons.len() as u32;
+        polygons.extend(
+            p.polygons
+                .iter()
+                .map(|f| f.iter().map(|&v| v + base).collect::<Vec<u32>>()),
+        );
+        groups.push((
+            p.path.as_str().to_string(),
+            (first..polygons.len() as u32).collect(),
+        ));
+        base += p.points as u32;
+    }
+    let topology = Topology::with_groups(vertices, &polygons, groups)
+        .map_err(|e| FormatError::core(path, e))?;
+    let topology = if options.flip_normals {
+        topology.flipped()
+    } else {
+        topology
+    };
+    let timing = Timing {
+        dt: 1.0 / fps,
+        periodic: options.periodic,
+    };
+    let mesh = AnimatedMesh::from_flat(topology, positions, frames, timing)
+        .map_err(|e| FormatError::core(path, e))?;
+    let last = start + (frames - 1) as f64 * step;
+    let info = UsdInfo {
+        meshes: meshes.iter().map(|p| p.as_str().to_string()).collect(),
+        start,
+        end: last,
+        time_codes_per_second: tcps,
+        fps,
+        fps_from_stage: options.fps.is_none(),
+        meters_per_unit: scale,
+        meters_from_stage: meters_from_stage && options.scale.is_none(),
+        up_axis,
+    };
+    Ok((mesh, info))
+}
+
+/// The stage's up axis (`Y` unless it says `Z`), metres per unit (USD's
+/// fallback 0.01) and whether that was authored.
+fn stage_units(stage: &Stage) -> (String, f64, bool) {
+    let layer = stage.root_layer();
+    let root = layer.pseudo_root();
+    let field = |key: &str| root.as_ref().and_then(|r| r.field(key).ok().flatten());
+    let up = match field("upAxis") {
+        Some(sdf::Value::Token(t)) if t.as_str() == "Z" => "Z",
+        Some(sdf::Value::String(s)) if s == "Z" => "Z",
+        _ => "Y",
+    };
+    let meters = match field("metersPerUnit") {
+        Some(sdf::Value::Double(m)) => Some(m),
+        Some(sdf::Value::Float(m)) => Some(f64::from(m)),
+        _ => None,
+    };
+    (up.to_string(), meters.unwrap_or(0.01), meters.is_some())
+}
+
+/// The mesh's polygons (checked), point count and transform chain.
+fn part(stage: &Stage, p: &sdf::Path, path: &Path) -> Result<Part, FormatError> {
+    let name = p.as_str();
+    let mesh = geom::Mesh::get(stage, p.clone())
+        .ok()
+        .flatten()
+        .expect("found as a Mesh");
+    let ints = |attr: usd::Attribute, what: &str| -> Result<Vec<i32>, FormatError> {
+        match attr
+            .get_at::<sdf::Value>(TimeCode::EARLIEST)
+            .map_err(|e| bad(path, format!("mesh {name}: {what}: {e:#}")))?
+        {
+            Some(sdf::Value::IntVec(v)) => Ok(v),
+            Some(_) => Err(bad(path, format!("mesh {name}: {what} is not an int[]"))),
+            None => Err(bad(path, format!("mesh {name} has no {what}"))),
+        }
+    };
+    let counts = ints(mesh.face_vertex_counts_attr(), "faceVertexCounts")?;
+    let indices = ints(mesh.face_vertex_indices_attr(), "faceVertexIndices")?;
+    let first = points_first(&mesh, path)?;
+    let points = first.len();
+    let left = matches!(
+        mesh.orientation_attr().get::<sdf::Value>(),
+        Ok(Some(sdf::Value::Token(t))) if t.as_str() == "leftHanded"
+    );
+    let mut polygons = Vec::with_capacity(counts.len());
+    let mut at = 0usize;
+    for (f, &n) in counts.iter().enumerate() {
+        if n < 3 {
+            return Err(bad(
+                path,
+                format!("mesh {name}, face {f} has {n} vertices; a polygon needs at least 3"),
+            ));
+        }
+        let n = n as usize;
+        let Some(ids) = indices.get(at..at + n) else {
+            return Err(bad(
+                path,
+                format!(
+                    "mesh {name}: faceVertexCounts add up to more than the {} faceVertexIndices",
+                    indices.len()
+                ),
+            ));
+        };
+        let mut poly = Vec::with_capacity(n);
+        for &v in ids {
+            if v < 0 || v as usize >= points {
+                return Err(bad(
+                    path,
+                    format!(
+                        "mesh {name}, face {f} refers to point {v}, but it has {points} points"
+                    ),
+                ));
+            }
+            poly.push(v as u32);
+        }
+        if left {
+            poly.reverse();
+        }
+        polygons.push(poly);
+        at += n;
+    }
+    if at != indices.len() {
+        return Err(bad(
+            path,
+            format!(
+                "mesh {name}: faceVertexCounts add up to {at}, but there are {} faceVertexIndices",
+                indices.len()
+            ),
+        ));
+    }
+    if polygons.is_empty() {
+        return Err(bad(path, format!("mesh {name} has no faces")));
+    }
+    // The transforms: the mesh's own, then each ancestor's, until one resets
+    // the stack.
+    let mut resets = mesh.resets_xform_stack().unwrap_or(false);
+    let mut chain = vec![Transformed::Mesh(mesh)];
+    let mut up = p.parent();
+    while let Some(a) = up.filter(|a| *a != sdf::Path::abs_root()) {
+        if resets {
+            break;
+        }
+        match geom::Xform::get(stage, a.clone()) {
+            Ok(Some(x)) => {
+                resets = x.resets_xform_stack().unwrap_or(false);
+                chain.push(Transformed::Xform(x));
+            }
+            _ => {
+                let prim = stage.prim(a.clone());
+                if prim
+                    .attribute("xformOpOrder")
+                    .get::<sdf::Value>()
+                    .ok()
+                    .flatten()
+                    .is_some()
+                {
+                    let kind = prim.type_name().ok().flatten();
+                    return Err(bad(
+                        path,
+                        format!(
+                            "mesh {name} lies under {} (a {}), whose transform this reader does not evaluate (only Xform prims'); a skinned mesh must be exported with its deformation in its points",
+                            a.as_str(),
+                            kind.as_ref().map_or("prim without a type", |k| k.as_str())
+                        ),
+                    ));
+                }
+            }
+        }
+        up = a.parent();
+    }
+    for x in &chain {
+        held_samples(x, path)?;
+    }
+    Ok(Part {
+        path: p.clone(),
+        polygons,
+        points,
+        chain,
+    })
+}
+
+/// Refuses a scalar transform op whose time samples a text file writes as
+/// whole numbers (`1: 90`): the `openusd` reader keeps those as integers,
+/// which it holds from sample to sample instead of interpolating, so the
+/// motion between samples would be wrong.
+fn held_samples(x: &Transformed, path: &Path) -> Result<(), FormatError> {
+    let prim = match x {
+        Transformed::Mesh(m) => m.prim(),
+        Transformed::Xform(x) => x.prim(),
+    };
+    let order = match prim.attribute("xformOpOrder").get::<sdf::Value>() {
+        Ok(Some(sdf::Value::TokenVec(v))) => {
+            v.into_iter().map(|t| t.as_str().to_string()).collect()
+        }
+        _ => Vec::new(),
+    };
+    for op in order {
+        let name = op.strip_prefix("!invert!").unwrap_or(&op);
+        let Ok(Some(samples)) = prim.attribute(name).time_samples() else {
+            continue;
+        };
+        if samples.len() > 1
+            && samples
+                .iter()
+                .any(|(_, v)| matches!(v, sdf::Value::Int64(_) | sdf::Value::Int(_)))
+        {
+            return Err(bad(
+                path,
+                format!(
+                    "{} {name}: its time samples are written as whole numbers (such as `1: 90`), which the USD reader holds from sample to sample instead of interpolating; write them with a decimal point (`1: 90.0`) or save the stage as .usdc",
+                    prim.path().as_str()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The transform from the mesh's points to the stage's space at time `t`.
+fn world_transform(p: &Part, t: f64, path: &Path) -> Result<DMat4, FormatError> {
+    let mut m = DMat4::IDENTITY;
+    for x in &p.chain {
+        let local = x
+            .local(t)
+            .map_err(|e| bad(path, format!("{}: its transform: {e:#}", x.path().as_str())))?;
+        // USD's matrices act on row vectors (`p M`), stored row by row, which
+        // read column by column is the matrix that acts on column vectors;
+        // the ancestors' apply after the prim's own.
+        m = DMat4::from_cols_array(&local.0) * m;
+    }
+    Ok(m)
+}
+
+/// The first authored points of a mesh (its default, else its earliest
+/// time sample).
+fn points_first(mesh: &geom::Mesh, path: &Path) -> Result<Vec<DVec3>, FormatError> {
+    points_at_code(mesh, TimeCode::EARLIEST, path)
+}
+
+fn points_at(mesh: &geom::Mesh, t: f64, path: &Path) -> Result<Vec<DVec3>, FormatError> {
+    points_at_code(mesh, TimeCode::new(t), path)
+}
+
+fn points_at_code(mesh: &geom::Mesh, t: TimeCode, path: &Path) -> Result<Vec<DVec3>, FormatError> {
+    let name = mesh.prim().path().as_str().to_string();
+    let attr = mesh.points_attr();
+    let err = |e: anyhow::Error| bad(path, format!("mesh {name}: points: {e:#}"));
+    if let Ok(Some(v)) = attr.get_at::<Vec<openusd::gf::Vec3f>>(t) {
+        return Ok(v
+            .into_iter()
+            .map(|q| DVec3::new(q.x.into(), q.y.into(), q.z.into()))
+            .collect());
+    }
+    match attr.get_at::<Vec<openusd::gf::Vec3d>>(t).map_err(err)? {
+        Some(v) => Ok(v.into_iter().map(|q| DVec3::new(q.x, q.y, q.z)).collect()),
+        None => Err(bad(path, format!("mesh {name} has no points"))),
+    }
+}
+
+/// The time codes to sample: the stage's start and end, else the span of
+/// the meshes' points' time samples.
+fn time_range(stage: &Stage, meshes: &[sdf::Path], path: &Path) -> Result<(f64, f64), FormatError> {
+    let layer = stage.root_layer();
+    if layer.has_start_time_code() && layer.has_end_time_code() {
+        let (s, e) = (layer.start_time_code(), layer.end_time_code());
+        if !(s.is_finite() && e.is_finite() && e > s) {
+            return Err(bad(
+                path,
+                format!("startTimeCode {s} and endTimeCode {e} give no time range"),
+            ));
+        }
+        return Ok((s, e));
+    }
+    let mut range: Option<(f64, f64)> = None;
+    for p in meshes {
+        let mesh = geom::Mesh::get(stage, p.clone())
+            .ok()
+            .flatten()
+            .expect("a Mesh");
+        let times = mesh
+            .points_attr()
+            .time_sample_times()
+            .map_err(|e| bad(path, format!("mesh {}: points: {e:#}", p.as_str())))?;
+        for t in times {
+            range = Some(range.map_or((t, t), |(a, b)| (a.min(t), b.max(t))));
+        }
+    }
+    match range {
+        Some((s, e)) if e > s => Ok((s, e)),
+        _ => Err(bad(
+            path,
+            "gives no time range: no startTimeCode and endTimeCode, and its meshes' points have no time samples",
+        )),
+    }
+}
