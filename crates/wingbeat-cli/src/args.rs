@@ -34,15 +34,15 @@ pub enum Command {
     Markers(MarkersArgs),
     /// The wing in 3-D in the browser, with its forces and controls that
     /// recompute on the server: a scenario (the built-in blackbird when no
-    /// file is given), a glTF animation or an OBJ sequence.
+    /// file is given), a glTF animation, a USD stage or an OBJ sequence.
     Serve(ServeArgs),
 }
 
 #[derive(Debug, Args)]
 pub struct ServeArgs {
     /// A scenario (.toml: a bird or an angle-driven wing), a glTF
-    /// animation (.glb, .gltf), or a directory/pattern of OBJ frames; none
-    /// for the built-in blackbird.
+    /// animation (.glb, .gltf), a USD stage (.usd, .usda, .usdc, .usdz), or
+    /// a directory/pattern of OBJ frames; none for the built-in blackbird.
     pub source: Option<PathBuf>,
     /// Port (0 picks a free one).
     #[arg(long, default_value_t = 8000)]

@@ -130,3 +130,19 @@ fn a_usd_stage_analyses_like_its_obj_frames() {
     let r = wingbeat(&["analyze", usda.to_str().unwrap(), "--dt", "0.002"]);
     assert!(String::from_utf8_lossy(&r.stderr).contains("not --dt"));
 }
+
+#[test]
+fn serve_reads_a_stage_as_a_stage() {
+    // Read by the USD reader (whose error names the file), not taken for
+    // an OBJ sequence that needs --fps.
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("empty.usda");
+    std::fs::write(&bad, "#usda 1.0\ndef Xform \"root\"\n{\n}\n").unwrap();
+    let r = wingbeat(&["serve", bad.to_str().unwrap(), "--port", "0"]);
+    assert!(!r.status.success());
+    let e = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        e.contains("empty.usda") && e.contains("has no Mesh prims"),
+        "{e}"
+    );
+}

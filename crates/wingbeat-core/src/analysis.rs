@@ -160,6 +160,10 @@ pub struct Warnings {
     /// every one of up to eight frames spread over the clip; the both-wings
     /// totals, which mirror the mesh, then count each wing twice.
     pub both_sides: Option<(f64, f64)>,
+    /// A periodic clip's step from its last frame back to its first is out
+    /// of keeping with the steps beside it ([`crate::seam`]): the last frame
+    /// repeats the first, or the frames are not one whole period.
+    pub periodic_seam: Option<crate::seam::SeamCheck>,
 }
 
 impl Warnings {
@@ -197,6 +201,16 @@ impl Warnings {
                 neg * 100.0,
                 pos * 100.0
             ));
+        }
+        match self.periodic_seam {
+            Some(crate::seam::SeamCheck::Repeated) => m.push(
+                "the last frame repeats the first: the frames of a periodic clip are one period without the repeat (frame N would be frame 0 again), so the period was taken one frame too long and the velocities beside the seam are halved; leave the last frame out"
+                    .into(),
+            ),
+            Some(crate::seam::SeamCheck::Jump(r)) => m.push(format!(
+                "the step from the last frame back to the first is {r:.1} times the larger of the steps beside it: the frames may not be one whole period, and the velocities beside the seam are then spurious; give exactly one period, or analyse the frames as an open clip"
+            )),
+            None => {}
         }
         if let Some((k, frac)) = self.ventral_mid_downstroke {
             m.push(format!(

@@ -41,6 +41,7 @@ pub mod kinematics;
 pub mod mesh;
 pub mod model;
 pub mod planform;
+pub mod seam;
 mod sides;
 pub mod solver;
 mod strip;

@@ -1015,3 +1015,42 @@ fn a_mesh_cut_to_some_of_its_groups_gives_those_groups_forces() {
         "{m}"
     );
 }
+
+#[test]
+fn a_periodic_clip_that_is_not_one_period_is_warned_of() {
+    use wingbeat_core::seam::SeamCheck;
+    let mesh = flapping(4, 8, 40);
+    let n = mesh.frame_count();
+    let frames = |ks: &[usize]| -> AnimatedMesh {
+        let mut flat = Vec::new();
+        for &k in ks {
+            flat.extend_from_slice(mesh.positions(k));
+        }
+        AnimatedMesh::from_flat(mesh.topology.clone(), flat, ks.len(), mesh.timing).unwrap()
+    };
+    let o = options(Preset::Thesis, ElementRule::Square, V);
+    let seam = |m: &AnimatedMesh| analyze(m, &o).unwrap().warnings.periodic_seam;
+    // One whole period, from any start, has nothing to say.
+    assert_eq!(seam(&mesh), None);
+    let shifted: Vec<usize> = (0..n).map(|k| (k + 13) % n).collect();
+    assert_eq!(seam(&frames(&shifted)), None);
+    // The first frame repeated at the end.
+    let repeated: Vec<usize> = (0..=n).map(|k| k % n).collect();
+    let a = analyze(&frames(&repeated), &o).unwrap();
+    assert_eq!(a.warnings.periodic_seam, Some(SeamCheck::Repeated));
+    assert!(a
+        .warnings
+        .messages()
+        .iter()
+        .any(|m| m.contains("repeats the first")));
+    // Three quarters of the period.
+    let part: Vec<usize> = (0..3 * n / 4).collect();
+    match seam(&frames(&part)) {
+        Some(SeamCheck::Jump(r)) => assert!(r > 3.0, "{r}"),
+        other => panic!("{other:?}"),
+    }
+    // An open clip has no seam.
+    let mut clip = frames(&part);
+    clip.timing.periodic = false;
+    assert_eq!(seam(&clip), None);
+}

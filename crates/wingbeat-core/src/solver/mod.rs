@@ -18,6 +18,7 @@ use crate::kernel::{sum, Simd};
 use crate::kinematics::Stencil;
 use crate::mesh::{AnimatedMesh, FrameSource, Timing, Topology};
 use crate::model::{ElementRule, ForceModel};
+use crate::seam::Seam;
 use crate::sides::Sides;
 use crate::strip::Adjacency;
 
@@ -161,6 +162,8 @@ fn solve(
     let mut pool: Vec<Vec<DVec3>> = Vec::new();
     // Whether the mesh seems to hold both wings, from frames the blocks load.
     let mut sides = Sides::new(n);
+    // Whether a periodic clip is one period, from the steps about its seam.
+    let mut seam = Seam::new(n, timing.periodic);
     for b0 in (0..n).step_by(block) {
         let b1 = (b0 + block).min(n);
         let window = Window::new(b0, b1, n, timing.periodic);
@@ -187,6 +190,16 @@ fn solve(
         for (l, f) in frames.iter().enumerate().take(window.hi).skip(window.lo) {
             if sides.wants(window.frame(l)) {
                 sides.look(topology, f);
+            }
+        }
+        if let Some(seam) = seam.as_mut() {
+            for l in 1..window.len {
+                seam.look(
+                    window.frame(l - 1),
+                    window.frame(l),
+                    &frames[l - 1],
+                    &frames[l],
+                );
             }
         }
         for (c, r) in results.into_iter().enumerate() {
@@ -216,6 +229,7 @@ fn solve(
         })
         .collect();
     let mut a = build_analysis(totals, timing, topology, v, per_face, sides.both())?;
+    a.warnings.periodic_seam = seam.and_then(|s| s.verdict());
     a.groups = crate::analysis::GroupSeries {
         groups: ng,
         frames: groups,
