@@ -290,3 +290,27 @@ fn corrupted_stages_give_a_result_or_an_error() {
         }
     }
 }
+
+#[test]
+fn binary_and_packaged_stages_read_as_the_text() {
+    // The text stage saved by the USD library as a crate file (.usdc, and
+    // .usd, which is binary by default) and a package (.usdz).
+    let dir = tempfile::tempdir().unwrap();
+    let text = write(dir.path(), "wing.usda", &stage(TIMES, WING));
+    let (want, _) = read(&text, &options()).unwrap();
+    let layer = openusd::usd::Stage::open(text.to_str().unwrap()).unwrap();
+    for ext in ["usdc", "usd", "usdz"] {
+        let p = dir.path().join(format!("wing.{ext}"));
+        layer.root_layer().export(p.to_str().unwrap()).unwrap();
+        let bytes = std::fs::read(&p).unwrap();
+        assert_ne!(&bytes[..8], b"#usda 1.", "{ext} is not text");
+        let (got, info) = read(&p, &options()).unwrap();
+        assert_eq!(got.frame_count(), want.frame_count(), "{ext}");
+        assert_eq!(info.meshes, ["/root/Wing/WingMesh"], "{ext}");
+        for k in 0..want.frame_count() {
+            for (a, b) in got.positions(k).iter().zip(want.positions(k)) {
+                assert!(close(*a, *b), "{ext} frame {k}: {a} vs {b}");
+            }
+        }
+    }
+}
