@@ -314,3 +314,25 @@ fn binary_and_packaged_stages_read_as_the_text() {
         }
     }
 }
+
+#[test]
+fn a_transform_matrix_acts_on_row_vectors_as_usd_writes_it() {
+    // Blender writes each object's transform as one matrix4d, row by row,
+    // acting on row vectors: here a quarter turn about z (x to y) and then a
+    // move by (10, 20, 30), which sits in the last row.
+    let dir = tempfile::tempdir().unwrap();
+    let body = WING
+        .replace(
+            "double3 xformOp:translate = (0, 0, 1)",
+            "matrix4d xformOp:transform = ( (0, 1, 0, 0), (-1, 0, 0, 0), (0, 0, 1, 0), (10, 20, 30, 1) )",
+        )
+        .replace(
+            "uniform token[] xformOpOrder = [\"xformOp:translate\", \"xformOp:rotateX\"]",
+            "uniform token[] xformOpOrder = [\"xformOp:transform\"]",
+        );
+    let p = write(dir.path(), "m.usda", &stage(TIMES, &body));
+    let (mesh, _) = read(&p, &options()).unwrap();
+    // Point 4 is (2, 0, 0) at time code 1: turned to (0, 2, 0), then moved.
+    let got = mesh.positions(0)[4];
+    assert!(close(got, DVec3::new(10.0, 22.0, 30.0)), "{got}");
+}
