@@ -119,16 +119,21 @@ fn a_usd_stage_analyses_like_its_obj_frames() {
         &tmp.path().join("c"),
     );
     assert_eq!(b["impulse_one_wing_n_s"], c["impulse_one_wing_n_s"]);
-    let r = wingbeat(&["analyze", usda.to_str().unwrap(), "--mesh-name", "LeftWing"]);
-    assert!(!r.status.success());
-    let e = String::from_utf8_lossy(&r.stderr);
+    let e = refused(&["analyze", usda.to_str().unwrap(), "--mesh-name", "LeftWing"]);
     assert!(
         e.contains("wing.usda") && e.contains("/Bird/RightWing"),
         "{e}"
     );
     // --dt does not apply to a stage, which has its own time base.
-    let r = wingbeat(&["analyze", usda.to_str().unwrap(), "--dt", "0.002"]);
-    assert!(String::from_utf8_lossy(&r.stderr).contains("not --dt"));
+    let e = refused(&["analyze", usda.to_str().unwrap(), "--dt", "0.002"]);
+    assert!(e.contains("not --dt"), "{e}");
+}
+
+/// The error output of a run that must fail.
+fn refused(args: &[&str]) -> String {
+    let r = wingbeat(args);
+    assert!(!r.status.success(), "{args:?} succeeded");
+    String::from_utf8_lossy(&r.stderr).into_owned()
 }
 
 #[test]
@@ -138,9 +143,7 @@ fn serve_reads_a_stage_as_a_stage() {
     let tmp = tempfile::tempdir().unwrap();
     let bad = tmp.path().join("empty.usda");
     std::fs::write(&bad, "#usda 1.0\ndef Xform \"root\"\n{\n}\n").unwrap();
-    let r = wingbeat(&["serve", bad.to_str().unwrap(), "--port", "0"]);
-    assert!(!r.status.success());
-    let e = String::from_utf8_lossy(&r.stderr);
+    let e = refused(&["serve", bad.to_str().unwrap(), "--port", "0"]);
     assert!(
         e.contains("empty.usda") && e.contains("has no Mesh prims"),
         "{e}"
