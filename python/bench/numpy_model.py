@@ -1,6 +1,6 @@
-"""The thesis model (Eqs. 5.28-5.31, square elements, all four terms) written
-in NumPy, independently of wingbeat's Rust kernel, following
-`../shared/docs/physics.md` term by term.
+"""The thesis model (Eqs. 5.28-5.31, square elements, all four terms; or
+with the thin-plate unsteady terms) written in NumPy, independently of
+wingbeat's Rust kernel, following `../shared/docs/physics.md` term by term.
 
 Two uses:
 - a cross-check: `python/tests/test_numpy_model.py` compares its per-frame
@@ -63,8 +63,12 @@ def _geometry(p):
     return area, n, c
 
 
-def forces(positions, faces, dt, flight_velocity=(0.0, 0.0, 0.0), rho=1.225, lift_max=1.64, drag_half_max=1.5, tile=(2048, 16)):
+def forces(positions, faces, dt, flight_velocity=(0.0, 0.0, 0.0), rho=1.225, lift_max=1.64, drag_half_max=1.5, tile=(2048, 16), thin_plate=None):
     """Per-frame totals (N) of the four terms over every face of one wing.
+
+    thin_plate: None for the thesis's unsteady terms (Eqs. 5.30-5.31), or
+    the pitch axis x0 (chords from the leading edge) for physics.md's
+    thin-plate added mass and rotational lift, both along the normal.
 
     positions: (frames, vertices, 3) float64, metres; faces: (n, 4) vertex
     indices; dt: frame interval (s); a periodic clip (differences wrap).
@@ -95,11 +99,11 @@ def forces(positions, faces, dt, flight_velocity=(0.0, 0.0, 0.0), rho=1.225, lif
             start = (np.arange(a - 2, b + 2) % nfr)[:, None] * (3 * nv)
             corners = [[np.take(flat, start + w) for w in cj] for cj in within]
             area, n, c = _geometry(corners)
-            _terms(out, a, b, area, n, c, h, (vx, vy, vz), rho, lift_max, drag_half_max, k_am, k_rot)
+            _terms(out, a, b, area, n, c, h, (vx, vy, vz), rho, lift_max, drag_half_max, k_am, k_rot, thin_plate)
     return out
 
 
-def _terms(out, a, b, area, n, c, h, v, rho, lift_max, drag_half_max, k_am, k_rot):
+def _terms(out, a, b, area, n, c, h, v, rho, lift_max, drag_half_max, k_am, k_rot, thin_plate):
     """Adds the four terms of frames a .. b-1 to `out`, from the geometry of
     frames a-2 .. b+1 (area, unit normal, centroid: arrays (frames, faces))."""
     # U (m/s, relative to the air) at local 1 .. nb+2, i.e. frames a-1 .. b.
@@ -136,14 +140,25 @@ def _terms(out, a, b, area, n, c, h, v, rho, lift_max, drag_half_max, k_am, k_ro
     a15 = ak * np.sqrt(ak)
     s_lift = (2.0 * lift_max) * sk * ck * q  # sin 2a = 2 sin a cos a
     s_drag = (-2.0 * drag_half_max) * sk * sk * q  # 1 - cos 2a = 2 sin^2 a
-    s_am_chord = k_am * a15 * accel * ck
-    s_am_norm = -k_am * a15 * omega * sp * ck
-    s_rot = k_rot * sp * alpha_dot * a15
+    if thin_plate is None:
+        # Eq. 5.30: along the chord from |dU/dt|, and along the normal from
+        # the plate's rotation; Eq. 5.31: along the lift direction.
+        s_am_chord = k_am * a15 * accel * ck
+        s_am_norm = -k_am * a15 * omega * sp * ck
+        s_rot = k_rot * sp * alpha_dot * a15
+        rot_dir = yv
+    else:
+        # -(pi/4) rho c^2 l d(U.n)/dt n and pi (3/4 - x0) rho |U| c^2 l alpha_dot n.
+        un = u[0] * nm[0] + u[1] * nm[1] + u[2] * nm[2]
+        s_am_chord = np.zeros_like(a15)
+        s_am_norm = k_am * a15 * (un[2:] - un[:-2]) * h
+        s_rot = np.pi * (0.75 - thin_plate) * rho * sp * alpha_dot * a15
+        rot_dir = nk
     for i in range(3):
         out["lift"][a:b, i] += (s_lift * yv[i]).sum(axis=1)
         out["drag"][a:b, i] += (s_drag * xk[i]).sum(axis=1)
         out["added_mass"][a:b, i] += (s_am_chord * xbe[i] + s_am_norm * nk[i]).sum(axis=1)
-        out["rotational"][a:b, i] += (s_rot * yv[i]).sum(axis=1)
+        out["rotational"][a:b, i] += (s_rot * rot_dir[i]).sum(axis=1)
 
 
 def flapping_plate(nc, ns, frames, period=0.083):

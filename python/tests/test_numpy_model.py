@@ -50,6 +50,18 @@ def test_a_warped_plate_with_triangles_agrees():
     assert_terms_agree(r, ref)
 
 
+def test_the_thin_plate_terms_agree():
+    # The other preset's added mass and rotational lift, both along the
+    # normal, with a pitch axis other than the quarter chord.
+    pos, faces, dt = numpy_model.flapping_plate(5, 8, 32)
+    pos = pos + np.random.default_rng(3).uniform(-1e-3, 1e-3, pos.shape[1:])[None]
+    r = wingbeat.analyze(pos, faces, dt, flight_velocity=V, model="thin-plate", pitch_axis=0.4)
+    assert_terms_agree(r, numpy_model.forces(pos, faces, dt, V, thin_plate=0.4, tile=(9, 4)))
+    # And they are not the thesis's.
+    thesis = numpy_model.forces(pos, faces, dt, V)
+    assert np.abs(thesis["added_mass"] - r.added_mass_n).max() > 1e-3 * np.abs(r.added_mass_n).max()
+
+
 def test_the_tiles_do_not_change_the_answer():
     pos, faces, dt = numpy_model.flapping_plate(5, 7, 23)
     a = numpy_model.forces(pos, faces, dt, V, tile=(4, 3))
