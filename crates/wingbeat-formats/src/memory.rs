@@ -1,6 +1,7 @@
-//! Per-face output holds every face at every frame in memory; this checks
-//! that it fits before the solver starts, instead of letting the operating
-//! system end the program halfway. (It reads `/proc/meminfo`, so it lives
+//! Per-face output holds every face at every frame in memory, and a
+//! sampled animation every vertex at every frame; these check that they fit
+//! before the memory is taken, instead of letting the operating system end
+//! the program halfway. (It reads `/proc/meminfo`, so it lives
 //! here rather than in the core.)
 
 /// Bytes per face-frame of the per-face fields (area, angle of attack,
@@ -17,6 +18,31 @@ const PER_FACE_BLOCK: u128 = 64 * 136;
 /// The error says how much would be needed and how much is available.
 pub fn per_face_fits(faces: usize, frames: usize) -> Result<(), String> {
     check(faces, frames, available())
+}
+
+/// Refuses to hold `vertices` x `frames` positions (24 bytes each) when
+/// they would take more than four fifths of the memory available: a reader
+/// that samples an animation at a rate (glTF, USD) makes frames a small
+/// file does not hold.
+pub fn positions_fit(vertices: usize, frames: usize) -> Result<(), String> {
+    check_positions(vertices, frames, available())
+}
+
+fn check_positions(vertices: usize, frames: usize, available: Option<u64>) -> Result<(), String> {
+    let Some(available) = available else {
+        return Ok(());
+    };
+    let need = (vertices as u128)
+        .saturating_mul(frames as u128)
+        .saturating_mul(24);
+    if need.saturating_mul(5) > available as u128 * 4 {
+        return Err(format!(
+            "{vertices} vertices x {frames} frames would hold {:.1} GB of positions in memory, and {:.1} GB is available; sample fewer frames (a lower rate or a shorter range)",
+            need as f64 / 1e9,
+            available as f64 / 1e9
+        ));
+    }
+    Ok(())
 }
 
 fn check(faces: usize, frames: usize, available: Option<u64>) -> Result<(), String> {
@@ -48,6 +74,19 @@ fn available() -> Option<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn positions_that_do_not_fit_are_refused() {
+        // 100,000 vertices x 10,000 frames: 24 GB.
+        let e = check_positions(100_000, 10_000, Some(8_000_000_000)).unwrap_err();
+        assert!(
+            e.contains("24.0 GB of positions") && e.contains("8.0 GB is available"),
+            "{e}"
+        );
+        assert!(check_positions(100_000, 1_000, Some(8_000_000_000)).is_ok());
+        assert!(check_positions(usize::MAX, usize::MAX, Some(1)).is_err());
+        assert!(check_positions(usize::MAX, usize::MAX, None).is_ok());
+    }
 
     #[test]
     fn refuses_what_does_not_fit_and_passes_what_does() {

@@ -202,6 +202,7 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
     let scale = options.scale.unwrap_or(meters);
     let axes = options.axes.unwrap_or_else(|| usd_axes(&up_axis));
     let vertices: usize = parts.iter().map(|p| p.points).sum();
+    crate::memory::positions_fit(vertices, frames).map_err(|e| bad(path, e))?;
     let mut positions = Vec::with_capacity(frames * vertices);
     for k in 0..frames {
         let t = start + k as f64 * step;

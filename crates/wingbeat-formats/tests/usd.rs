@@ -229,6 +229,11 @@ fn bad_stages_are_refused_by_name() {
             "at least 3 are needed",
         ),
         (
+            "long.usda",
+            stage(&TIMES.replace("endTimeCode = 5", "endTimeCode = 2e7"), WING),
+            "more than 1000000",
+        ),
+        (
             "garbage.usda",
             "#usda 1.0\ndef Mesh \"x\" { int[] faceVertexCounts = [3".to_string(),
             "garbage.usda",

@@ -328,6 +328,7 @@ fn parse_checked(
     // Straight into the one array the mesh keeps, a frame per chunk.
     let (scale, axes) = (options.scale, options.axes);
     let nv = offset as usize;
+    crate::memory::positions_fit(nv, frames).map_err(|e| bad(path, e))?;
     let mut positions = vec![DVec3::ZERO; frames * nv];
     positions
         .par_chunks_mut(nv.max(1))
