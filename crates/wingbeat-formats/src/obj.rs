@@ -141,6 +141,27 @@ impl Faces for Match<'_> {
     fn group(&mut self, _: std::str::SplitAsciiWhitespace<'_>) {}
 }
 
+/// The lines of `text` as [`str::lines`] gives them (split at `\n`, a `\r`
+/// before it dropped, no empty line after a final `\n`, a last line without
+/// one kept whole), found by the `memchr` crate's vector search, which
+/// profiles showed faster than the standard library's.
+fn lines(text: &str) -> impl Iterator<Item = &str> {
+    let bytes = text.as_bytes();
+    let mut start = 0;
+    let breaks = memchr::memchr_iter(b'\n', bytes).map(Some).chain(
+        // The last line, when the text does not end with a line break.
+        (!text.is_empty() && !text.ends_with('\n')).then_some(None),
+    );
+    breaks.map(move |end| match end {
+        Some(end) => {
+            let line = &text[start..end];
+            start = end + 1;
+            line.strip_suffix('\r').unwrap_or(line)
+        }
+        None => &text[start..],
+    })
+}
+
 /// The vertices of OBJ text, handing each polygon and group line to
 /// `faces` (until it says stop); `hint` vertices are expected.
 fn scan(
@@ -158,7 +179,7 @@ fn scan(
     // rather than looked for in every line.
     let bytes = text.as_bytes();
     let mut hash = memchr::memchr(b'#', bytes);
-    for (i, raw) in text.lines().enumerate() {
+    for (i, raw) in lines(text).enumerate() {
         let line_no = i + 1;
         let start = raw.as_ptr() as usize - bytes.as_ptr() as usize;
         let end = start + raw.len();
@@ -269,6 +290,28 @@ pub fn to_string(vertices: &[DVec3], faces: &[&[u32]], groups: &[(&str, &[u32])]
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn lines_are_the_standard_librarys() {
+        for text in [
+            "",
+            "\n",
+            "a",
+            "a\n",
+            "a\r\n",
+            "a\nb",
+            "a\r\nb\r\n",
+            "\r\n\r\n",
+            "a\rb\n",
+            "a\n\nb\r",
+            "\r",
+            "v 1 2 3\r\nf 1 2 3",
+        ] {
+            let ours: Vec<&str> = lines(text).collect();
+            let std: Vec<&str> = text.lines().collect();
+            assert_eq!(ours, std, "{text:?}");
+        }
+    }
 
     #[test]
     fn parses_groups_polygons_and_index_forms() {
