@@ -100,6 +100,7 @@ pub fn read(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdInfo)
 /// One mesh prim's fixed part.
 struct Part {
     path: sdf::Path,
+    mesh: geom::Mesh,
     polygons: Vec<Vec<u32>>,
     points: usize,
     /// The prim and its ancestors that carry transforms, innermost first.
@@ -169,7 +170,45 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
         .iter()
         .map(|p| part(&stage, p, path))
         .collect::<Result<Vec<_>, _>>()?;
-    let (start, end) = time_range(&stage, &meshes, path)?;
+    let (times, fps, tcps) = sample_times(&stage, &meshes, options, path)?;
+    let scale = options.scale.unwrap_or(meters);
+    let axes = options.axes.unwrap_or_else(|| usd_axes(&up_axis));
+    let positions = sample(&parts, &times, scale, axes, path)?;
+    let topology = topology(&parts, path)?;
+    let topology = if options.flip_normals {
+        topology.flipped()
+    } else {
+        topology
+    };
+    let timing = Timing {
+        dt: 1.0 / fps,
+        periodic: options.periodic,
+    };
+    let mesh = AnimatedMesh::from_flat(topology, positions, times.len(), timing)
+        .map_err(|e| FormatError::core(path, e))?;
+    let info = UsdInfo {
+        meshes: meshes.iter().map(|p| p.as_str().to_string()).collect(),
+        start: times[0],
+        end: times[times.len() - 1],
+        time_codes_per_second: tcps,
+        fps,
+        fps_from_stage: options.fps.is_none(),
+        meters_per_unit: scale,
+        meters_from_stage: meters_from_stage && options.scale.is_none(),
+        up_axis,
+    };
+    Ok((mesh, info))
+}
+
+/// The time codes to sample (at least three), the frame rate and the
+/// stage's time codes per second.
+fn sample_times(
+    stage: &Stage,
+    meshes: &[sdf::Path],
+    options: &UsdOptions,
+    path: &Path,
+) -> Result<(Vec<f64>, f64, f64), FormatError> {
+    let (start, end) = time_range(stage, meshes, path)?;
     let tcps = stage.root_layer().time_codes_per_second();
     if !(tcps.is_finite() && tcps > 0.0) {
         return Err(bad(
@@ -179,9 +218,8 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
     }
     let fps = options.fps.unwrap_or(tcps);
     let step = tcps / fps;
-    let span = (end - start) / step;
     // A whole number of steps, allowing for rounding in the rate.
-    let whole = (span + 1e-9).floor();
+    let whole = ((end - start) / step + 1e-9).floor();
     let frames = if options.periodic { whole } else { whole + 1.0 };
     if !(frames >= 3.0) {
         return Err(bad(
@@ -198,21 +236,28 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
             format!("time codes {start}..{end} at {fps} frames/s give {frames} frames, more than {MAX_FRAMES}"),
         ));
     }
-    let frames = frames as usize;
-    let scale = options.scale.unwrap_or(meters);
-    let axes = options.axes.unwrap_or_else(|| usd_axes(&up_axis));
+    let times = (0..frames as usize)
+        .map(|k| start + k as f64 * step)
+        .collect();
+    Ok((times, fps, tcps))
+}
+
+/// Every part's points at each of `times`, placed in the stage, scaled to
+/// metres and mapped to wingbeat's axes: `[frame][part][point]` flattened.
+fn sample(
+    parts: &[Part],
+    times: &[f64],
+    scale: f64,
+    axes: AxisMap,
+    path: &Path,
+) -> Result<Vec<DVec3>, FormatError> {
     let vertices: usize = parts.iter().map(|p| p.points).sum();
-    crate::memory::positions_fit(vertices, frames).map_err(|e| bad(path, e))?;
-    let mut positions = Vec::with_capacity(frames * vertices);
-    for k in 0..frames {
-        let t = start + k as f64 * step;
-        for p in &parts {
+    crate::memory::positions_fit(vertices, times.len()).map_err(|e| bad(path, e))?;
+    let mut positions = Vec::with_capacity(times.len() * vertices);
+    for &t in times {
+        for p in parts {
             let world = world_transform(p, t, path)?;
-            let mesh = geom::Mesh::get(&stage, p.path.clone())
-                .ok()
-                .flatten()
-                .expect("found as a Mesh above");
-            let points = points_at(&mesh, t, path)?;
+            let points = points_at(&p.mesh, TimeCode::new(t), path)?;
             if points.len() != p.points {
                 return Err(bad(
                     path,
@@ -242,8 +287,14 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
             }
         }
     }
+    Ok(positions)
+}
+
+/// The parts' polygons as one topology, their points numbered part after
+/// part, each part a face group named by its prim path.
+fn topology(parts: &[Part], path: &Path) -> Result<Topology, FormatError> {
     let (mut polygons, mut groups, mut base) = (Vec::new(), Vec::new(), 0u32);
-    for p in &parts {
+    for p in parts {
         let first = polygons.len() as u32;
         polygons.extend(
             p.polygons
@@ -256,32 +307,8 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
         ));
         base += p.points as u32;
     }
-    let topology = Topology::with_groups(vertices, &polygons, groups)
-        .map_err(|e| FormatError::core(path, e))?;
-    let topology = if options.flip_normals {
-        topology.flipped()
-    } else {
-        topology
-    };
-    let timing = Timing {
-        dt: 1.0 / fps,
-        periodic: options.periodic,
-    };
-    let mesh = AnimatedMesh::from_flat(topology, positions, frames, timing)
-        .map_err(|e| FormatError::core(path, e))?;
-    let last = start + (frames - 1) as f64 * step;
-    let info = UsdInfo {
-        meshes: meshes.iter().map(|p| p.as_str().to_string()).collect(),
-        start,
-        end: last,
-        time_codes_per_second: tcps,
-        fps,
-        fps_from_stage: options.fps.is_none(),
-        meters_per_unit: scale,
-        meters_from_stage: meters_from_stage && options.scale.is_none(),
-        up_axis,
-    };
-    Ok((mesh, info))
+    let vertices = base as usize;
+    Topology::with_groups(vertices, &polygons, groups).map_err(|e| FormatError::core(path, e))
 }
 
 /// The stage's up axis (`Y` unless it says `Z`), metres per unit (USD's
@@ -322,7 +349,7 @@ fn part(stage: &Stage, p: &sdf::Path, path: &Path) -> Result<Part, FormatError> 
     };
     let counts = ints(mesh.face_vertex_counts_attr(), "faceVertexCounts")?;
     let indices = ints(mesh.face_vertex_indices_attr(), "faceVertexIndices")?;
-    let first = points_first(&mesh, path)?;
+    let first = points_at(&mesh, TimeCode::EARLIEST, path)?;
     let points = first.len();
     let left = matches!(
         mesh.orientation_attr().get::<sdf::Value>(),
@@ -380,7 +407,7 @@ fn part(stage: &Stage, p: &sdf::Path, path: &Path) -> Result<Part, FormatError> 
     // The transforms: the mesh's own, then each ancestor's, until one resets
     // the stack.
     let mut resets = mesh.resets_xform_stack().unwrap_or(false);
-    let mut chain = vec![Transformed::Mesh(mesh)];
+    let mut chain = vec![Transformed::Mesh(mesh.clone())];
     let mut up = p.parent();
     while let Some(a) = up.filter(|a| *a != sdf::Path::abs_root()) {
         if resets {
@@ -419,6 +446,7 @@ fn part(stage: &Stage, p: &sdf::Path, path: &Path) -> Result<Part, FormatError> 
     }
     Ok(Part {
         path: p.clone(),
+        mesh,
         polygons,
         points,
         chain,
@@ -477,17 +505,9 @@ fn world_transform(p: &Part, t: f64, path: &Path) -> Result<DMat4, FormatError> 
     Ok(m)
 }
 
-/// The first authored points of a mesh (its default, else its earliest
-/// time sample).
-fn points_first(mesh: &geom::Mesh, path: &Path) -> Result<Vec<DVec3>, FormatError> {
-    points_at_code(mesh, TimeCode::EARLIEST, path)
-}
-
-fn points_at(mesh: &geom::Mesh, t: f64, path: &Path) -> Result<Vec<DVec3>, FormatError> {
-    points_at_code(mesh, TimeCode::new(t), path)
-}
-
-fn points_at_code(mesh: &geom::Mesh, t: TimeCode, path: &Path) -> Result<Vec<DVec3>, FormatError> {
+/// A mesh's points at time `t` ([`TimeCode::EARLIEST`]: its first
+/// authored ones), as `point3f[]` or `point3d[]`.
+fn points_at(mesh: &geom::Mesh, t: TimeCode, path: &Path) -> Result<Vec<DVec3>, FormatError> {
     let name = mesh.prim().path().as_str().to_string();
     let attr = mesh.points_attr();
     let err = |e: anyhow::Error| bad(path, format!("mesh {name}: points: {e:#}"));
