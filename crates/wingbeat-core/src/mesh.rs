@@ -10,6 +10,7 @@
 use std::borrow::Cow;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::error::CoreError;
 
@@ -384,16 +385,28 @@ impl AnimatedMesh {
         if frames < 3 {
             return Err(CoreError::TooFewFrames(frames));
         }
-        for (i, p) in positions.iter().enumerate() {
-            for value in p.to_array() {
-                if !value.is_finite() {
-                    return Err(CoreError::NonFinite {
-                        frame: i / v,
-                        vertex: i % v,
-                        value,
-                    });
-                }
-            }
+        // The first non-finite position, in order, found in parallel.
+        const CHUNK: usize = 1 << 16;
+        let bad = positions
+            .par_chunks(CHUNK)
+            .enumerate()
+            .find_map_first(|(c, chunk)| {
+                chunk
+                    .iter()
+                    .position(|p| !p.is_finite())
+                    .map(|j| CHUNK * c + j)
+            });
+        if let Some(i) = bad {
+            let value = positions[i]
+                .to_array()
+                .into_iter()
+                .find(|x| !x.is_finite())
+                .expect("a non-finite coordinate");
+            return Err(CoreError::NonFinite {
+                frame: i / v,
+                vertex: i % v,
+                value,
+            });
         }
         Ok(AnimatedMesh {
             topology,
@@ -473,5 +486,43 @@ impl FrameSource for AnimatedMesh {
     }
     fn holds_frames(&self) -> bool {
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_first_non_finite_position_in_order_is_named() {
+        // Three frames of 50,000 vertices: the search goes in chunks of
+        // 65,536 in parallel, and two bad positions lie in different ones.
+        let topology = Topology::new(50_000, &[vec![0, 1, 2]]).unwrap();
+        let mut p = vec![DVec3::ONE; 150_000];
+        p[2 * 50_000 + 7].y = f64::NAN;
+        p[50_000 + 40_000].z = f64::INFINITY;
+        let timing = Timing {
+            dt: 0.01,
+            periodic: true,
+        };
+        match AnimatedMesh::from_flat(topology.clone(), p.clone(), 3, timing) {
+            Err(CoreError::NonFinite {
+                frame: 1,
+                vertex: 40_000,
+                value,
+            }) => assert_eq!(value, f64::INFINITY),
+            other => panic!("{other:?}"),
+        }
+        p[50_000 + 40_000].z = 1.0;
+        assert!(matches!(
+            AnimatedMesh::from_flat(topology.clone(), p.clone(), 3, timing),
+            Err(CoreError::NonFinite {
+                frame: 2,
+                vertex: 7,
+                ..
+            })
+        ));
+        p[2 * 50_000 + 7].y = 1.0;
+        assert!(AnimatedMesh::from_flat(topology, p, 3, timing).is_ok());
     }
 }

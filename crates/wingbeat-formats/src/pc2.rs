@@ -7,6 +7,7 @@
 use std::path::Path;
 
 use glam::DVec3;
+use rayon::prelude::*;
 use wingbeat_core::{AnimatedMesh, Topology};
 
 use crate::error::FormatError;
@@ -16,6 +17,14 @@ const HEADER: usize = 32;
 
 /// The positions in a point cache: `frames` x `points`, in the file's units.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<DVec3>), FormatError> {
+    let (samples, points) = header(bytes, path)?;
+    let data = decode(&bytes[HEADER..], points, path, |p| p)?;
+    Ok((samples, points, data))
+}
+
+/// The number of samples and of points, from a cache's header, checked
+/// against the file's length.
+fn header(bytes: &[u8], path: &Path) -> Result<(usize, usize), FormatError> {
     if bytes.len() < HEADER {
         return Err(FormatError::content(
             path,
@@ -62,40 +71,61 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<DVec3>), Fo
             ),
         ));
     }
-    let f = |o: usize| {
-        f64::from(f32::from_le_bytes([
-            bytes[o],
-            bytes[o + 1],
-            bytes[o + 2],
-            bytes[o + 3],
-        ]))
-    };
-    let mut data = Vec::with_capacity(samples * points);
-    for i in 0..samples * points {
-        let o = HEADER + 12 * i;
-        let p = DVec3::new(f(o), f(o + 4), f(o + 8));
-        if !p.is_finite() {
-            return Err(FormatError::content(
-                path,
-                format!(
-                    "sample {}, point {}: coordinate is not finite ({}, {}, {})",
-                    i / points,
-                    i % points,
-                    p.x,
-                    p.y,
-                    p.z
-                ),
-            ));
-        }
-        data.push(p);
+    Ok((samples, points))
+}
+
+/// The points of a cache's data (`f32` x, y, z each), mapped by `map`, in
+/// parallel; the first non-finite point (in the file's order) is an error.
+fn decode(
+    data: &[u8],
+    points: usize,
+    path: &Path,
+    map: impl Fn(DVec3) -> DVec3 + Sync,
+) -> Result<Vec<DVec3>, FormatError> {
+    const CHUNK: usize = 1 << 16;
+    let n = data.len() / 12;
+    let mut out = vec![DVec3::ZERO; n];
+    let bad = out
+        .par_chunks_mut(CHUNK)
+        .enumerate()
+        .map(|(c, chunk)| {
+            let bytes = &data[12 * CHUNK * c..];
+            for (j, slot) in chunk.iter_mut().enumerate() {
+                let o = 12 * j;
+                let f = |k: usize| {
+                    let b = &bytes[o + 4 * k..o + 4 * k + 4];
+                    f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                };
+                let p = DVec3::new(f(0), f(1), f(2));
+                if !p.is_finite() {
+                    return Some((CHUNK * c + j, p));
+                }
+                *slot = map(p);
+            }
+            None
+        })
+        .find_first(Option::is_some)
+        .flatten();
+    if let Some((i, p)) = bad {
+        return Err(FormatError::content(
+            path,
+            format!(
+                "sample {}, point {}: coordinate is not finite ({}, {}, {})",
+                i / points,
+                i % points,
+                p.x,
+                p.y,
+                p.z
+            ),
+        ));
     }
-    Ok((samples, points, data))
+    Ok(out)
 }
 
 /// Reads a point cache with the topology of `base` (an OBJ).
 pub fn read(pc2: &Path, base: &Path, options: &LoadOptions) -> Result<AnimatedMesh, FormatError> {
     let bytes = std::fs::read(pc2).map_err(|e| FormatError::io(pc2, e))?;
-    let (frames, points, data) = parse(&bytes, pc2)?;
+    let (frames, points) = header(&bytes, pc2)?;
     let obj = crate::obj::read(base)?;
     if obj.vertices.len() != points {
         return Err(FormatError::content(
@@ -115,7 +145,7 @@ pub fn read(pc2: &Path, base: &Path, options: &LoadOptions) -> Result<AnimatedMe
         topology
     };
     let (s, axes) = (options.scale, options.axes);
-    let positions = data.into_iter().map(|p| axes.apply(p * s)).collect();
+    let positions = decode(&bytes[HEADER..], points, pc2, |p| axes.apply(p * s))?;
     AnimatedMesh::from_flat(topology, positions, frames, options.timing)
         .map_err(|e| FormatError::core(pc2, e))
 }
@@ -137,4 +167,32 @@ pub fn to_bytes(mesh: &AnimatedMesh) -> Vec<u8> {
         }
     }
     b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_first_bad_point_in_order_is_named_and_the_rest_decode() {
+        // 200,000 points in parallel chunks of 65,536; two bad ones in
+        // different chunks.
+        let n = 200_000usize;
+        let mut data = Vec::with_capacity(12 * n);
+        for i in 0..n {
+            for k in 0..3 {
+                data.extend_from_slice(&((i * 3 + k) as f32).to_le_bytes());
+            }
+        }
+        let path = Path::new("x.pc2");
+        let all = decode(&data, 1000, path, |p| p * 2.0).unwrap();
+        assert_eq!(all[150_001], DVec3::new(900_006.0, 900_008.0, 900_010.0));
+        let put = |d: &mut Vec<u8>, i: usize, v: f32| {
+            d[12 * i + 4..12 * i + 8].copy_from_slice(&v.to_le_bytes())
+        };
+        put(&mut data, 190_000, f32::NAN);
+        put(&mut data, 70_123, f32::INFINITY);
+        let e = decode(&data, 1000, path, |p| p).unwrap_err().to_string();
+        assert!(e.contains("sample 70, point 123"), "{e}");
+    }
 }
