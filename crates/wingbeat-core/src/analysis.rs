@@ -160,6 +160,13 @@ pub struct Warnings {
     /// every one of up to eight frames spread over the clip; the both-wings
     /// totals, which mirror the mesh, then count each wing twice.
     pub both_sides: Option<(f64, f64)>,
+    /// `(share at z < 0, share at z > 0)` of the area of faces centred on
+    /// either side of the sagittal plane, each at least a quarter at every
+    /// frame looked at, in one connected mesh (else [`Warnings::both_sides`]
+    /// says it): both wings joined by a body, or one wing placed across the
+    /// plane. The both-wings totals mirror the mesh and count the far part
+    /// twice.
+    pub across_plane: Option<(f64, f64)>,
     /// A periodic clip's step from its last frame back to its first is out
     /// of keeping with the steps beside it ([`crate::seam`]): the last frame
     /// repeats the first, or the frames are not one whole period.
@@ -198,6 +205,13 @@ impl Warnings {
         if let Some((neg, pos)) = self.both_sides {
             m.push(format!(
                 "the mesh seems to hold both wings: separate pieces of it lie on either side of the sagittal plane z = 0 ({:.0}% of the area at z < 0, {:.0}% at z > 0) at every frame looked at; the both-wings figures and the lift ratio take the mesh as one wing and mirror it, so they count each wing twice: analyse one wing, as a mesh of its own or as its face groups alone",
+                neg * 100.0,
+                pos * 100.0
+            ));
+        }
+        if let Some((neg, pos)) = self.across_plane {
+            m.push(format!(
+                "the mesh lies across the sagittal plane z = 0 ({:.0}% of its area at z < 0, {:.0}% at z > 0) at every frame looked at: the both-wings figures and the lift ratio mirror the mesh in that plane and count the part across it twice; if it holds both wings (joined by a body, say), analyse one wing's faces alone; if it is one wing, place its root at z = 0 with the wing at z > 0",
                 neg * 100.0,
                 pos * 100.0
             ));

@@ -24,14 +24,21 @@ const LEAST_SHARE: f64 = 0.25;
 pub(crate) struct Sides {
     /// The frames to look at, ascending.
     looks: Vec<usize>,
-    /// Each face's piece, found at the first look (`None` until then, or
-    /// when the check has already failed).
-    piece: Option<Vec<u32>>,
-    pieces: usize,
-    /// The smallest share of the area at `z < 0` and at `z > 0` so far.
+    /// Each face's piece and how many there are, found at the first look
+    /// that needs them.
+    piece: Option<(Vec<u32>, usize)>,
+    /// The smallest shares of the area in pieces wholly at `z < 0` and
+    /// wholly at `z > 0` so far.
     shares: (f64, f64),
-    /// Every frame looked at so far had both sides held.
+    /// Every frame looked at so far had separate pieces holding both sides.
     holds: bool,
+    /// The smallest shares of the area of faces whose centroid is at
+    /// `z < 0` and at `z > 0` so far.
+    across_shares: (f64, f64),
+    /// Every frame looked at so far had both sides' faces so held.
+    across: bool,
+    /// Some frame was looked at.
+    looked: bool,
 }
 
 impl Sides {
@@ -43,60 +50,94 @@ impl Sides {
         Sides {
             looks,
             piece: None,
-            pieces: 0,
             shares: (1.0, 1.0),
             holds: true,
+            across_shares: (1.0, 1.0),
+            across: true,
+            looked: false,
         }
     }
 
-    /// Whether frame `k` is one to look at (while the check still holds).
+    /// Whether frame `k` is one to look at (while either check still holds).
     pub(crate) fn wants(&self, k: usize) -> bool {
-        self.holds && self.looks.binary_search(&k).is_ok()
+        (self.holds || self.across) && self.looks.binary_search(&k).is_ok()
     }
 
     /// Looks at one frame's positions (m, analysis frame).
     pub(crate) fn look(&mut self, topology: &Topology, positions: &[DVec3]) {
-        if !self.holds {
+        if !(self.holds || self.across) {
             return;
         }
-        if self.piece.is_none() {
-            // The cheap test first: some vertex on either side.
-            let used = topology.faces().flatten().map(|&v| positions[v as usize].z);
-            let (lo, hi) = used.fold((0.0f64, 0.0f64), |(lo, hi), z| (lo.min(z), hi.max(z)));
-            if !(lo < 0.0 && hi > 0.0) {
-                self.holds = false;
-                return;
-            }
-            let (piece, pieces) = pieces(topology);
-            if pieces < 2 {
-                self.holds = false;
-                return;
-            }
-            self.piece = Some(piece);
-            self.pieces = pieces;
+        self.looked = true;
+        // The cheap test first: some vertex on either side.
+        let used = topology.faces().flatten().map(|&v| positions[v as usize].z);
+        let (lo, hi) = used.fold((0.0f64, 0.0f64), |(lo, hi), z| (lo.min(z), hi.max(z)));
+        if !(lo < 0.0 && hi > 0.0) {
+            self.holds = false;
+            self.across = false;
+            return;
         }
-        let piece = self.piece.as_ref().expect("set above");
+        // Per face: area (m^2) and centroid height z (m).
+        let faces: Vec<(f64, f64)> = topology
+            .faces()
+            .map(|f| {
+                let g = geometry::polygon(positions, f);
+                (g.area(), g.centroid.z)
+            })
+            .collect();
+        let total: f64 = faces.iter().map(|f| f.0).sum();
+        if !(total > 0.0) {
+            self.holds = false;
+            self.across = false;
+            return;
+        }
+        if self.across {
+            let side = |on: fn(f64) -> bool| -> f64 {
+                faces.iter().filter(|f| on(f.1)).map(|f| f.0).sum::<f64>() / total
+            };
+            let (neg, pos) = (side(|z| z < 0.0), side(|z| z > 0.0));
+            if neg >= LEAST_SHARE && pos >= LEAST_SHARE {
+                self.across_shares = (self.across_shares.0.min(neg), self.across_shares.1.min(pos));
+            } else {
+                self.across = false;
+            }
+        }
+        if self.holds {
+            self.look_pieces(topology, positions, &faces, total);
+        }
+    }
+
+    /// The separate-pieces check of one frame.
+    fn look_pieces(
+        &mut self,
+        topology: &Topology,
+        positions: &[DVec3],
+        faces: &[(f64, f64)],
+        total: f64,
+    ) {
+        let (piece, pieces) = self.piece.get_or_insert_with(|| self::pieces(topology));
+        let pieces = *pieces;
+        if pieces < 2 {
+            self.holds = false;
+            return;
+        }
         // Per piece: area (m^2), lowest and highest z (m).
-        let mut area = vec![0.0; self.pieces];
-        let mut z = vec![(f64::INFINITY, f64::NEG_INFINITY); self.pieces];
+        let mut area = vec![0.0; pieces];
+        let mut z = vec![(f64::INFINITY, f64::NEG_INFINITY); pieces];
         for (f, face) in topology.faces().enumerate() {
             let p = piece[f] as usize;
-            area[p] += geometry::polygon(positions, face).area();
+            area[p] += faces[f].0;
             for &v in face {
                 let zv = positions[v as usize].z;
                 z[p] = (z[p].0.min(zv), z[p].1.max(zv));
             }
         }
-        let total: f64 = area.iter().sum();
         let side = |on: &dyn Fn((f64, f64)) -> bool| -> f64 {
-            let a: f64 = (0..self.pieces)
-                .filter(|&p| on(z[p]))
-                .map(|p| area[p])
-                .sum();
+            let a: f64 = (0..pieces).filter(|&p| on(z[p])).map(|p| area[p]).sum();
             a / total
         };
         let shares = (side(&|(_, hi)| hi < 0.0), side(&|(lo, _)| lo > 0.0));
-        if !(total > 0.0 && shares.0 >= LEAST_SHARE && shares.1 >= LEAST_SHARE) {
+        if !(shares.0 >= LEAST_SHARE && shares.1 >= LEAST_SHARE) {
             self.holds = false;
             return;
         }
@@ -105,9 +146,17 @@ impl Sides {
 
     /// The smallest shares of the area wholly at `z < 0` and wholly at
     /// `z > 0` over the frames looked at, if every one of them had both
-    /// sides held (and at least one was looked at).
+    /// sides held by separate pieces (and at least one was looked at).
     pub(crate) fn both(&self) -> Option<(f64, f64)> {
-        (self.holds && self.piece.is_some()).then_some(self.shares)
+        (self.holds && self.looked).then_some(self.shares)
+    }
+
+    /// The smallest shares of the area of faces centred at `z < 0` and at
+    /// `z > 0`, if every frame looked at had at least a quarter on each
+    /// side but [`Sides::both`] did not find them in separate pieces: one
+    /// connected mesh across the sagittal plane.
+    pub(crate) fn across(&self) -> Option<(f64, f64)> {
+        (self.across && self.looked && self.both().is_none()).then_some(self.across_shares)
     }
 }
 
@@ -198,6 +247,44 @@ mod tests {
         // A smaller second wing, still over a quarter of the area.
         let (neg, pos) = check(&[(-0.2, -0.02), (0.02, 0.3)]).expect("both wings");
         assert!((neg - 0.18 / 0.46).abs() < 1e-12 && (pos - 0.28 / 0.46).abs() < 1e-12);
+    }
+
+    /// The joined check over three frames of the plates.
+    fn across(plates: &[(f64, f64)]) -> Option<(f64, f64)> {
+        let mut s = Sides::new(3);
+        for _ in 0..3 {
+            let (mut pos, mut faces) = (Vec::new(), Vec::new());
+            for &(z0, z1) in plates {
+                let (p, f) = plate(z0, z1, pos.len() as u32);
+                pos.extend(p);
+                faces.extend(f);
+            }
+            s.look(&Topology::new(pos.len(), &faces).unwrap(), &pos);
+        }
+        s.across()
+    }
+
+    #[test]
+    fn one_piece_across_the_plane_is_seen_apart_from_two_wings() {
+        // A plate from z = -0.3 to 0.3 in one piece (a wing joined to its
+        // mirror by a body, say): its two triangles' centroids lie at
+        // z = -0.1 and z = 0.1, each with half the area.
+        let (neg, pos) = across(&[(-0.3, 0.3)]).expect("across");
+        assert!((neg - 0.5).abs() < 1e-12 && (pos - 0.5).abs() < 1e-12);
+        // Two separate wings are the other warning's, not this one's.
+        assert_eq!(across(&[(-0.3, -0.02), (0.02, 0.3)]), None);
+        assert!(check(&[(-0.3, -0.02), (0.02, 0.3)]).is_some());
+        // A wing whose root crosses a little: its faces' centroids, and so
+        // its area, all at z > 0.
+        assert_eq!(across(&[(-0.01, 0.3)]), None);
+        // Half of a plate across (0.03 m^2) beside a larger plate on the
+        // near side (0.088 m^2): 20 % of the area at z < 0, under a quarter.
+        assert_eq!(across(&[(-0.3, 0.3), (0.02, 0.9)]), None);
+        // With a smaller one beside it (0.048 m^2), 28 %: seen.
+        let (neg, _) = across(&[(-0.3, 0.3), (0.02, 0.5)]).expect("across");
+        assert!((neg - 0.03 / 0.108).abs() < 1e-12, "{neg}");
+        // All on one side.
+        assert_eq!(across(&[(0.02, 0.3)]), None);
     }
 
     #[test]

@@ -230,6 +230,7 @@ fn solve(
         .collect();
     let mut a = build_analysis(totals, timing, topology, v, per_face, sides.both())?;
     a.warnings.periodic_seam = seam.and_then(|s| s.verdict());
+    a.warnings.across_plane = sides.across();
     a.groups = crate::analysis::GroupSeries {
         groups: ng,
         frames: groups,
