@@ -417,7 +417,8 @@ pub struct AnalyzeArgs {
     /// The frames are an open clip (one-sided differences at its ends).
     #[arg(long)]
     pub clip: bool,
-    /// Length units of the mesh.
+    /// Length units of the mesh (a USD stage gives its own, metersPerUnit,
+    /// which cm or mm here override).
     #[arg(long, value_enum, default_value_t = UnitsArg::M)]
     pub units: UnitsArg,
     /// Reverse every polygon's winding (normals must point dorsally).
