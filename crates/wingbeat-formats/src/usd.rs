@@ -99,12 +99,18 @@ pub fn read(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdInfo)
 
 /// One mesh prim's fixed part.
 struct Part {
-    path: sdf::Path,
     mesh: geom::Mesh,
     polygons: Vec<Vec<u32>>,
     points: usize,
     /// The prim and its ancestors that carry transforms, innermost first.
     chain: Vec<Transformed>,
+}
+
+impl Part {
+    /// The mesh's prim path.
+    fn path(&self) -> &sdf::Path {
+        self.mesh.prim().path()
+    }
 }
 
 /// A prim whose transform applies to a mesh.
@@ -121,10 +127,10 @@ impl Transformed {
         }
     }
 
-    fn path(&self) -> &sdf::Path {
+    fn prim(&self) -> &usd::Prim {
         match self {
-            Transformed::Mesh(m) => m.prim().path(),
-            Transformed::Xform(x) => x.prim().path(),
+            Transformed::Mesh(m) => m.prim(),
+            Transformed::Xform(x) => x.prim(),
         }
     }
 }
@@ -143,19 +149,24 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
         .map_err(|e| bad(path, format!("its prims could not be read: {e:#}")))?;
     let mut meshes = Vec::new();
     for p in all {
-        if geom::Mesh::get(&stage, p.clone())
+        if let Some(m) = geom::Mesh::get(&stage, p.clone())
             .map_err(|e| bad(path, format!("prim {}: {e:#}", p.as_str())))?
-            .is_some()
         {
-            meshes.push(p);
+            meshes.push(m);
         }
     }
     if meshes.is_empty() {
         return Err(bad(path, "has no Mesh prims"));
     }
     if let Some(name) = &options.mesh_name {
-        let names: Vec<String> = meshes.iter().map(|p| p.as_str().to_string()).collect();
-        meshes.retain(|p| p.as_str() == name || p.name() == Some(name.as_str()));
+        let names: Vec<String> = meshes
+            .iter()
+            .map(|m| m.prim().path().as_str().to_string())
+            .collect();
+        meshes.retain(|m| {
+            let p = m.prim().path();
+            p.as_str() == name || p.name() == Some(name.as_str())
+        });
         if meshes.is_empty() {
             return Err(bad(
                 path,
@@ -167,10 +178,10 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
         }
     }
     let parts = meshes
-        .iter()
-        .map(|p| part(&stage, p, path))
+        .into_iter()
+        .map(|m| part(&stage, m, path))
         .collect::<Result<Vec<_>, _>>()?;
-    let (times, fps, tcps) = sample_times(&stage, &meshes, options, path)?;
+    let (times, fps, tcps) = sample_times(&stage, &parts, options, path)?;
     let scale = options.scale.unwrap_or(meters);
     let axes = options.axes.unwrap_or_else(|| usd_axes(&up_axis));
     let positions = sample(&parts, &times, scale, axes, path)?;
@@ -187,7 +198,10 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
     let mesh = AnimatedMesh::from_flat(topology, positions, times.len(), timing)
         .map_err(|e| FormatError::core(path, e))?;
     let info = UsdInfo {
-        meshes: meshes.iter().map(|p| p.as_str().to_string()).collect(),
+        meshes: parts
+            .iter()
+            .map(|p| p.path().as_str().to_string())
+            .collect(),
         start: times[0],
         end: times[times.len() - 1],
         time_codes_per_second: tcps,
@@ -204,11 +218,11 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
 /// stage's time codes per second.
 fn sample_times(
     stage: &Stage,
-    meshes: &[sdf::Path],
+    parts: &[Part],
     options: &UsdOptions,
     path: &Path,
 ) -> Result<(Vec<f64>, f64, f64), FormatError> {
-    let (start, end) = time_range(stage, meshes, path)?;
+    let (start, end) = time_range(stage, parts, path)?;
     let tcps = stage.root_layer().time_codes_per_second();
     if !(tcps.is_finite() && tcps > 0.0) {
         return Err(bad(
@@ -263,7 +277,7 @@ fn sample(
                     path,
                     format!(
                         "mesh {} has {} points at time code {t}, but {} at the first",
-                        p.path.as_str(),
+                        p.path().as_str(),
                         points.len(),
                         p.points
                     ),
@@ -276,7 +290,7 @@ fn sample(
                         path,
                         format!(
                             "mesh {}, point {i} at time code {t}: not finite ({}, {}, {})",
-                            p.path.as_str(),
+                            p.path().as_str(),
                             w.x,
                             w.y,
                             w.z
@@ -302,7 +316,7 @@ fn topology(parts: &[Part], path: &Path) -> Result<Topology, FormatError> {
                 .map(|f| f.iter().map(|&v| v + base).collect::<Vec<u32>>()),
         );
         groups.push((
-            p.path.as_str().to_string(),
+            p.path().as_str().to_string(),
             (first..polygons.len() as u32).collect(),
         ));
         base += p.points as u32;
@@ -331,12 +345,9 @@ fn stage_units(stage: &Stage) -> (String, f64, bool) {
 }
 
 /// The mesh's polygons (checked), point count and transform chain.
-fn part(stage: &Stage, p: &sdf::Path, path: &Path) -> Result<Part, FormatError> {
+fn part(stage: &Stage, mesh: geom::Mesh, path: &Path) -> Result<Part, FormatError> {
+    let p = mesh.prim().path().clone();
     let name = p.as_str();
-    let mesh = geom::Mesh::get(stage, p.clone())
-        .ok()
-        .flatten()
-        .expect("found as a Mesh");
     let ints = |attr: usd::Attribute, what: &str| -> Result<Vec<i32>, FormatError> {
         match attr
             .get_at::<sdf::Value>(TimeCode::EARLIEST)
@@ -445,7 +456,6 @@ fn part(stage: &Stage, p: &sdf::Path, path: &Path) -> Result<Part, FormatError> 
         held_samples(x, path)?;
     }
     Ok(Part {
-        path: p.clone(),
         mesh,
         polygons,
         points,
@@ -458,10 +468,7 @@ fn part(stage: &Stage, p: &sdf::Path, path: &Path) -> Result<Part, FormatError> 
 /// which it holds from sample to sample instead of interpolating, so the
 /// motion between samples would be wrong.
 fn held_samples(x: &Transformed, path: &Path) -> Result<(), FormatError> {
-    let prim = match x {
-        Transformed::Mesh(m) => m.prim(),
-        Transformed::Xform(x) => x.prim(),
-    };
+    let prim = x.prim();
     let order = match prim.attribute("xformOpOrder").get::<sdf::Value>() {
         Ok(Some(sdf::Value::TokenVec(v))) => {
             v.into_iter().map(|t| t.as_str().to_string()).collect()
@@ -494,9 +501,12 @@ fn held_samples(x: &Transformed, path: &Path) -> Result<(), FormatError> {
 fn world_transform(p: &Part, t: f64, path: &Path) -> Result<DMat4, FormatError> {
     let mut m = DMat4::IDENTITY;
     for x in &p.chain {
-        let local = x
-            .local(t)
-            .map_err(|e| bad(path, format!("{}: its transform: {e:#}", x.path().as_str())))?;
+        let local = x.local(t).map_err(|e| {
+            bad(
+                path,
+                format!("{}: its transform: {e:#}", x.prim().path().as_str()),
+            )
+        })?;
         // USD's matrices act on row vectors (`p M`), stored row by row, which
         // read column by column is the matrix that acts on column vectors;
         // the ancestors' apply after the prim's own.
@@ -525,7 +535,7 @@ fn points_at(mesh: &geom::Mesh, t: TimeCode, path: &Path) -> Result<Vec<DVec3>, 
 
 /// The time codes to sample: the stage's start and end, else the span of
 /// the meshes' points' time samples.
-fn time_range(stage: &Stage, meshes: &[sdf::Path], path: &Path) -> Result<(f64, f64), FormatError> {
+fn time_range(stage: &Stage, parts: &[Part], path: &Path) -> Result<(f64, f64), FormatError> {
     let layer = stage.root_layer();
     if layer.has_start_time_code() && layer.has_end_time_code() {
         let (s, e) = (layer.start_time_code(), layer.end_time_code());
@@ -538,15 +548,12 @@ fn time_range(stage: &Stage, meshes: &[sdf::Path], path: &Path) -> Result<(f64, 
         return Ok((s, e));
     }
     let mut range: Option<(f64, f64)> = None;
-    for p in meshes {
-        let mesh = geom::Mesh::get(stage, p.clone())
-            .ok()
-            .flatten()
-            .expect("a Mesh");
-        let times = mesh
+    for p in parts {
+        let times = p
+            .mesh
             .points_attr()
             .time_sample_times()
-            .map_err(|e| bad(path, format!("mesh {}: points: {e:#}", p.as_str())))?;
+            .map_err(|e| bad(path, format!("mesh {}: points: {e:#}", p.path().as_str())))?;
         for t in times {
             range = Some(range.map_or((t, t), |(a, b)| (a.min(t), b.max(t))));
         }
