@@ -367,25 +367,42 @@ pub(crate) fn mesh_kind(p: &Path) -> MeshKind {
     }
 }
 
+/// How to read a USD stage, from the flags `analyze` and `serve` share: the
+/// stage's own units unless `--units cm|mm`, its own axes unless
+/// `--up/--forward` or `--axes`.
+pub(crate) fn usd_options(
+    fps: Option<f64>,
+    units: UnitsArg,
+    axes_args: &crate::args::AxesArgs,
+) -> Result<wingbeat_formats::usd::UsdOptions> {
+    let given = axes_args.up.is_some() || axes_args.axes.is_some();
+    Ok(wingbeat_formats::usd::UsdOptions {
+        mesh_name: None,
+        fps,
+        periodic: true,
+        scale: (units != UnitsArg::M).then(|| units.scale()),
+        flip_normals: false,
+        axes: if given {
+            Some(axes(axes_args, wingbeat_core::AxisMap::IDENTITY)?)
+        } else {
+            None
+        },
+    })
+}
+
 /// Reads a USD stage as the flags say, noting what it assumed.
 fn read_usd(
     a: &AnalyzeArgs,
     periodic: bool,
     notes: &mut Vec<String>,
 ) -> Result<wingbeat_core::AnimatedMesh> {
-    let given_axes = a.axes.up.is_some() || a.axes.axes.is_some();
     let options = wingbeat_formats::usd::UsdOptions {
         mesh_name: a.mesh_name.clone(),
-        fps: a.fps,
         periodic,
-        scale: (a.units != UnitsArg::M).then(|| a.units.scale()),
         flip_normals: a.flip_normals,
-        axes: if given_axes {
-            Some(axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?)
-        } else {
-            None
-        },
+        ..usd_options(a.fps, a.units, &a.axes)?
     };
+    let given_axes = options.axes.is_some();
     let (mesh, info) = wingbeat_formats::usd::read(&a.mesh, &options)?;
     notes.push(format!(
         "USD stage: meshes {}; time codes {}..{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",

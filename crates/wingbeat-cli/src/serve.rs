@@ -58,25 +58,8 @@ pub fn run(a: ServeArgs) -> Result<()> {
             mesh_source(mesh, &a)?
         }
         Some(p) if crate::analyze::mesh_kind(p) == crate::analyze::MeshKind::Usd => {
-            let given_axes = a.axes.up.is_some() || a.axes.axes.is_some();
-            let (mesh, _) = wingbeat_formats::usd::read(
-                p,
-                &wingbeat_formats::usd::UsdOptions {
-                    mesh_name: None,
-                    fps: a.fps,
-                    periodic: true,
-                    scale: (a.units != crate::args::UnitsArg::M).then(|| a.units.scale()),
-                    flip_normals: false,
-                    axes: if given_axes {
-                        Some(crate::analyze::axes(
-                            &a.axes,
-                            wingbeat_core::AxisMap::IDENTITY,
-                        )?)
-                    } else {
-                        None
-                    },
-                },
-            )?;
+            let options = crate::analyze::usd_options(a.fps, a.units, &a.axes)?;
+            let (mesh, _) = wingbeat_formats::usd::read(p, &options)?;
             mesh_source(mesh, &a)?
         }
         Some(p) => {
