@@ -29,38 +29,41 @@ pub fn positions_fit(vertices: usize, frames: usize) -> Result<(), String> {
 }
 
 fn check_positions(vertices: usize, frames: usize, available: Option<u64>) -> Result<(), String> {
-    let Some(available) = available else {
-        return Ok(());
-    };
     let need = (vertices as u128)
         .saturating_mul(frames as u128)
         .saturating_mul(24);
-    if need.saturating_mul(5) > available as u128 * 4 {
-        return Err(format!(
-            "{vertices} vertices x {frames} frames would hold {:.1} GB of positions in memory, and {:.1} GB is available; sample fewer frames (a lower rate or a shorter range)",
-            need as f64 / 1e9,
-            available as f64 / 1e9
-        ));
-    }
-    Ok(())
+    fits(need, available, |need, have| {
+        format!(
+            "{vertices} vertices x {frames} frames would hold {need:.1} GB of positions in memory, and {have:.1} GB is available; sample fewer frames (a lower rate or a shorter range)"
+        )
+    })
 }
 
 fn check(faces: usize, frames: usize, available: Option<u64>) -> Result<(), String> {
-    let Some(available) = available else {
-        return Ok(());
-    };
     // At most 2^64 x 2^64 x 121: saturate rather than overflow.
     let need = (faces as u128)
         .saturating_mul((frames as u128).saturating_mul(PER_FACE_FRAME) + PER_FACE_BLOCK);
-    if need.saturating_mul(5) > available as u128 * 4 {
-        let gb = |b: u128| b as f64 / 1e9;
-        return Err(format!(
-            "per-face output would hold {:.1} GB in memory for {faces} faces x {frames} frames, and {:.1} GB is available",
-            gb(need),
-            gb(available as u128)
-        ));
+    fits(need, available, |need, have| {
+        format!(
+            "per-face output would hold {need:.1} GB in memory for {faces} faces x {frames} frames, and {have:.1} GB is available"
+        )
+    })
+}
+
+/// Whether `need` bytes fit in four fifths of `available` (nothing is
+/// checked when that is not known); else the message `say` gives for the
+/// two in GB.
+fn fits(
+    need: u128,
+    available: Option<u64>,
+    say: impl FnOnce(f64, f64) -> String,
+) -> Result<(), String> {
+    match available {
+        Some(have) if need.saturating_mul(5) > u128::from(have) * 4 => {
+            Err(say(need as f64 / 1e9, have as f64 / 1e9))
+        }
+        _ => Ok(()),
     }
-    Ok(())
 }
 
 /// The memory available (bytes), from `/proc/meminfo`.
