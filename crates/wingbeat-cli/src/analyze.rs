@@ -405,8 +405,16 @@ fn read_usd(
     let given_axes = options.axes.is_some();
     let (mesh, info) = wingbeat_formats::usd::read(&a.mesh, &options)?;
     notes.push(format!(
-        "USD stage: meshes {}; time codes {}..{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
+        "USD stage: meshes {}{}; time codes {}..{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
         info.meshes.join(", "),
+        if info.skinned.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; posed by linear blend skinning: {}",
+                info.skinned.join(", ")
+            )
+        },
         info.start,
         info.end,
         info.time_codes_per_second,

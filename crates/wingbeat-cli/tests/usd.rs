@@ -149,3 +149,88 @@ fn serve_reads_a_stage_as_a_stage() {
         "{e}"
     );
 }
+
+/// A pitched rectangular plate (4 x 2 quads, span 0.05..0.25 m along x)
+/// revolving about the vertical axis, one turn in 20 frames at 100 frames/s,
+/// as a y-up stage: posed by a one-joint skeleton when `skinned`, else by an
+/// Xform's rotateY. The rotation is sampled at every time code, so neither
+/// needs interpolating.
+fn revolving_plate(skinned: bool) -> String {
+    let n = 20;
+    let (nx, nc) = (4, 2);
+    let (pitch_sin, pitch_cos) = 20f64.to_radians().sin_cos();
+    let mut points = Vec::new();
+    for j in 0..=nc {
+        for i in 0..=nx {
+            let x = 0.05 + 0.2 * i as f64 / nx as f64;
+            let s = -0.025 + 0.05 * j as f64 / nc as f64;
+            points.push(format!("({x}, {}, {})", s * pitch_sin, s * pitch_cos));
+        }
+    }
+    let mut ids = Vec::new();
+    for j in 0..nc {
+        for i in 0..nx {
+            let a = j * (nx + 1) + i;
+            ids.extend([a, a + 1, a + nx + 2, a + nx + 1].map(|v| v.to_string()));
+        }
+    }
+    let counts = vec!["4"; nx * nc].join(", ");
+    let angle = |k: usize| -360.0 * k as f64 / n as f64;
+    let mut s = format!("#usda 1.0\n(\n    startTimeCode = 0\n    endTimeCode = {n}\n    timeCodesPerSecond = 100\n    metersPerUnit = 1\n    upAxis = \"Y\"\n)\n\n");
+    let mesh = |extra: &str| {
+        format!(
+            "    def Mesh \"Plate\"{}\n    {{\n        int[] faceVertexCounts = [{counts}]\n        int[] faceVertexIndices = [{}]\n        point3f[] points = [{}]\n{extra}    }}\n",
+            if skinned { " (\n        prepend apiSchemas = [\"SkelBindingAPI\"]\n    )" } else { "" },
+            ids.join(", "),
+            points.join(", ")
+        )
+    };
+    if skinned {
+        let identity = "((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1))";
+        let rotations: Vec<String> = (0..=n)
+            .map(|k| {
+                let (sn, c) = (angle(k).to_radians() / 2.0).sin_cos();
+                format!("            {k}: [({c:.9}, 0, {sn:.9}, 0)],")
+            })
+            .collect();
+        s += &format!(
+            "def SkelRoot \"Bird\"\n{{\n    def Skeleton \"Skel\" (\n        prepend apiSchemas = [\"SkelBindingAPI\"]\n    )\n    {{\n        uniform token[] joints = [\"Shoulder\"]\n        uniform matrix4d[] bindTransforms = [{identity}]\n        uniform matrix4d[] restTransforms = [{identity}]\n        rel skel:animationSource = </Bird/Skel/Anim>\n\n        def SkelAnimation \"Anim\"\n        {{\n            uniform token[] joints = [\"Shoulder\"]\n            quatf[] rotations.timeSamples = {{\n{}\n            }}\n        }}\n    }}\n\n",
+            rotations.join("\n")
+        );
+        s += &mesh("        int[] primvars:skel:jointIndices = [0] (\n            elementSize = 1\n            interpolation = \"constant\"\n        )\n        float[] primvars:skel:jointWeights = [1] (\n            elementSize = 1\n            interpolation = \"constant\"\n        )\n        rel skel:skeleton = </Bird/Skel>\n");
+    } else {
+        let samples: Vec<String> = (0..=n)
+            .map(|k| format!("            {k}: {:.9},", angle(k)))
+            .collect();
+        s += &format!(
+            "def Xform \"Bird\"\n{{\n    float xformOp:rotateY.timeSamples = {{\n{}\n    }}\n    uniform token[] xformOpOrder = [\"xformOp:rotateY\"]\n\n",
+            samples.join("\n")
+        );
+        s += &mesh("");
+    }
+    s + "}\n"
+}
+
+#[test]
+fn a_skinned_wing_analyses_like_the_same_motion_as_a_transform() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (skin, xform) = (tmp.path().join("skin.usda"), tmp.path().join("xform.usda"));
+    std::fs::write(&skin, revolving_plate(true)).unwrap();
+    std::fs::write(&xform, revolving_plate(false)).unwrap();
+    let a = summary(&["analyze", skin.to_str().unwrap()], &tmp.path().join("a"));
+    let b = summary(&["analyze", xform.to_str().unwrap()], &tmp.path().join("b"));
+    assert_eq!(a["frames"], 20);
+    let (ia, ib) = (&a["impulse_one_wing_n_s"], &b["impulse_one_wing_n_s"]);
+    let scale = ia[1].as_f64().unwrap().abs();
+    assert!(scale > 0.0, "the revolving plate lifts: {ia}");
+    for i in 0..3 {
+        let (x, y) = (ia[i].as_f64().unwrap(), ib[i].as_f64().unwrap());
+        assert!((x - y).abs() <= 1e-5 * scale, "{i}: {x} vs {y}");
+    }
+    let notes = a["assumptions"].to_string();
+    assert!(
+        notes.contains("posed by linear blend skinning: /Bird/Plate by skeleton /Bird/Skel (1 joint, animation /Bird/Skel/Anim)"),
+        "{notes}"
+    );
+    assert!(!b["assumptions"].to_string().contains("skinning"));
+}

@@ -4,6 +4,9 @@
 //! samples interpolated linearly, as USD resolves them), under the
 //! transforms of the prim and its `Xform` ancestors at that time.
 //!
+//! - A mesh bound to a skeleton (UsdSkel, as Blender writes an
+//!   armature-driven mesh) is posed by linear blend skinning from its
+//!   skeleton's animation ([`skin`]).
 //! - Each mesh becomes a face group named by its prim path.
 //! - A mesh whose `orientation` is `leftHanded` has its polygons' winding
 //!   reversed, so that right-hand normals are the ones USD means.
@@ -12,7 +15,7 @@
 //! - Axes: the stage's `upAxis`. `Y` maps as glTF does (y up, +z forward),
 //!   `Z` as Blender's scene is laid out (z up, -y forward).
 //! - Time: the stage's `startTimeCode..endTimeCode` (else the span of the
-//!   points' time samples) at `timeCodesPerSecond` (24 when unauthored), or
+//!   points' and skeleton animations' time samples) at `timeCodesPerSecond` (24 when unauthored), or
 //!   at a chosen frame rate. A periodic clip leaves out the end time code,
 //!   which is the start one period on.
 
@@ -20,11 +23,16 @@ use std::path::Path;
 
 use glam::{DMat4, DVec3};
 use openusd::schemas::geom::{self, Gprim, PointBased, Xformable};
+use openusd::schemas::skel;
 use openusd::sdf;
 use openusd::usd::{self, SchemaBase, Stage, TimeCode};
 use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
 
 use crate::error::FormatError;
+
+mod skin;
+
+use skin::Skin;
 
 /// How to read a USD stage.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,6 +74,9 @@ pub struct UsdInfo {
     pub meters_from_stage: bool,
     /// The stage's up axis, `Y` or `Z`.
     pub up_axis: String,
+    /// The meshes deformed by a skeleton (UsdSkel), each described as
+    /// `mesh by skeleton (animation)`.
+    pub skinned: Vec<String>,
 }
 
 /// More frames than this is taken for a mistake (a rate far too high).
@@ -102,8 +113,12 @@ struct Part {
     mesh: geom::Mesh,
     polygons: Vec<Vec<u32>>,
     points: usize,
-    /// The prim and its ancestors that carry transforms, innermost first.
+    /// The prims whose transforms place the points, innermost first: the
+    /// mesh and its ancestors, or for a skinned mesh its skeleton and the
+    /// skeleton's ancestors.
     chain: Vec<Transformed>,
+    /// The skeleton that deforms the mesh, if one does.
+    skin: Option<Skin>,
 }
 
 impl Part {
@@ -117,22 +132,98 @@ impl Part {
 enum Transformed {
     Mesh(geom::Mesh),
     Xform(geom::Xform),
+    SkelRoot(skel::SkelRoot),
+    Skeleton(skel::Skeleton),
 }
 
 impl Transformed {
     fn local(&self, t: f64) -> anyhow::Result<openusd::gf::Matrix4d> {
+        let t = TimeCode::new(t);
         match self {
-            Transformed::Mesh(m) => m.local_to_parent_transform(TimeCode::new(t)),
-            Transformed::Xform(x) => x.local_to_parent_transform(TimeCode::new(t)),
+            Transformed::Mesh(m) => m.local_to_parent_transform(t),
+            Transformed::Xform(x) => x.local_to_parent_transform(t),
+            Transformed::SkelRoot(x) => x.local_to_parent_transform(t),
+            Transformed::Skeleton(x) => x.local_to_parent_transform(t),
         }
+    }
+
+    fn resets(&self) -> bool {
+        match self {
+            Transformed::Mesh(m) => m.resets_xform_stack(),
+            Transformed::Xform(x) => x.resets_xform_stack(),
+            Transformed::SkelRoot(x) => x.resets_xform_stack(),
+            Transformed::Skeleton(x) => x.resets_xform_stack(),
+        }
+        .unwrap_or(false)
     }
 
     fn prim(&self) -> &usd::Prim {
         match self {
             Transformed::Mesh(m) => m.prim(),
             Transformed::Xform(x) => x.prim(),
+            Transformed::SkelRoot(x) => x.prim(),
+            Transformed::Skeleton(x) => x.prim(),
         }
     }
+
+    /// The prim at `at` as a transformable ancestor, if it is one this
+    /// reader evaluates.
+    fn ancestor(stage: &Stage, at: &sdf::Path) -> Option<Transformed> {
+        if let Ok(Some(x)) = geom::Xform::get(stage, at.clone()) {
+            return Some(Transformed::Xform(x));
+        }
+        if let Ok(Some(x)) = skel::SkelRoot::get(stage, at.clone()) {
+            return Some(Transformed::SkelRoot(x));
+        }
+        None
+    }
+}
+
+/// The transforms that place `first`'s points: its own, then each
+/// ancestor's until one resets the stack (checked for held samples).
+/// `what` names the points' owner in a refusal.
+fn transform_chain(
+    stage: &Stage,
+    first: Transformed,
+    what: &str,
+    path: &Path,
+) -> Result<Vec<Transformed>, FormatError> {
+    let mut resets = first.resets();
+    let mut up = first.prim().path().parent();
+    let mut chain = vec![first];
+    while let Some(a) = up.filter(|a| *a != sdf::Path::abs_root()) {
+        if resets {
+            break;
+        }
+        if let Some(x) = Transformed::ancestor(stage, &a) {
+            resets = x.resets();
+            chain.push(x);
+        } else {
+            let prim = stage.prim(a.clone());
+            if prim
+                .attribute("xformOpOrder")
+                .get::<sdf::Value>()
+                .ok()
+                .flatten()
+                .is_some()
+            {
+                let kind = prim.type_name().ok().flatten();
+                return Err(bad(
+                    path,
+                    format!(
+                        "{what} lies under {} (a {}), whose transform this reader does not evaluate (only Xform and SkelRoot prims')",
+                        a.as_str(),
+                        kind.as_ref().map_or("prim without a type", |k| k.as_str())
+                    ),
+                ));
+            }
+        }
+        up = a.parent();
+    }
+    for x in &chain {
+        held_samples(x, path)?;
+    }
+    Ok(chain)
 }
 
 fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdInfo), FormatError> {
@@ -210,6 +301,16 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
         meters_per_unit: scale,
         meters_from_stage: meters_from_stage && options.scale.is_none(),
         up_axis,
+        skinned: parts
+            .iter()
+            .filter_map(|p| {
+                Some(format!(
+                    "{} by {}",
+                    p.path().as_str(),
+                    p.skin.as_ref()?.describe()
+                ))
+            })
+            .collect(),
     };
     Ok((mesh, info))
 }
@@ -271,7 +372,7 @@ fn sample(
     for &t in times {
         for p in parts {
             let world = world_transform(p, t, path)?;
-            let points = points_at(&p.mesh, TimeCode::new(t), path)?;
+            let mut points = points_at(&p.mesh, TimeCode::new(t), path)?;
             if points.len() != p.points {
                 return Err(bad(
                     path,
@@ -282,6 +383,9 @@ fn sample(
                         p.points
                     ),
                 ));
+            }
+            if let Some(s) = &p.skin {
+                points = s.deform(&points, &s.pose(t, path)?);
             }
             for (i, q) in points.into_iter().enumerate() {
                 let w = world.transform_point3(q) * scale;
@@ -415,51 +519,30 @@ fn part(stage: &Stage, mesh: geom::Mesh, path: &Path) -> Result<Part, FormatErro
     if polygons.is_empty() {
         return Err(bad(path, format!("mesh {name} has no faces")));
     }
-    // The transforms: the mesh's own, then each ancestor's, until one resets
-    // the stack.
-    let mut resets = mesh.resets_xform_stack().unwrap_or(false);
-    let mut chain = vec![Transformed::Mesh(mesh.clone())];
-    let mut up = p.parent();
-    while let Some(a) = up.filter(|a| *a != sdf::Path::abs_root()) {
-        if resets {
-            break;
-        }
-        match geom::Xform::get(stage, a.clone()) {
-            Ok(Some(x)) => {
-                resets = x.resets_xform_stack().unwrap_or(false);
-                chain.push(Transformed::Xform(x));
-            }
-            _ => {
-                let prim = stage.prim(a.clone());
-                if prim
-                    .attribute("xformOpOrder")
-                    .get::<sdf::Value>()
-                    .ok()
-                    .flatten()
-                    .is_some()
-                {
-                    let kind = prim.type_name().ok().flatten();
-                    return Err(bad(
-                        path,
-                        format!(
-                            "mesh {name} lies under {} (a {}), whose transform this reader does not evaluate (only Xform prims'); a skinned mesh must be exported with its deformation in its points",
-                            a.as_str(),
-                            kind.as_ref().map_or("prim without a type", |k| k.as_str())
-                        ),
-                    ));
-                }
-            }
-        }
-        up = a.parent();
-    }
-    for x in &chain {
-        held_samples(x, path)?;
-    }
+    // A skinned mesh's points are posed in its skeleton's space (UsdSkel
+    // ignores the mesh's own transform); any other mesh's by its own
+    // transform and its ancestors'.
+    let skin = skin::skin(stage, &mesh, points, path)?;
+    let chain = match &skin {
+        Some(s) => transform_chain(
+            stage,
+            Transformed::Skeleton(s.skeleton.clone()),
+            &format!("skeleton {}", s.skeleton.prim().path().as_str()),
+            path,
+        )?,
+        None => transform_chain(
+            stage,
+            Transformed::Mesh(mesh.clone()),
+            &format!("mesh {name}"),
+            path,
+        )?,
+    };
     Ok(Part {
         mesh,
         polygons,
         points,
         chain,
+        skin,
     })
 }
 
@@ -549,11 +632,14 @@ fn time_range(stage: &Stage, parts: &[Part], path: &Path) -> Result<(f64, f64), 
     }
     let mut range: Option<(f64, f64)> = None;
     for p in parts {
-        let times = p
+        let mut times = p
             .mesh
             .points_attr()
             .time_sample_times()
             .map_err(|e| bad(path, format!("mesh {}: points: {e:#}", p.path().as_str())))?;
+        if let Some(s) = &p.skin {
+            times.extend(s.sample_times(path)?);
+        }
         for t in times {
             range = Some(range.map_or((t, t), |(a, b)| (a.min(t), b.max(t))));
         }
@@ -562,7 +648,7 @@ fn time_range(stage: &Stage, parts: &[Part], path: &Path) -> Result<(f64, f64), 
         Some((s, e)) if e > s => Ok((s, e)),
         _ => Err(bad(
             path,
-            "gives no time range: no startTimeCode and endTimeCode, and its meshes' points have no time samples",
+            "gives no time range: no startTimeCode and endTimeCode, and neither its meshes' points nor their skeletons' animations have time samples",
         )),
     }
 }

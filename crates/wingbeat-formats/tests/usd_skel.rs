@@ -1,0 +1,354 @@
+//! USD stages with a mesh skinned to a skeleton (UsdSkel), written by hand
+//! in the text format as Blender writes an armature-driven mesh: the posed
+//! points are checked against the skinning worked out by hand.
+
+use std::path::{Path, PathBuf};
+
+use glam::DMat3;
+use wingbeat_core::{AxisMap, DVec3};
+use wingbeat_formats::usd::{read, UsdOptions};
+
+fn options() -> UsdOptions {
+    UsdOptions {
+        mesh_name: None,
+        fps: None,
+        periodic: false,
+        scale: None,
+        flip_normals: false,
+        axes: Some(AxisMap::IDENTITY),
+    }
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const HEADER: &str = "#usda 1.0\n(\n    startTimeCode = 1\n    endTimeCode = 5\n    timeCodesPerSecond = 100\n    metersPerUnit = 1\n    upAxis = \"Z\"\n)\n\n";
+
+/// A two-joint arm under a SkelRoot moved up by 1 along z: the shoulder at
+/// the origin, the wrist 1 along x. From time code 1 to 5 the shoulder turns
+/// about x from 0 to 90 degrees and the wrist, about its own z, from 0 to
+/// 45 (quaternion samples, interpolated spherically; the two turns do not
+/// commute with each other or with the wrist's offset, so an order mixed
+/// up shows). Four points (bind
+/// positions given through a geomBindTransform that moves them 0.5 along
+/// x): A on the shoulder, B on the wrist, C shared (weights 0.25 and 0.25,
+/// normalised to halves), D on no joint. The mesh's own transform (a move by
+/// 5) is not used, as UsdSkel defines skinning.
+const RIG: &str = r#"def SkelRoot "root"
+{
+    double3 xformOp:translate = (0, 0, 1)
+    uniform token[] xformOpOrder = ["xformOp:translate"]
+
+    def Skeleton "Skel" (
+        prepend apiSchemas = ["SkelBindingAPI"]
+    )
+    {
+        uniform token[] joints = ["Shoulder", "Shoulder/Wrist"]
+        uniform matrix4d[] bindTransforms = [((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1)), ((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (1, 0, 0, 1))]
+        uniform matrix4d[] restTransforms = [((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1)), ((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (1, 0, 0, 1))]
+        rel skel:animationSource = </root/Skel/Anim>
+
+        def SkelAnimation "Anim"
+        {
+            uniform token[] joints = ["Shoulder", "Shoulder/Wrist"]
+            quatf[] rotations.timeSamples = {
+                1: [(1, 0, 0, 0), (1, 0, 0, 0)],
+                5: [(0.70710678, 0.70710678, 0, 0), (0.92387953, 0, 0, 0.38268343)],
+            }
+            half3[] scales = [(1, 1, 1), (1, 1, 1)]
+            float3[] translations = [(0, 0, 0), (1, 0, 0)]
+        }
+    }
+
+    def Mesh "Wing" (
+        prepend apiSchemas = ["SkelBindingAPI"]
+    )
+    {
+        double3 xformOp:translate = (5, 5, 5)
+        uniform token[] xformOpOrder = ["xformOp:translate"]
+        int[] faceVertexCounts = [4]
+        int[] faceVertexIndices = [0, 2, 1, 3]
+        point3f[] points = [(0, 1, 0), (1, 1, 0), (0.5, 1, 0), (0, 2, 0)]
+        int[] primvars:skel:jointIndices = [0, 0, 1, 1, 0, 1, 0, 0] (
+            elementSize = 2
+            interpolation = "vertex"
+        )
+        float[] primvars:skel:jointWeights = [1, 0, 1, 0, 0.25, 0.25, 0, 0] (
+            elementSize = 2
+            interpolation = "vertex"
+        )
+        matrix4d primvars:skel:geomBindTransform = ((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0.5, 0, 0, 1))
+        rel skel:skeleton = </root/Skel>
+    }
+}
+"#;
+
+fn rx(deg: f64) -> DMat3 {
+    DMat3::from_rotation_x(deg.to_radians())
+}
+
+fn rz(deg: f64) -> DMat3 {
+    DMat3::from_rotation_z(deg.to_radians())
+}
+
+/// The four points at frame `k` (time code 1 + k), worked out by hand.
+fn expected(k: usize) -> [DVec3; 4] {
+    let (shoulder, wrist) = (rx(22.5 * k as f64), rz(11.25 * k as f64));
+    let up = DVec3::new(0.0, 0.0, 1.0);
+    let x = DVec3::X;
+    // Bind positions (after the geomBindTransform).
+    let (a, b, c, d) = (
+        DVec3::new(0.5, 1.0, 0.0),
+        DVec3::new(1.5, 1.0, 0.0),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(0.5, 2.0, 0.0),
+    );
+    // A joint-space point on the wrist is p - x in the bind pose; posed, it
+    // is shoulder (x + wrist (p - x)).
+    let on_wrist = |p: DVec3| shoulder * (x + wrist * (p - x));
+    [
+        shoulder * a + up,
+        on_wrist(b) + up,
+        0.5 * (shoulder * c) + 0.5 * on_wrist(c) + up,
+        d + up,
+    ]
+}
+
+fn check(got: &[DVec3], want: &[DVec3], what: &str) {
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!((*g - *w).length() < 1e-6, "{what}, point {i}: {g} vs {w}");
+    }
+}
+
+#[test]
+fn a_skinned_mesh_follows_its_joints() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "rig.usda", &format!("{HEADER}{RIG}"));
+    let (mesh, info) = read(&p, &options()).unwrap();
+    assert_eq!(mesh.frame_count(), 5);
+    assert_eq!(info.meshes, ["/root/Wing"]);
+    assert_eq!(
+        info.skinned,
+        ["/root/Wing by skeleton /root/Skel (2 joints, animation /root/Skel/Anim)"]
+    );
+    for k in 0..5 {
+        check(mesh.positions(k), &expected(k), &format!("frame {k}"));
+    }
+    // Between time codes, the rotations are interpolated spherically: at
+    // 200 frames/s frame 1 is time code 1.5, an eighth of the way.
+    let faster = UsdOptions {
+        fps: Some(200.0),
+        ..options()
+    };
+    let (mesh, _) = read(&p, &faster).unwrap();
+    let a = rx(22.5 * 0.5) * DVec3::new(0.5, 1.0, 0.0) + DVec3::Z;
+    assert!(
+        (mesh.positions(1)[0] - a).length() < 1e-6,
+        "{}",
+        mesh.positions(1)[0]
+    );
+}
+
+#[test]
+fn a_joint_subset_and_a_rigid_binding_pose_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    // The mesh's joints in the other order, its indices swapped to match.
+    let subset = RIG
+        .replace(
+            "[0, 0, 1, 1, 0, 1, 0, 0] (",
+            "[1, 1, 0, 0, 1, 0, 1, 1] (",
+        )
+        .replace(
+            "rel skel:skeleton = </root/Skel>",
+            "uniform token[] skel:joints = [\"Shoulder/Wrist\", \"Shoulder\"]\n        rel skel:skeleton = </root/Skel>",
+        );
+    let p = write(dir.path(), "subset.usda", &format!("{HEADER}{subset}"));
+    let (mesh, _) = read(&p, &options()).unwrap();
+    for k in 0..5 {
+        check(
+            mesh.positions(k),
+            &expected(k),
+            &format!("subset, frame {k}"),
+        );
+    }
+    // The whole mesh on the wrist: every point moves as B does.
+    let rigid = RIG
+        .replace(
+            "int[] primvars:skel:jointIndices = [0, 0, 1, 1, 0, 1, 0, 0] (\n            elementSize = 2\n            interpolation = \"vertex\"",
+            "int[] primvars:skel:jointIndices = [1] (\n            elementSize = 1\n            interpolation = \"constant\"",
+        )
+        .replace(
+            "float[] primvars:skel:jointWeights = [1, 0, 1, 0, 0.25, 0.25, 0, 0] (\n            elementSize = 2\n            interpolation = \"vertex\"",
+            "float[] primvars:skel:jointWeights = [1] (\n            elementSize = 1\n            interpolation = \"constant\"",
+        );
+    assert_ne!(rigid, RIG);
+    let p = write(dir.path(), "rigid.usda", &format!("{HEADER}{rigid}"));
+    let (mesh, _) = read(&p, &options()).unwrap();
+    let k = 4;
+    let (shoulder, wrist) = (rx(90.0), rz(45.0));
+    let bind = [
+        DVec3::new(0.5, 1.0, 0.0),
+        DVec3::new(1.5, 1.0, 0.0),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(0.5, 2.0, 0.0),
+    ];
+    let want: Vec<DVec3> = bind
+        .iter()
+        .map(|&p| shoulder * (DVec3::X + wrist * (p - DVec3::X)) + DVec3::Z)
+        .collect();
+    check(mesh.positions(k), &want, "rigid, last frame");
+}
+
+#[test]
+fn the_time_range_comes_from_the_animation_when_the_stage_gives_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let header = HEADER
+        .replace("    startTimeCode = 1\n", "")
+        .replace("    endTimeCode = 5\n", "");
+    let p = write(dir.path(), "open.usda", &format!("{header}{RIG}"));
+    let (mesh, info) = read(&p, &options()).unwrap();
+    assert_eq!((info.start, info.end, mesh.frame_count()), (1.0, 5.0, 5));
+    check(mesh.positions(4), &expected(4), "last frame");
+}
+
+#[test]
+fn broken_or_unsupported_skins_are_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "count.usda",
+            RIG.replace("[0, 0, 1, 1, 0, 1, 0, 0] (", "[0, 0, 1, 1, 0, 1] ("),
+            "has 6 joint indices and 8 weights; 4 points with 2 influences each need 8",
+        ),
+        (
+            "joint.usda",
+            RIG.replace("[0, 0, 1, 1, 0, 1, 0, 0] (", "[0, 0, 7, 1, 0, 1, 0, 0] ("),
+            "point 1 names joint 7, but there are 2",
+        ),
+        (
+            "weight.usda",
+            RIG.replace("[1, 0, 1, 0, 0.25, 0.25, 0, 0] (", "[1, 0, -1, 0, 0.25, 0.25, 0, 0] ("),
+            "point 1 has joint weight -1",
+        ),
+        (
+            "target.usda",
+            RIG.replace("rel skel:skeleton = </root/Skel>", "rel skel:skeleton = </root>"),
+            "its skel:skeleton /root is not a Skeleton prim",
+        ),
+        (
+            "api.usda",
+            RIG.replace(
+                "def Mesh \"Wing\" (\n        prepend apiSchemas = [\"SkelBindingAPI\"]\n    )",
+                "def Mesh \"Wing\"",
+            ),
+            "does not apply SkelBindingAPI",
+        ),
+        (
+            "bind.usda",
+            RIG.replacen(
+                "uniform matrix4d[] bindTransforms = [((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1)), ",
+                "uniform matrix4d[] bindTransforms = [",
+                1,
+            ),
+            "has 1 bindTransforms for 2 joints",
+        ),
+        (
+            "order.usda",
+            RIG.replace(
+                "uniform token[] joints = [\"Shoulder\", \"Shoulder/Wrist\"]\n        uniform matrix4d[] bind",
+                "uniform token[] joints = [\"Shoulder/Wrist\", \"Shoulder\"]\n        uniform matrix4d[] bind",
+            ),
+            "parents must come before their children",
+        ),
+        (
+            "dq.usda",
+            RIG.replace(
+                "rel skel:skeleton = </root/Skel>",
+                "uniform token primvars:skel:skinningMethod = \"dualQuaternion\"\n        rel skel:skeleton = </root/Skel>",
+            ),
+            "dual-quaternion skinning",
+        ),
+        (
+            "shapes.usda",
+            RIG.replace(
+                "rel skel:skeleton = </root/Skel>",
+                "uniform token[] skel:blendShapes = [\"Fold\"]\n        rel skel:skeleton = </root/Skel>",
+            )
+            .replace(
+                "half3[] scales",
+                "uniform token[] blendShapes = [\"Fold\"]\n            float[] blendShapeWeights = [0.5]\n            half3[] scales",
+            ),
+            "blend shapes (Blender's shape keys)",
+        ),
+        (
+            "anim.usda",
+            RIG.replace("rel skel:animationSource = </root/Skel/Anim>", "rel skel:animationSource = </root/Wing>"),
+            "its skel:animationSource /root/Wing is not a SkelAnimation prim",
+        ),
+        (
+            "rotations.usda",
+            RIG.replace("1: [(1, 0, 0, 0), (1, 0, 0, 0)],", "1: [(1, 0, 0, 0)],"),
+            "rotations has 1 entries at time code 1, for 2 joints",
+        ),
+        (
+            "zero.usda",
+            RIG.replace("1: [(1, 0, 0, 0), (1, 0, 0, 0)],", "1: [(0, 0, 0, 0), (1, 0, 0, 0)],"),
+            "joint 0 at time code 1 has a zero or non-finite rotation",
+        ),
+        (
+            "pose.usda",
+            RIG.replace("rel skel:animationSource = </root/Skel/Anim>", "")
+                .replacen("uniform matrix4d[] restTransforms", "uniform matrix4d[] unusedTransforms", 1),
+            "has neither an animation (skel:animationSource) nor restTransforms",
+        ),
+    ];
+    for (name, body, want) in cases {
+        assert_ne!(body, RIG, "{name}: the case changes the stage");
+        let p = write(dir.path(), name, &format!("{HEADER}{body}"));
+        let e = read(&p, &options()).unwrap_err().to_string();
+        assert!(e.contains(want), "{name}: {e}");
+        assert!(e.contains(name), "{name}: the message names the file: {e}");
+    }
+}
+
+#[test]
+fn corrupted_skins_give_a_result_or_an_error() {
+    // Every byte of the rig replaced by a digit or a quote: a mesh with
+    // finite positions, or an error naming the file (never a panic).
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!("{HEADER}{RIG}").into_bytes();
+    let p = dir.path().join("c.usda");
+    for i in HEADER.len()..text.len() {
+        for b in [b'9', b'"'] {
+            let mut t = text.clone();
+            t[i] = b;
+            std::fs::write(&p, &t).unwrap();
+            match read(&p, &options()) {
+                Ok((mesh, _)) => assert!(
+                    (0..mesh.frame_count())
+                        .all(|k| mesh.positions(k).iter().all(|q| q.is_finite())),
+                    "byte {i} as {}",
+                    b as char
+                ),
+                Err(e) => assert!(e.to_string().contains("c.usda"), "byte {i}: {e}"),
+            }
+        }
+    }
+}
+
+#[test]
+fn a_binary_skinned_stage_reads_as_the_text() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = write(dir.path(), "rig.usda", &format!("{HEADER}{RIG}"));
+    let stage = openusd::usd::Stage::open(text.to_str().unwrap()).unwrap();
+    let p = dir.path().join("rig.usdc");
+    stage.root_layer().export(p.to_str().unwrap()).unwrap();
+    let (mesh, info) = read(&p, &options()).unwrap();
+    assert_eq!(info.skinned.len(), 1);
+    for k in 0..5 {
+        check(mesh.positions(k), &expected(k), &format!("usdc frame {k}"));
+    }
+}
