@@ -234,6 +234,17 @@ fn bad_stages_are_refused_by_name() {
             "more than 1000000",
         ),
         (
+            "topology.usda",
+            stage(
+                TIMES,
+                &WING.replace(
+                    "int[] faceVertexIndices = [0, 1, 2, 3, 1, 4, 2]",
+                    "int[] faceVertexIndices.timeSamples = {\n                1: [0, 1, 2, 3, 1, 4, 2],\n                3: [0, 1, 2, 3, 2, 4, 1],\n            }",
+                ),
+            ),
+            "its faceVertexIndices change over time (at time code 3)",
+        ),
+        (
             "garbage.usda",
             "#usda 1.0\ndef Mesh \"x\" { int[] faceVertexCounts = [3".to_string(),
             "garbage.usda",
@@ -340,4 +351,73 @@ fn a_transform_matrix_acts_on_row_vectors_as_usd_writes_it() {
     // Point 4 is (2, 0, 0) at time code 1: turned to (0, 2, 0), then moved.
     let got = mesh.positions(0)[4];
     assert!(close(got, DVec3::new(10.0, 22.0, 30.0)), "{got}");
+}
+
+#[test]
+fn meshes_inside_instances_are_read_where_each_instance_puts_them() {
+    // Two instanceable references to one feather (a class, which is not
+    // itself a mesh of the stage), each moved by its own transform.
+    let body = r#"class Xform "_Feather"
+{
+    def Mesh "Vane"
+    {
+        int[] faceVertexCounts = [4]
+        int[] faceVertexIndices = [0, 1, 2, 3]
+        point3f[] points.timeSamples = {
+            1: [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0)],
+            5: [(0, 0, 4), (1, 0, 4), (1, 1, 4), (0, 1, 4)],
+        }
+    }
+}
+
+def Xform "Bird"
+{
+    def "F1" (
+        instanceable = true
+        references = </_Feather>
+    )
+    {
+        double3 xformOp:translate = (10, 0, 0)
+        uniform token[] xformOpOrder = ["xformOp:translate"]
+    }
+    def "F2" (
+        instanceable = true
+        references = </_Feather>
+    )
+    {
+        double3 xformOp:translate = (20, 0, 0)
+        uniform token[] xformOpOrder = ["xformOp:translate"]
+    }
+}"#;
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "instances.usda", &stage(TIMES, body));
+    let (mesh, info) = read(&p, &options()).unwrap();
+    assert_eq!(info.meshes, ["/Bird/F1/Vane", "/Bird/F2/Vane"]);
+    for k in 0..5 {
+        let z = k as f64;
+        let pos = mesh.positions(k);
+        assert!(close(pos[2], DVec3::new(11.0, 1.0, z)), "{k}: {}", pos[2]);
+        assert!(close(pos[6], DVec3::new(21.0, 1.0, z)), "{k}: {}", pos[6]);
+    }
+}
+
+#[test]
+fn polygons_sampled_over_time_are_read_when_they_stay_the_same() {
+    let body = WING.replace(
+        "int[] faceVertexIndices = [0, 1, 2, 3, 1, 4, 2]",
+        "int[] faceVertexIndices.timeSamples = {\n                1: [0, 1, 2, 3, 1, 4, 2],\n                3: [0, 1, 2, 3, 1, 4, 2],\n            }",
+    );
+    assert_ne!(body, WING);
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "same.usda", &stage(TIMES, &body));
+    let (mesh, _) = read(&p, &options()).unwrap();
+    let (want, _) = read(
+        &write(dir.path(), "wing.usda", &stage(TIMES, WING)),
+        &options(),
+    )
+    .unwrap();
+    assert_eq!(mesh.frame_count(), want.frame_count());
+    for k in 0..mesh.frame_count() {
+        assert_eq!(mesh.positions(k), want.positions(k));
+    }
 }

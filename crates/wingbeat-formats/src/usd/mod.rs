@@ -7,7 +7,10 @@
 //! - A mesh bound to a skeleton (UsdSkel, as Blender writes an
 //!   armature-driven mesh) is posed by linear blend skinning from its
 //!   skeleton's animation ([`skin`]).
-//! - Each mesh becomes a face group named by its prim path.
+//! - Each mesh becomes a face group named by its prim path; meshes inside
+//!   instances are read through their instance proxies.
+//! - The polygons are read once; polygons time-sampled to other values are
+//!   refused.
 //! - A mesh whose `orientation` is `leftHanded` has its polygons' winding
 //!   reversed, so that right-hand normals are the ones USD means.
 //! - Units: the stage's `metersPerUnit` (USD's fallback, 0.01, when it is
@@ -236,7 +239,7 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
     let (up_axis, meters, meters_from_stage) = stage_units(&stage);
     let mut all = Vec::new();
     stage
-        .traverse(usd::PrimPredicate::DEFAULT, |p| all.push(p.clone()))
+        .traverse(usd::PrimPredicate::DEFAULT_PROXIES, |p| all.push(p.clone()))
         .map_err(|e| bad(path, format!("its prims could not be read: {e:#}")))?;
     let mut meshes = Vec::new();
     for p in all {
@@ -464,6 +467,31 @@ fn part(stage: &Stage, mesh: geom::Mesh, path: &Path) -> Result<Part, FormatErro
     };
     let counts = ints(mesh.face_vertex_counts_attr(), "faceVertexCounts")?;
     let indices = ints(mesh.face_vertex_indices_attr(), "faceVertexIndices")?;
+    // The polygons are read once: a mesh whose polygons are time-sampled
+    // with different values (as Blender writes a mesh whose topology changes,
+    // a remesh or a fluid) has no fixed topology to difference.
+    for (attr, what, first) in [
+        (mesh.face_vertex_counts_attr(), "faceVertexCounts", &counts),
+        (
+            mesh.face_vertex_indices_attr(),
+            "faceVertexIndices",
+            &indices,
+        ),
+    ] {
+        let samples = attr
+            .time_samples()
+            .map_err(|e| bad(path, format!("mesh {name}: {what}: {e:#}")))?
+            .unwrap_or_default();
+        if let Some((t, _)) = samples
+            .iter()
+            .find(|(_, v)| !matches!(v, sdf::Value::IntVec(v) if v == first))
+        {
+            return Err(bad(
+                path,
+                format!("mesh {name}: its {what} change over time (at time code {t}); the polygons must be the same at every frame"),
+            ));
+        }
+    }
     let first = points_at(&mesh, TimeCode::EARLIEST, path)?;
     let points = first.len();
     let left = matches!(
