@@ -303,3 +303,61 @@ def test_a_usd_stage_loads_in_its_units_and_axes(tmp_path):
         wingbeat.load_mesh(str(tmp_path / "wing.usda"), dt=0.002)
     with pytest.raises(ValueError, match="no Mesh prim named `Tail`"):
         wingbeat.load_mesh(str(tmp_path / "wing.usda"), mesh_name="Tail")
+
+
+def test_a_skinned_usd_mesh_loads_posed_by_its_skeleton(tmp_path):
+    # One joint turning 90 degrees about the vertical (USD's y) from time
+    # code 0 to 2, a quad bound to it: at the last frame the point at x = 1
+    # is at z = -1 in the file, which is wingbeat's x = -1 (file z forward).
+    eye = "((1, 0, 0, 0), (0, 1, 0, 0), (0, 0, 1, 0), (0, 0, 0, 1))"
+    stage = f"""#usda 1.0
+(
+    startTimeCode = 0
+    endTimeCode = 2
+    timeCodesPerSecond = 100
+    metersPerUnit = 1
+    upAxis = "Y"
+)
+def SkelRoot "Bird"
+{{
+    def Skeleton "Skel" (
+        prepend apiSchemas = ["SkelBindingAPI"]
+    )
+    {{
+        uniform token[] joints = ["Shoulder"]
+        uniform matrix4d[] bindTransforms = [{eye}]
+        uniform matrix4d[] restTransforms = [{eye}]
+        rel skel:animationSource = </Bird/Skel/Anim>
+        def SkelAnimation "Anim"
+        {{
+            uniform token[] joints = ["Shoulder"]
+            quatf[] rotations.timeSamples = {{
+                0: [(1, 0, 0, 0)],
+                2: [(0.70710678, 0, 0.70710678, 0)],
+            }}
+        }}
+    }}
+    def Mesh "Wing" (
+        prepend apiSchemas = ["SkelBindingAPI"]
+    )
+    {{
+        int[] faceVertexCounts = [4]
+        int[] faceVertexIndices = [0, 1, 2, 3]
+        point3f[] points = [(0.1, 0, 0), (1, 0, 0), (1, 0, 0.2), (0.1, 0, 0.2)]
+        int[] primvars:skel:jointIndices = [0, 0, 0, 0] (
+            interpolation = "vertex"
+        )
+        float[] primvars:skel:jointWeights = [1, 1, 1, 1] (
+            interpolation = "vertex"
+        )
+        rel skel:skeleton = </Bird/Skel>
+    }}
+}}
+"""
+    (tmp_path / "rig.usda").write_text(stage)
+    pos, faces, dt = wingbeat.load_mesh(str(tmp_path / "rig.usda"), periodic=False)
+    assert pos.shape == (3, 4, 3) and faces == [[0, 1, 2, 3]] and abs(dt - 0.01) < 1e-15
+    # wingbeat (x, y, z) = file (z, y, -x); the file point (1, 0, 0) turns
+    # to (0, 0, -1), so wingbeat's (-1, 0, 0).
+    np.testing.assert_allclose(pos[0, 1], [0.0, 0.0, -1.0], atol=1e-7)
+    np.testing.assert_allclose(pos[2, 1], [-1.0, 0.0, 0.0], atol=1e-6)
