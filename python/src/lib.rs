@@ -403,7 +403,8 @@ fn analyze<'py>(
 }
 
 /// Reads an animated mesh: an OBJ sequence (directory or pattern), a .pc2
-/// point cache with its `base` OBJ, a glTF animation (.gltf/.glb, in
+/// point cache with its `base` OBJ, an .mdd cache with its `base` OBJ (in
+/// LightWave's axes, at `fps`/`dt` or its frame times' rate), a glTF animation (.gltf/.glb, in
 /// glTF's axes mapped to wingbeat's, sampled at `fps` or at its keys' rate),
 /// or a USD stage (.usd/.usda/.usdc/.usdz, in its own units and up axis,
 /// sampled at `fps` or once per time code).
@@ -446,7 +447,32 @@ fn load_mesh<'py>(
             "mesh_name chooses within a glTF file or a USD stage",
         ));
     }
-    let mesh = if usd {
+    let mesh = if ext.as_deref() == Some("mdd") {
+        let Some(b) = base else {
+            return Err(value_error(
+                "an .mdd point cache needs base=\"wing.obj\" for its polygons",
+            ));
+        };
+        let dt = match (fps, dt) {
+            (Some(f), None) if f > 0.0 && f.is_finite() => Some(1.0 / f),
+            (None, Some(d)) if d > 0.0 && d.is_finite() => Some(d),
+            (None, None) => None,
+            _ => return Err(value_error("give at most one of fps > 0 or dt > 0")),
+        };
+        wingbeat_formats::mdd::read(
+            p,
+            std::path::Path::new(b),
+            &wingbeat_formats::mdd::MddOptions {
+                scale,
+                flip_normals,
+                axes: wingbeat_formats::mdd::mdd_axes(),
+                dt,
+                periodic,
+            },
+        )
+        .map_err(format_error)?
+        .0
+    } else if usd {
         if dt.is_some() {
             return Err(value_error(
                 "a USD stage is sampled at fps (default: one frame per time code), not dt",

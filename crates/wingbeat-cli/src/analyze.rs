@@ -351,6 +351,7 @@ pub fn write_report(
 pub(crate) enum MeshKind {
     ObjSequence,
     PointCache,
+    Mdd,
     Gltf,
     Usd,
 }
@@ -361,6 +362,7 @@ pub(crate) fn mesh_kind(p: &Path) -> MeshKind {
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
         Some("pc2") => MeshKind::PointCache,
+        Some("mdd") => MeshKind::Mdd,
         Some("gltf" | "glb") => MeshKind::Gltf,
         Some("usd" | "usda" | "usdc" | "usdz") => MeshKind::Usd,
         _ => MeshKind::ObjSequence,
@@ -440,6 +442,53 @@ fn read_usd(
     Ok(mesh)
 }
 
+/// Reads an MDD cache as the flags say, noting what it assumed.
+fn read_mdd(
+    a: &AnalyzeArgs,
+    dt: Option<f64>,
+    periodic: bool,
+    notes: &mut Vec<String>,
+) -> Result<wingbeat_core::AnimatedMesh> {
+    let Some(base) = &a.base else {
+        bail!(
+            "{}: a point cache needs the OBJ that gives its polygons: --base wing.obj",
+            a.mesh.display()
+        );
+    };
+    let given_axes = a.axes.up.is_some() || a.axes.axes.is_some();
+    let options = wingbeat_formats::mdd::MddOptions {
+        scale: a.units.scale(),
+        flip_normals: a.flip_normals,
+        axes: axes(&a.axes, wingbeat_formats::mdd::mdd_axes())?,
+        dt,
+        periodic,
+    };
+    let (mesh, info) = wingbeat_formats::mdd::read(&a.mesh, base, &options)?;
+    let timing = match (dt, info.file_dt) {
+        (None, Some(f)) => format!("a frame interval of {f:.6} s from its frame times"),
+        (Some(d), Some(f)) if (d - f).abs() > 1e-3 * f => {
+            format!("a frame interval of {d:.6} s from the flags (its frame times say {f:.6} s)")
+        }
+        (Some(d), _) => format!("a frame interval of {d:.6} s from the flags"),
+        (None, None) => unreachable!("the reader refuses uneven times without a rate"),
+    };
+    notes.push(format!(
+        "MDD cache: {} frames{}, {timing}; {}.",
+        info.frames,
+        if info.dropped_rest_frame {
+            " (its first set of points, the extra first frame Blender's exporter writes, left out)"
+        } else {
+            ""
+        },
+        if given_axes {
+            "axes as the flags give them"
+        } else {
+            "LightWave's axes (y up, facing -z, left-handed), as MDD files hold them; --up/--forward or --axes set others"
+        },
+    ));
+    Ok(mesh)
+}
+
 /// The axis map the flags give, or `default` when they give none.
 pub fn axes(
     a: &crate::args::AxesArgs,
@@ -471,7 +520,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     let dt = match (a.fps, a.dt) {
         (Some(fps), None) => Some(1.0 / positive(fps, "--fps", "frames per second")?),
         (None, Some(dt)) => Some(positive(dt, "--dt", "s")?),
-        _ if matches!(kind, MeshKind::Gltf | MeshKind::Usd) => None,
+        _ if matches!(kind, MeshKind::Gltf | MeshKind::Usd | MeshKind::Mdd) => None,
         _ => bail!("give the frame rate with --fps N or the frame interval with --dt S"),
     };
     let model = force_model(&a.model)?;
@@ -509,6 +558,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
             mesh
         }
         MeshKind::Usd => read_usd(&a, periodic, &mut flight.assumptions)?,
+        MeshKind::Mdd => read_mdd(&a, dt, periodic, &mut flight.assumptions)?,
         _ => {
             let load = LoadOptions {
                 scale: a.units.scale(),

@@ -385,9 +385,9 @@ pub enum ColorBy {
 #[command(allow_negative_numbers = true)]
 pub struct AnalyzeArgs {
     /// A directory of OBJ frames, a pattern such as 'frames/wing_*.obj'
-    /// (quote it), in natural order; a .pc2 point cache (with --base); a
-    /// glTF animation (.gltf or .glb); or a USD stage (.usd, .usda, .usdc,
-    /// .usdz) whose meshes' points are animated.
+    /// (quote it), in natural order; a .pc2 or .mdd point cache (with
+    /// --base); a glTF animation (.gltf or .glb); or a USD stage (.usd,
+    /// .usda, .usdc, .usdz) whose meshes are animated.
     pub mesh: PathBuf,
     /// glTF: the animation to evaluate, by name or index (default the first).
     #[arg(long, value_name = "NAME|INDEX")]
@@ -396,7 +396,7 @@ pub struct AnalyzeArgs {
     /// of this path or name.
     #[arg(long, value_name = "NAME")]
     pub mesh_name: Option<String>,
-    /// The OBJ that gives a .pc2 point cache its polygons.
+    /// The OBJ that gives a .pc2 or .mdd point cache its polygons.
     #[arg(long, value_name = "OBJ")]
     pub base: Option<PathBuf>,
     /// Only the faces of these face groups (OBJ `g`/`o` names, glTF

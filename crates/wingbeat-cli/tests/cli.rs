@@ -623,6 +623,103 @@ fn a_pc2_point_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
     );
 }
 
+/// wingbeat's (x, y, z) written in LightWave's axes, as an MDD file holds
+/// them: the inverse of `mdd_axes` (forward -z, up y, side -x).
+fn to_lightwave(p: wingbeat_core::DVec3) -> wingbeat_core::DVec3 {
+    wingbeat_core::DVec3::new(-p.z, p.y, -p.x)
+}
+
+#[test]
+fn an_mdd_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (frames, mesh) = fixture(tmp.path());
+    let base = frames.join("wing_0000.obj");
+    let dt = mesh.timing.dt.to_string();
+    let out = tmp.path().join("o");
+    let a = summary(&dt, &out, &[frames.to_str().unwrap()]);
+    // Blender's layout (the first frame written twice) and the plain one;
+    // the frame interval from the file's times, so no --dt.
+    for rest in [true, false] {
+        let mdd = tmp.path().join(format!("wing_{rest}.mdd"));
+        std::fs::write(
+            &mdd,
+            wingbeat_formats::mdd::to_bytes(&mesh, to_lightwave, rest),
+        )
+        .unwrap();
+        let o = wingbeat(&[
+            "analyze",
+            mdd.to_str().unwrap(),
+            "--base",
+            base.to_str().unwrap(),
+            "--flight-velocity",
+            "4.36,0,0",
+            "--json",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let b: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(a["frames"], b["frames"]);
+        for i in 0..3 {
+            let (x, y) = (
+                a["impulse_one_wing_n_s"][i].as_f64().unwrap(),
+                b["impulse_one_wing_n_s"][i].as_f64().unwrap(),
+            );
+            // The cache stores f32 positions and times.
+            let scale = a["impulse_one_wing_n_s"][1].as_f64().unwrap().abs();
+            assert!(
+                (x - y).abs() < 1e-4 * scale,
+                "rest {rest}, component {i}: {x} vs {y}"
+            );
+        }
+        let notes = b["assumptions"].to_string();
+        assert!(notes.contains("MDD cache: 30 frames"), "{notes}");
+        assert!(notes.contains("from its frame times"), "{notes}");
+        assert!(notes.contains("LightWave's axes"), "{notes}");
+        assert_eq!(notes.contains("left out"), rest, "{notes}");
+    }
+    let p = tmp.path().join("wing_false.mdd");
+    let p = p.to_str().unwrap();
+    bad(&["analyze", p], "--base");
+    let bytes = std::fs::read(p).unwrap();
+    let short = tmp.path().join("short.mdd");
+    std::fs::write(&short, &bytes[..bytes.len() - 5]).unwrap();
+    let b = base.to_str().unwrap();
+    bad(
+        &["analyze", short.to_str().unwrap(), "--base", b],
+        "short.mdd: is",
+    );
+    // Frame times that are not evenly spaced need a rate.
+    let mut uneven = bytes.clone();
+    uneven[8 + 4 * 5..8 + 4 * 6].copy_from_slice(&1.0f32.to_be_bytes());
+    let u = tmp.path().join("uneven.mdd");
+    std::fs::write(&u, &uneven).unwrap();
+    bad(
+        &["analyze", u.to_str().unwrap(), "--base", b],
+        "are not evenly spaced and increasing; give the frame rate with --fps",
+    );
+    let o = wingbeat(&[
+        "analyze",
+        u.to_str().unwrap(),
+        "--base",
+        b,
+        "--dt",
+        &dt,
+        "--json",
+        "--no-plots",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let other = tmp.path().join("tri.obj");
+    std::fs::write(&other, TRI).unwrap();
+    bad(
+        &["analyze", p, "--base", other.to_str().unwrap()],
+        "but the base mesh",
+    );
+}
+
 #[test]
 fn a_mesh_far_too_large_for_metres_gets_a_units_hint() {
     let tmp = tempfile::tempdir().unwrap();

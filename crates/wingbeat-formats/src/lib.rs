@@ -3,7 +3,8 @@
 //! Readers and writers around the pure core: OBJ sequences (one file per
 //! frame), coefficient tables (CSV), and the result files of an analysis
 //! (`summary.json`, `forces.csv`, per-face output); glTF animations in
-//! (skins, morph targets, node channels) and GLB out; PC2 point caches;
+//! (skins, morph targets, node channels) and GLB out; USD stages in
+//! (skinned meshes too); PC2 and MDD point caches;
 //! marker files; scenario files of either kind.
 //!
 //! Every error names the file, and where it can the line and the field.
@@ -18,6 +19,7 @@ pub mod glb;
 pub mod gltf;
 mod guard;
 pub mod markers;
+pub mod mdd;
 pub mod memory;
 pub mod npz;
 pub mod obj;

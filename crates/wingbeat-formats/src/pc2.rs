@@ -18,7 +18,7 @@ const HEADER: usize = 32;
 /// The positions in a point cache: `frames` x `points`, in the file's units.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<DVec3>), FormatError> {
     let (samples, points) = header(bytes, path)?;
-    let data = decode(&bytes[HEADER..], points, path, |p| p)?;
+    let data = decode(&bytes[HEADER..], points, path, f32::from_le_bytes, |p| p)?;
     Ok((samples, points, data))
 }
 
@@ -74,12 +74,14 @@ fn header(bytes: &[u8], path: &Path) -> Result<(usize, usize), FormatError> {
     Ok((samples, points))
 }
 
-/// The points of a cache's data (`f32` x, y, z each), mapped by `map`, in
-/// parallel; the first non-finite point (in the file's order) is an error.
-fn decode(
+/// The points of a cache's data (`f32` x, y, z each, read by `float` from
+/// their bytes in the file's order), mapped by `map`, in parallel; the first
+/// non-finite point (in the file's order) is an error.
+pub(crate) fn decode(
     data: &[u8],
     points: usize,
     path: &Path,
+    float: fn([u8; 4]) -> f32,
     map: impl Fn(DVec3) -> DVec3 + Sync,
 ) -> Result<Vec<DVec3>, FormatError> {
     const CHUNK: usize = 1 << 16;
@@ -94,7 +96,7 @@ fn decode(
                 let o = 12 * j;
                 let f = |k: usize| {
                     let b = &bytes[o + 4 * k..o + 4 * k + 4];
-                    f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                    f64::from(float([b[0], b[1], b[2], b[3]]))
                 };
                 let p = DVec3::new(f(0), f(1), f(2));
                 if !p.is_finite() {
@@ -145,7 +147,9 @@ pub fn read(pc2: &Path, base: &Path, options: &LoadOptions) -> Result<AnimatedMe
         topology
     };
     let (s, axes) = (options.scale, options.axes);
-    let positions = decode(&bytes[HEADER..], points, pc2, |p| axes.apply(p * s))?;
+    let positions = decode(&bytes[HEADER..], points, pc2, f32::from_le_bytes, |p| {
+        axes.apply(p * s)
+    })?;
     AnimatedMesh::from_flat(topology, positions, frames, options.timing)
         .map_err(|e| FormatError::core(pc2, e))
 }
@@ -185,14 +189,16 @@ mod tests {
             }
         }
         let path = Path::new("x.pc2");
-        let all = decode(&data, 1000, path, |p| p * 2.0).unwrap();
+        let all = decode(&data, 1000, path, f32::from_le_bytes, |p| p * 2.0).unwrap();
         assert_eq!(all[150_001], DVec3::new(900_006.0, 900_008.0, 900_010.0));
         let put = |d: &mut Vec<u8>, i: usize, v: f32| {
             d[12 * i + 4..12 * i + 8].copy_from_slice(&v.to_le_bytes())
         };
         put(&mut data, 190_000, f32::NAN);
         put(&mut data, 70_123, f32::INFINITY);
-        let e = decode(&data, 1000, path, |p| p).unwrap_err().to_string();
+        let e = decode(&data, 1000, path, f32::from_le_bytes, |p| p)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("sample 70, point 123"), "{e}");
     }
 }

@@ -7,7 +7,7 @@ mod common;
 
 use std::path::Path;
 
-use wingbeat_formats::{coefficients, markers, obj, pc2, scenario};
+use wingbeat_formats::{coefficients, markers, mdd, obj, pc2, scenario};
 
 /// Every text obtained from `good` by replacing one character with one of a
 /// few that break numbers, separators and lines, and every prefix.
@@ -231,6 +231,62 @@ fn corrupted_point_caches() {
             Ok((frames, n, pos)) => {
                 assert_eq!(pos.len(), frames * n);
                 assert!(pos.iter().all(|p| p.is_finite()));
+            }
+            Err(e) => names_file(&e),
+        }
+    }
+}
+
+#[test]
+fn corrupted_mdd_caches() {
+    // A quad of 4 points over 3 frames (times 0, 0.01, 0.02), and its base OBJ.
+    let dir = tempfile::tempdir().unwrap();
+    let base = dir.path().join("base.obj");
+    std::fs::write(&base, "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nf 1 2 3 4\n").unwrap();
+    let (points, frames) = (4usize, 3usize);
+    let mut good = Vec::new();
+    good.extend((frames as i32).to_be_bytes());
+    good.extend((points as i32).to_be_bytes());
+    for k in 0..frames {
+        good.extend((k as f32 * 0.01).to_be_bytes());
+    }
+    for k in 0..frames * points * 3 {
+        good.extend(((k % 12) as f32 * 0.1 + (k / 12) as f32 * 0.01).to_be_bytes());
+    }
+    let path = dir.path().join("corrupt.input");
+    let options = mdd::MddOptions {
+        scale: 1.0,
+        flip_normals: false,
+        axes: mdd::mdd_axes(),
+        dt: None,
+        periodic: false,
+    };
+    std::fs::write(&path, &good).unwrap();
+    let (mesh, info) = mdd::read(&path, &base, &options).unwrap();
+    assert_eq!((mesh.frame_count(), info.frames), (3, 3));
+    assert!((mesh.timing.dt - 0.01).abs() < 1e-9);
+    // A NaN in the data is refused, naming the frame and point.
+    let mut nan = good.clone();
+    let at = 8 + 4 * frames + 12 * (points + 2) + 4;
+    nan[at..at + 4].copy_from_slice(&f32::NAN.to_be_bytes());
+    std::fs::write(&path, &nan).unwrap();
+    let e = mdd::read(&path, &base, &options).unwrap_err().to_string();
+    assert!(
+        e.contains("sample 1, point 2: coordinate is not finite"),
+        "{e}"
+    );
+    // A header whose sizes overflow is refused, not allocated.
+    let mut huge = good.clone();
+    huge[..8].copy_from_slice(&[0x7f, 0xff, 0xff, 0xff, 0x7f, 0xff, 0xff, 0xff]);
+    std::fs::write(&path, &huge).unwrap();
+    names_file(&mdd::read(&path, &base, &options).unwrap_err());
+    for b in byte_variants(&good) {
+        std::fs::write(&path, &b).unwrap();
+        match mdd::read(&path, &base, &options) {
+            Ok((mesh, _)) => {
+                assert!(mesh.timing.dt > 0.0 && mesh.timing.dt.is_finite());
+                assert!((0..mesh.frame_count())
+                    .all(|k| mesh.positions(k).iter().all(|p| p.is_finite())));
             }
             Err(e) => names_file(&e),
         }
