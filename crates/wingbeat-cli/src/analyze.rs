@@ -413,7 +413,7 @@ fn read_usd(
             String::new()
         } else {
             format!(
-                "; posed by linear blend skinning: {}",
+                "; posed by their skeletons (UsdSkel): {}",
                 info.skinned.join(", ")
             )
         },

@@ -229,7 +229,7 @@ fn a_skinned_wing_analyses_like_the_same_motion_as_a_transform() {
     }
     let notes = a["assumptions"].to_string();
     assert!(
-        notes.contains("posed by linear blend skinning: /Bird/Plate by skeleton /Bird/Skel (1 joint, animation /Bird/Skel/Anim)"),
+        notes.contains("posed by their skeletons (UsdSkel): /Bird/Plate by skeleton /Bird/Skel (1 joint, animation /Bird/Skel/Anim)"),
         "{notes}"
     );
     assert!(!b["assumptions"].to_string().contains("skinning"));

@@ -281,7 +281,7 @@ fn broken_or_unsupported_skins_are_refused_by_name() {
                 "half3[] scales",
                 "uniform token[] blendShapes = [\"Fold\"]\n            float[] blendShapeWeights = [0.5]\n            half3[] scales",
             ),
-            "blend shapes (Blender's shape keys)",
+            "names 1 blend shapes (skel:blendShapes) but has 0 skel:blendShapeTargets",
         ),
         (
             "anim.usda",
@@ -350,5 +350,110 @@ fn a_binary_skinned_stage_reads_as_the_text() {
     assert_eq!(info.skinned.len(), 1);
     for k in 0..5 {
         check(mesh.positions(k), &expected(k), &format!("usdc frame {k}"));
+    }
+}
+
+/// A blend shape (a shape key) moving point D by (0, 0, 2) at weight one,
+/// named by its point index, and an animation weight rising from 0 at time
+/// code 1 to 1 at time code 5.
+fn with_fold(rig: &str) -> String {
+    rig.replace(
+        "rel skel:skeleton = </root/Skel>",
+        "uniform token[] skel:blendShapes = [\"Fold\"]\n        rel skel:blendShapeTargets = </root/Wing/Fold>\n        rel skel:skeleton = </root/Skel>\n\n        def BlendShape \"Fold\"\n        {\n            uniform vector3f[] offsets = [(0, 0, 2)]\n            uniform int[] pointIndices = [3]\n        }",
+    )
+    .replace(
+        "half3[] scales",
+        "uniform token[] blendShapes = [\"Fold\"]\n            float[] blendShapeWeights.timeSamples = {\n                1: [0.0],\n                5: [1.0],\n            }\n            half3[] scales",
+    )
+}
+
+#[test]
+fn blend_shapes_move_points_by_their_animated_weights() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = with_fold(RIG);
+    assert_ne!(rig, RIG);
+    let p = write(dir.path(), "fold.usda", &format!("{HEADER}{rig}"));
+    let (mesh, info) = read(&p, &options()).unwrap();
+    assert_eq!(
+        info.skinned,
+        ["/root/Wing by skeleton /root/Skel (2 joints, blend shapes Fold, animation /root/Skel/Anim)"]
+    );
+    for k in 0..5 {
+        // D is on no joint: its bind position plus the weighted offset.
+        let mut want = expected(k);
+        want[3].z += 2.0 * k as f64 / 4.0;
+        check(mesh.positions(k), &want, &format!("frame {k}"));
+    }
+    // A mesh moved by blend shapes alone (no joint influences; the skeleton
+    // has no joints) stays in its own space: its own move by 5 applies.
+    let shapes_only = rig
+        .replace(
+            "uniform token[] joints = [\"Shoulder\", \"Shoulder/Wrist\"]\n        uniform matrix4d[] bindTransforms",
+            "uniform token[] joints = []\n        uniform matrix4d[] unusedBind",
+        )
+        .replace("uniform matrix4d[] restTransforms", "uniform matrix4d[] unusedRest")
+        .replace("int[] primvars:skel:jointIndices", "int[] unusedIndices")
+        .replace("float[] primvars:skel:jointWeights", "float[] unusedWeights")
+        .replace("matrix4d primvars:skel:geomBindTransform", "matrix4d unusedGeomBind");
+    let p = write(dir.path(), "shapes.usda", &format!("{HEADER}{shapes_only}"));
+    let (mesh, info) = read(&p, &options()).unwrap();
+    assert_eq!(
+        info.skinned,
+        ["/root/Wing by skeleton /root/Skel (blend shapes Fold, animation /root/Skel/Anim)"]
+    );
+    let shift = DVec3::new(5.0, 5.0, 6.0);
+    let bind = [
+        DVec3::new(0.0, 1.0, 0.0),
+        DVec3::new(1.0, 1.0, 0.0),
+        DVec3::new(0.5, 1.0, 0.0),
+        DVec3::new(0.0, 2.0, 0.0),
+    ];
+    for k in 0..5 {
+        let mut want: Vec<DVec3> = bind.iter().map(|&b| b + shift).collect();
+        want[3].z += 2.0 * k as f64 / 4.0;
+        check(mesh.positions(k), &want, &format!("shapes only, frame {k}"));
+    }
+}
+
+#[test]
+fn broken_blend_shapes_are_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let rig = with_fold(RIG);
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "point.usda",
+            rig.replace("uniform int[] pointIndices = [3]", "uniform int[] pointIndices = [9]"),
+            "blend shape /root/Wing/Fold moves point 9, but mesh /root/Wing has 4",
+        ),
+        (
+            "offsets.usda",
+            rig.replace("uniform int[] pointIndices = [3]", "uniform int[] pointIndices = [2, 3]"),
+            "blend shape /root/Wing/Fold has 1 offsets for 2 points",
+        ),
+        (
+            "target.usda",
+            rig.replace("rel skel:blendShapeTargets = </root/Wing/Fold>", "rel skel:blendShapeTargets = </root/Skel>"),
+            "its blend shape target /root/Skel is not a BlendShape prim",
+        ),
+        (
+            "weights.usda",
+            rig.replace("5: [1.0],", "5: [1.0, 0.5],"),
+            "blendShapeWeights has 2 entries at time code 5, for 1 blend shapes",
+        ),
+        (
+            "inbetween.usda",
+            rig.replace(
+                "uniform int[] pointIndices = [3]",
+                "uniform int[] pointIndices = [3]\n            uniform vector3f[] inbetweens:half = [(0, 0, 1)] (\n                weight = 0.5\n            )",
+            ),
+            "has inbetween shapes",
+        ),
+    ];
+    for (name, body, want) in cases {
+        assert_ne!(body, rig, "{name}: the case changes the stage");
+        let p = write(dir.path(), name, &format!("{HEADER}{body}"));
+        let e = read(&p, &options()).unwrap_err().to_string();
+        assert!(e.contains(want), "{name}: {e}");
+        assert!(e.contains(name), "{name}: the message names the file: {e}");
     }
 }
