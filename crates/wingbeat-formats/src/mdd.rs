@@ -13,7 +13,7 @@
 
 use std::path::Path;
 
-use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
+use wingbeat_core::{AnimatedMesh, AxisMap, Timing};
 
 use crate::error::FormatError;
 
@@ -147,24 +147,7 @@ pub fn read(
             ))
         }
     };
-    let obj = crate::obj::read(base)?;
-    if obj.vertices.len() != points {
-        return Err(FormatError::content(
-            mdd,
-            format!(
-                "has {points} points, but the base mesh {} has {} vertices",
-                base.display(),
-                obj.vertices.len()
-            ),
-        ));
-    }
-    let topology = Topology::with_groups(points, &obj.faces, obj.groups)
-        .map_err(|e| FormatError::core(base, e))?;
-    let topology = if options.flip_normals {
-        topology.flipped()
-    } else {
-        topology
-    };
+    let topology = crate::pc2::base_topology(mdd, base, points, options.flip_normals)?;
     crate::memory::positions_fit(points, frames).map_err(|e| FormatError::content(mdd, e))?;
     let (s, axes) = (options.scale, options.axes);
     let positions = crate::pc2::decode(&bytes[start..], points, mdd, f32::from_be_bytes, |p| {

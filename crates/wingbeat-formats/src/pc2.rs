@@ -124,14 +124,19 @@ pub(crate) fn decode(
     Ok(out)
 }
 
-/// Reads a point cache with the topology of `base` (an OBJ).
-pub fn read(pc2: &Path, base: &Path, options: &LoadOptions) -> Result<AnimatedMesh, FormatError> {
-    let bytes = std::fs::read(pc2).map_err(|e| FormatError::io(pc2, e))?;
-    let (frames, points) = header(&bytes, pc2)?;
+/// The polygons and face groups of the OBJ `base` for the point cache
+/// `cache` of `points` points (which must be the OBJ's vertex count),
+/// rewound when `flip`.
+pub(crate) fn base_topology(
+    cache: &Path,
+    base: &Path,
+    points: usize,
+    flip: bool,
+) -> Result<Topology, FormatError> {
     let obj = crate::obj::read(base)?;
     if obj.vertices.len() != points {
         return Err(FormatError::content(
-            pc2,
+            cache,
             format!(
                 "has {points} points, but the base mesh {} has {} vertices",
                 base.display(),
@@ -141,11 +146,14 @@ pub fn read(pc2: &Path, base: &Path, options: &LoadOptions) -> Result<AnimatedMe
     }
     let topology = Topology::with_groups(points, &obj.faces, obj.groups)
         .map_err(|e| FormatError::core(base, e))?;
-    let topology = if options.flip_normals {
-        topology.flipped()
-    } else {
-        topology
-    };
+    Ok(if flip { topology.flipped() } else { topology })
+}
+
+/// Reads a point cache with the topology of `base` (an OBJ).
+pub fn read(pc2: &Path, base: &Path, options: &LoadOptions) -> Result<AnimatedMesh, FormatError> {
+    let bytes = std::fs::read(pc2).map_err(|e| FormatError::io(pc2, e))?;
+    let (frames, points) = header(&bytes, pc2)?;
+    let topology = base_topology(pc2, base, points, options.flip_normals)?;
     let (s, axes) = (options.scale, options.axes);
     let positions = decode(&bytes[HEADER..], points, pc2, f32::from_le_bytes, |p| {
         axes.apply(p * s)
