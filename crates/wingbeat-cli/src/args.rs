@@ -41,17 +41,22 @@ pub enum Command {
 #[derive(Debug, Args)]
 pub struct ServeArgs {
     /// A scenario (.toml: a bird or an angle-driven wing), a glTF
-    /// animation (.glb, .gltf), a USD stage (.usd, .usda, .usdc, .usdz), or
-    /// a directory/pattern of OBJ frames; none for the built-in blackbird.
+    /// animation (.glb, .gltf), a USD stage (.usd, .usda, .usdc, .usdz), a
+    /// .pc2 or .mdd point cache (with --base), or a directory/pattern of OBJ
+    /// frames; none for the built-in blackbird.
     pub source: Option<PathBuf>,
+    /// The OBJ that gives a .pc2 or .mdd point cache its polygons.
+    #[arg(long, value_name = "OBJ")]
+    pub base: Option<PathBuf>,
     /// Port (0 picks a free one).
     #[arg(long, default_value_t = 8000)]
     pub port: u16,
     /// Address to listen on; 127.0.0.1 keeps the viewer on this machine.
     #[arg(long, default_value = "127.0.0.1")]
     pub host: String,
-    /// Frames per second of an OBJ sequence (for glTF, the rate to sample
-    /// it at; by default the rate of its keys).
+    /// Frames per second of an OBJ sequence or a .pc2 cache (for glTF, the
+    /// rate to sample it at, by default the rate of its keys; for .mdd, by
+    /// default the rate of its frame times).
     #[arg(long)]
     pub fps: Option<f64>,
     /// Length units of an OBJ sequence or glTF file.

@@ -22,6 +22,40 @@ fn mesh_source(mesh: wingbeat_core::AnimatedMesh, a: &ServeArgs) -> Result<Sourc
     })))
 }
 
+/// A .pc2 or .mdd point cache with its --base OBJ, as one period.
+fn point_cache(p: &std::path::Path, a: &ServeArgs) -> Result<wingbeat_core::AnimatedMesh> {
+    let Some(base) = &a.base else {
+        bail!(
+            "{}: a point cache needs the OBJ that gives its polygons: --base wing.obj",
+            p.display()
+        );
+    };
+    let dt = match a.fps {
+        Some(fps) => Some(1.0 / crate::analyze::positive(fps, "--fps", "frames per second")?),
+        None => None,
+    };
+    if crate::analyze::mesh_kind(p) == crate::analyze::MeshKind::Mdd {
+        let options = wingbeat_formats::mdd::MddOptions {
+            scale: a.units.scale(),
+            flip_normals: false,
+            axes: crate::analyze::axes(&a.axes, wingbeat_formats::mdd::mdd_axes())?,
+            dt,
+            periodic: true,
+        };
+        return Ok(wingbeat_formats::mdd::read(p, base, &options)?.0);
+    }
+    let Some(dt) = dt else {
+        bail!("a .pc2 point cache needs its frame rate: --fps N");
+    };
+    let load = LoadOptions {
+        scale: a.units.scale(),
+        flip_normals: false,
+        axes: crate::analyze::axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
+        timing: Timing { dt, periodic: true },
+    };
+    Ok(wingbeat_formats::pc2::read(p, base, &load)?)
+}
+
 pub fn run(a: ServeArgs) -> Result<()> {
     let source = match &a.source {
         None => Source::Bird(
@@ -61,6 +95,14 @@ pub fn run(a: ServeArgs) -> Result<()> {
             let options = crate::analyze::usd_options(a.fps, a.units, &a.axes)?;
             let (mesh, _) = wingbeat_formats::usd::read(p, &options)?;
             mesh_source(mesh, &a)?
+        }
+        Some(p)
+            if matches!(
+                crate::analyze::mesh_kind(p),
+                crate::analyze::MeshKind::PointCache | crate::analyze::MeshKind::Mdd
+            ) =>
+        {
+            mesh_source(point_cache(p, &a)?, &a)?
         }
         Some(p) => {
             let Some(fps) = a.fps else {

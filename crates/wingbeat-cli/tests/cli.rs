@@ -720,6 +720,83 @@ fn an_mdd_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
     );
 }
 
+/// `GET path` from a local server, as (status line, body).
+fn http_get(addr: &str, path: &str) -> (String, String) {
+    use std::io::{Read, Write};
+    let mut c = std::net::TcpStream::connect(addr).unwrap();
+    write!(
+        c,
+        "GET {path} HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"
+    )
+    .unwrap();
+    let mut r = String::new();
+    c.read_to_string(&mut r).unwrap();
+    let status = r.lines().next().unwrap_or("").to_string();
+    let body = r.split("\r\n\r\n").nth(1).unwrap_or("").to_string();
+    (status, body)
+}
+
+#[test]
+fn serve_shows_point_caches_with_their_base_obj() {
+    use std::io::BufRead;
+    let tmp = tempfile::tempdir().unwrap();
+    let (frames, mesh) = fixture(tmp.path());
+    let base = frames.join("wing_0000.obj");
+    let mdd = tmp.path().join("wing.mdd");
+    std::fs::write(
+        &mdd,
+        wingbeat_formats::mdd::to_bytes(&mesh, to_lightwave, true),
+    )
+    .unwrap();
+    let pc2 = tmp.path().join("wing.pc2");
+    std::fs::write(&pc2, wingbeat_formats::pc2::to_bytes(&mesh)).unwrap();
+    let (m, p, b) = (
+        mdd.to_str().unwrap(),
+        pc2.to_str().unwrap(),
+        base.to_str().unwrap(),
+    );
+    bad(&["serve", m, "--port", "0"], "--base");
+    bad(
+        &["serve", p, "--base", b, "--port", "0"],
+        "a .pc2 point cache needs its frame rate: --fps N",
+    );
+    let short = tmp.path().join("short.mdd");
+    std::fs::write(&short, [0u8; 5]).unwrap();
+    bad(
+        &["serve", short.to_str().unwrap(), "--base", b, "--port", "0"],
+        "short.mdd: is 5 bytes",
+    );
+    let fps = (1.0 / mesh.timing.dt).to_string();
+    for args in [
+        vec!["serve", m, "--base", b],
+        vec!["serve", p, "--base", b, "--fps", &fps],
+    ] {
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_wingbeat"))
+            .args(&args)
+            .args(["--port", "0"])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        std::io::BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let addr = line
+            .split("http://")
+            .nth(1)
+            .and_then(|s| s.split('/').next())
+            .unwrap_or_else(|| panic!("{args:?}: no address in {line:?}"))
+            .to_string();
+        let (status, body) = http_get(&addr, "/api/model");
+        child.kill().unwrap();
+        let _ = child.wait();
+        assert!(status.contains("200"), "{args:?}: {status}");
+        let model: serde_json::Value = serde_json::from_str(&body).unwrap();
+        assert_eq!(model["frames"], 30, "{args:?}: {body:.300}");
+    }
+}
+
 #[test]
 fn a_mesh_far_too_large_for_metres_gets_a_units_hint() {
     let tmp = tempfile::tempdir().unwrap();
