@@ -2,6 +2,7 @@
 
 mod analyze;
 mod args;
+mod input;
 mod markers;
 mod markers_config;
 mod progress;

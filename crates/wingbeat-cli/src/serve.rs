@@ -34,11 +34,11 @@ fn point_cache(p: &std::path::Path, a: &ServeArgs) -> Result<wingbeat_core::Anim
         Some(fps) => Some(1.0 / crate::analyze::positive(fps, "--fps", "frames per second")?),
         None => None,
     };
-    if crate::analyze::mesh_kind(p) == crate::analyze::MeshKind::Mdd {
+    if crate::input::mesh_kind(p) == crate::input::MeshKind::Mdd {
         let options = wingbeat_formats::mdd::MddOptions {
             scale: a.units.scale(),
             flip_normals: false,
-            axes: crate::analyze::axes(&a.axes, wingbeat_formats::mdd::mdd_axes())?,
+            axes: crate::input::axes(&a.axes, wingbeat_formats::mdd::mdd_axes())?,
             dt,
             periodic: true,
         };
@@ -50,7 +50,7 @@ fn point_cache(p: &std::path::Path, a: &ServeArgs) -> Result<wingbeat_core::Anim
     let load = LoadOptions {
         scale: a.units.scale(),
         flip_normals: false,
-        axes: crate::analyze::axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
+        axes: crate::input::axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
         timing: Timing { dt, periodic: true },
     };
     Ok(wingbeat_formats::pc2::read(p, base, &load)?)
@@ -76,7 +76,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
                 }
             }
         }
-        Some(p) if crate::analyze::mesh_kind(p) == crate::analyze::MeshKind::Gltf => {
+        Some(p) if crate::input::mesh_kind(p) == crate::input::MeshKind::Gltf => {
             let (mesh, _) = wingbeat_formats::gltf::read(
                 p,
                 &wingbeat_formats::gltf::GltfOptions {
@@ -86,20 +86,20 @@ pub fn run(a: ServeArgs) -> Result<()> {
                     periodic: true,
                     scale: a.units.scale(),
                     flip_normals: false,
-                    axes: crate::analyze::axes(&a.axes, wingbeat_formats::gltf::gltf_axes())?,
+                    axes: crate::input::axes(&a.axes, wingbeat_formats::gltf::gltf_axes())?,
                 },
             )?;
             mesh_source(mesh, &a)?
         }
-        Some(p) if crate::analyze::mesh_kind(p) == crate::analyze::MeshKind::Usd => {
-            let options = crate::analyze::usd_options(a.fps, a.units, &a.axes)?;
+        Some(p) if crate::input::mesh_kind(p) == crate::input::MeshKind::Usd => {
+            let options = crate::input::usd_options(a.fps, a.units, &a.axes)?;
             let (mesh, _) = wingbeat_formats::usd::read(p, &options)?;
             mesh_source(mesh, &a)?
         }
         Some(p)
             if matches!(
-                crate::analyze::mesh_kind(p),
-                crate::analyze::MeshKind::PointCache | crate::analyze::MeshKind::Mdd
+                crate::input::mesh_kind(p),
+                crate::input::MeshKind::PointCache | crate::input::MeshKind::Mdd
             ) =>
         {
             mesh_source(point_cache(p, &a)?, &a)?
@@ -114,7 +114,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
                 &LoadOptions {
                     scale: a.units.scale(),
                     flip_normals: false,
-                    axes: crate::analyze::axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
+                    axes: crate::input::axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
                     timing: Timing {
                         dt: 1.0 / fps,
                         periodic: true,
