@@ -181,6 +181,12 @@ pub(crate) fn read_mesh(
     if !matches!(kind, MeshKind::Gltf | MeshKind::Usd) && a.mesh_name.is_some() {
         bail!("--mesh-name chooses within a glTF file (.gltf or .glb) or a USD stage (.usd, .usda, .usdc, .usdz)");
     }
+    if !matches!(kind, MeshKind::PointCache | MeshKind::Mdd) && a.base.is_some() {
+        bail!(
+            "--base gives the polygons of a point cache (.pc2 or .mdd); {} is not one",
+            a.mesh.display()
+        );
+    }
     if kind == MeshKind::Gltf && a.dt.is_some() {
         bail!("a glTF animation is sampled at --fps N (default: the rate of its keys), not --dt");
     }

@@ -57,6 +57,17 @@ fn point_cache(p: &std::path::Path, a: &ServeArgs) -> Result<wingbeat_core::Anim
 }
 
 pub fn run(a: ServeArgs) -> Result<()> {
+    if let (Some(p), Some(_)) = (&a.source, &a.base) {
+        if !matches!(
+            crate::input::mesh_kind(p),
+            crate::input::MeshKind::PointCache | crate::input::MeshKind::Mdd
+        ) {
+            bail!(
+                "--base gives the polygons of a point cache (.pc2 or .mdd); {} is not one",
+                p.display()
+            );
+        }
+    }
     let source = match &a.source {
         None => Source::Bird(
             Box::new(wingbeat_bird::Scenario::blackbird()),

@@ -682,6 +682,30 @@ fn an_mdd_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
     let p = tmp.path().join("wing_false.mdd");
     let p = p.to_str().unwrap();
     bad(&["analyze", p], "--base");
+    bad(
+        &[
+            "analyze",
+            frames.to_str().unwrap(),
+            "--dt",
+            &dt,
+            "--base",
+            base.to_str().unwrap(),
+        ],
+        "--base gives the polygons of a point cache (.pc2 or .mdd)",
+    );
+    bad(
+        &[
+            "serve",
+            frames.to_str().unwrap(),
+            "--fps",
+            "500",
+            "--base",
+            base.to_str().unwrap(),
+            "--port",
+            "0",
+        ],
+        "--base gives the polygons of a point cache (.pc2 or .mdd)",
+    );
     let bytes = std::fs::read(p).unwrap();
     let short = tmp.path().join("short.mdd");
     std::fs::write(&short, &bytes[..bytes.len() - 5]).unwrap();
