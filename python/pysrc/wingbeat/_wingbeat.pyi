@@ -32,8 +32,9 @@ def load_mesh(
     base: Optional[str] = ...,
     animation: Optional[str] = ...,
     mesh_name: Optional[str] = ...,
+    groups: Optional[Sequence[str]] = ...,
 ) -> Tuple[np.ndarray, List[List[int]], float]:
-    """Reads an OBJ sequence, a .pc2 cache (with base), or a glTF animation: (positions (frames, vertices, 3) in m, faces, dt in s)."""
+    """Reads an OBJ sequence, a .pc2 or .mdd cache (with base), a glTF animation or a USD stage (skinned meshes posed): (positions (frames, vertices, 3) in m, faces, dt in s)."""
 
 def load_markers(path: str, names: Optional[Sequence[str]] = ..., fps: Optional[float] = ...) -> Tuple[List[str], float, np.ndarray]:
     """Reads markers (CSV, DLTdv, C3D): (names, dt in s, data (frames, markers, 3), NaN where untracked; file units and axes)."""
