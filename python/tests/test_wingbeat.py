@@ -380,3 +380,19 @@ def test_an_mdd_cache_loads_in_lightwave_axes(tmp_path):
     np.testing.assert_allclose(mpos, pos, rtol=0, atol=1e-6)
     with pytest.raises(ValueError, match="needs base="):
         wingbeat.load_mesh(str(tmp_path / "wing.mdd"))
+
+
+def test_the_type_stub_names_the_parameters_the_functions_take():
+    # The .pyi stub is what editors and type checkers read: its functions'
+    # parameters must be the native ones, in order.
+    import ast
+    import inspect
+    stub = ast.parse((pathlib.Path(_wingbeat.__file__).parent / "_wingbeat.pyi").read_text())
+    checked = 0
+    for node in stub.body:
+        if isinstance(node, ast.FunctionDef) and not node.name.startswith("_"):
+            want = [a.arg for a in node.args.args]
+            got = list(inspect.signature(getattr(_wingbeat, node.name)).parameters)
+            assert want == got, f"{node.name}: stub {want}, native {got}"
+            checked += 1
+    assert checked >= 3
