@@ -457,3 +457,35 @@ fn broken_blend_shapes_are_refused_by_name() {
         assert!(e.contains(name), "{name}: the message names the file: {e}");
     }
 }
+
+#[test]
+fn a_binding_that_moves_nothing_leaves_a_plain_mesh() {
+    // SkelBindingAPI and a skeleton (one that could not pose anything: no
+    // bind transforms), but no joint influences or blend shapes: the mesh
+    // is read as it is, under its own transform.
+    let dir = tempfile::tempdir().unwrap();
+    let plain = RIG
+        .replace("int[] primvars:skel:jointIndices", "int[] unusedIndices")
+        .replace(
+            "float[] primvars:skel:jointWeights",
+            "float[] unusedWeights",
+        )
+        .replacen(
+            "uniform matrix4d[] bindTransforms",
+            "uniform matrix4d[] unusedBind",
+            1,
+        );
+    let p = write(dir.path(), "plain.usda", &format!("{HEADER}{plain}"));
+    let (mesh, info) = read(&p, &options()).unwrap();
+    assert!(info.skinned.is_empty());
+    let shift = DVec3::new(5.0, 5.0, 6.0);
+    assert!((mesh.positions(4)[3] - (DVec3::new(0.0, 2.0, 0.0) + shift)).length() < 1e-9);
+    // Blend shapes need a skeleton, whose animation drives them.
+    let orphan = with_fold(&plain).replace("        rel skel:skeleton = </root/Skel>\n", "");
+    let p = write(dir.path(), "orphan.usda", &format!("{HEADER}{orphan}"));
+    let e = read(&p, &options()).unwrap_err().to_string();
+    assert!(
+        e.contains("mesh /root/Wing has blend shapes but no skel:skeleton"),
+        "{e}"
+    );
+}

@@ -94,21 +94,35 @@ pub(super) fn skin(
         }
         return Ok(None);
     };
-    let Some(skel_path) = binding.inherited_skeleton().map_err(err("skel:skeleton"))? else {
-        if !binding
-            .joint_indices()
-            .map_err(err("primvars:skel:jointIndices"))?
-            .is_empty()
-        {
-            return Err(bad(
-                path,
-                format!(
-                    "mesh {name} has joint influences but no skel:skeleton on it or an ancestor"
-                ),
-            ));
-        }
-        // SkelBindingAPI with nothing bound: a plain mesh.
+    // Only a mesh with joint influences or blend shapes is moved by a
+    // skeleton; any other (SkelBindingAPI with nothing bound) is plain.
+    let influenced = !binding
+        .joint_indices()
+        .map_err(err("primvars:skel:jointIndices"))?
+        .is_empty()
+        || !binding
+            .joint_weights()
+            .map_err(err("primvars:skel:jointWeights"))?
+            .is_empty();
+    let shaped = !binding
+        .blend_shapes()
+        .map_err(err("skel:blendShapes"))?
+        .is_empty();
+    if !(influenced || shaped) {
         return Ok(None);
+    }
+    let Some(skel_path) = binding.inherited_skeleton().map_err(err("skel:skeleton"))? else {
+        return Err(bad(
+            path,
+            format!(
+                "mesh {name} has {} but no skel:skeleton on it or an ancestor",
+                if influenced {
+                    "joint influences"
+                } else {
+                    "blend shapes"
+                }
+            ),
+        ));
     };
     let skel_name = skel_path.as_str().to_string();
     let Some(skeleton) = Skeleton::get(stage, skel_path).map_err(err("its skeleton"))? else {
@@ -120,10 +134,6 @@ pub(super) fn skin(
     let joints = joints::joints(&skeleton, path)?;
     let influences = joints::influences(&binding, &joints, points, name, &skel_name, path)?;
     let shapes = shapes::shapes(stage, &binding, name, points, path)?;
-    if influences.is_none() && shapes.is_empty() {
-        // Bound to a skeleton that moves nothing of it: a plain mesh.
-        return Ok(None);
-    }
     let shape_names: Vec<&str> = shapes.iter().map(|s| s.name.as_str()).collect();
     let animation = anim::find(stage, &skeleton, &joints.names, &shape_names, path)?;
     if influences.is_some() && animation.is_none() && !joints.has_rest() {
