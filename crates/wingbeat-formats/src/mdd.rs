@@ -132,6 +132,14 @@ pub fn read(
 ) -> Result<(AnimatedMesh, MddInfo), FormatError> {
     let bytes = std::fs::read(mdd).map_err(|e| FormatError::io(mdd, e))?;
     let (frames, points, times, start, dropped_rest_frame) = header(&bytes, mdd)?;
+    if frames < 3 {
+        return Err(FormatError::content(
+            mdd,
+            format!(
+                "has {frames} frame(s); at least 3 are needed for velocities and accelerations"
+            ),
+        ));
+    }
     let file_dt = even_step(&times);
     let dt = match (options.dt, file_dt) {
         (Some(dt), _) => dt,

@@ -275,6 +275,15 @@ fn corrupted_mdd_caches() {
         e.contains("sample 1, point 2: coordinate is not finite"),
         "{e}"
     );
+    // Too few frames is said as such (not as uneven frame times).
+    let mut one = Vec::new();
+    one.extend(1i32.to_be_bytes());
+    one.extend((points as i32).to_be_bytes());
+    one.extend(0f32.to_be_bytes());
+    one.extend(&good[8 + 4 * frames..8 + 4 * frames + 12 * points]);
+    std::fs::write(&path, &one).unwrap();
+    let e = mdd::read(&path, &base, &options).unwrap_err().to_string();
+    assert!(e.contains("has 1 frame(s); at least 3 are needed"), "{e}");
     // A header whose sizes overflow is refused, not allocated.
     let mut huge = good.clone();
     huge[..8].copy_from_slice(&[0x7f, 0xff, 0xff, 0xff, 0x7f, 0xff, 0xff, 0xff]);
