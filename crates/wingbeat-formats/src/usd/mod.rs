@@ -6,7 +6,7 @@
 //!
 //! - A mesh bound to a skeleton (UsdSkel, as Blender writes an
 //!   armature-driven mesh) is posed by linear blend skinning from its
-//!   skeleton's animation ([`skin`]).
+//!   skeleton's animation (see `skin.rs`).
 //! - Each mesh becomes a face group named by its prim path; meshes inside
 //!   instances are read through their instance proxies.
 //! - The polygons are read once; polygons time-sampled to other values are
