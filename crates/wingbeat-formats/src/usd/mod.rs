@@ -5,8 +5,8 @@
 //! transforms of the prim and its `Xform` ancestors at that time.
 //!
 //! - A mesh bound to a skeleton (UsdSkel, as Blender writes an
-//!   armature-driven mesh) is posed by linear blend skinning from its
-//!   skeleton's animation (see `skin.rs`).
+//!   armature-driven mesh or shape keys) is posed from its skeleton's
+//!   animation: blend shapes, then linear blend skinning (see `skin.rs`).
 //! - Each mesh becomes a face group named by its prim path; meshes inside
 //!   instances are read through their instance proxies.
 //! - The polygons are read once; polygons time-sampled to other values are
