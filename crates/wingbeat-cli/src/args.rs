@@ -375,6 +375,14 @@ pub struct AxesArgs {
     pub axes: Option<String>,
 }
 
+impl AxesArgs {
+    /// Whether the flags give the axes (else the file's own convention
+    /// applies).
+    pub fn given(&self) -> bool {
+        self.up.is_some() || self.axes.is_some()
+    }
+}
+
 /// The per-face quantity that colours an exported GLB.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ColorBy {

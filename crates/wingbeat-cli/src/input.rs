@@ -33,6 +33,35 @@ pub(crate) fn mesh_kind(p: &Path) -> MeshKind {
     }
 }
 
+impl MeshKind {
+    /// A point cache (.pc2 or .mdd), whose polygons come from `--base`.
+    pub(crate) fn is_point_cache(self) -> bool {
+        matches!(self, MeshKind::PointCache | MeshKind::Mdd)
+    }
+}
+
+/// Refuses `--base` for a mesh that is not a point cache.
+pub(crate) fn check_base(mesh: &Path, base: Option<&Path>) -> Result<()> {
+    if base.is_some() && !mesh_kind(mesh).is_point_cache() {
+        bail!(
+            "--base gives the polygons of a point cache (.pc2 or .mdd); {} is not one",
+            mesh.display()
+        );
+    }
+    Ok(())
+}
+
+/// The `--base` OBJ a point cache `mesh` needs for its polygons.
+pub(crate) fn base_obj<'a>(mesh: &Path, base: Option<&'a Path>) -> Result<&'a Path> {
+    match base {
+        Some(b) => Ok(b),
+        None => bail!(
+            "{}: a point cache needs the OBJ that gives its polygons: --base wing.obj",
+            mesh.display()
+        ),
+    }
+}
+
 /// How to read a USD stage, from the flags `analyze` and `serve` share: the
 /// stage's own units unless `--units cm|mm`, its own axes unless
 /// `--up/--forward` or `--axes`.
@@ -41,14 +70,13 @@ pub(crate) fn usd_options(
     units: UnitsArg,
     axes_args: &crate::args::AxesArgs,
 ) -> Result<wingbeat_formats::usd::UsdOptions> {
-    let given = axes_args.up.is_some() || axes_args.axes.is_some();
     Ok(wingbeat_formats::usd::UsdOptions {
         mesh_name: None,
         fps,
         periodic: true,
         scale: (units != UnitsArg::M).then(|| units.scale()),
         flip_normals: false,
-        axes: if given {
+        axes: if axes_args.given() {
             Some(axes(axes_args, wingbeat_core::AxisMap::IDENTITY)?)
         } else {
             None
@@ -113,13 +141,7 @@ fn read_mdd(
     periodic: bool,
     notes: &mut Vec<String>,
 ) -> Result<wingbeat_core::AnimatedMesh> {
-    let Some(base) = &a.base else {
-        bail!(
-            "{}: a point cache needs the OBJ that gives its polygons: --base wing.obj",
-            a.mesh.display()
-        );
-    };
-    let given_axes = a.axes.up.is_some() || a.axes.axes.is_some();
+    let base = base_obj(&a.mesh, a.base.as_deref())?;
     let options = wingbeat_formats::mdd::MddOptions {
         scale: a.units.scale(),
         flip_normals: a.flip_normals,
@@ -144,7 +166,7 @@ fn read_mdd(
         } else {
             ""
         },
-        if given_axes {
+        if a.axes.given() {
             "axes as the flags give them"
         } else {
             "LightWave's axes (y up, facing -z, left-handed), as MDD files hold them; --up/--forward or --axes set others"
@@ -181,12 +203,7 @@ pub(crate) fn read_mesh(
     if !matches!(kind, MeshKind::Gltf | MeshKind::Usd) && a.mesh_name.is_some() {
         bail!("--mesh-name chooses within a glTF file (.gltf or .glb) or a USD stage (.usd, .usda, .usdc, .usdz)");
     }
-    if !matches!(kind, MeshKind::PointCache | MeshKind::Mdd) && a.base.is_some() {
-        bail!(
-            "--base gives the polygons of a point cache (.pc2 or .mdd); {} is not one",
-            a.mesh.display()
-        );
-    }
+    check_base(&a.mesh, a.base.as_deref())?;
     if kind == MeshKind::Gltf && a.dt.is_some() {
         bail!("a glTF animation is sampled at --fps N (default: the rate of its keys), not --dt");
     }
@@ -241,12 +258,7 @@ pub(crate) fn read_mesh(
                 },
             };
             if kind == MeshKind::PointCache {
-                let Some(base) = &a.base else {
-                    bail!(
-                        "{}: a point cache needs the OBJ that gives its polygons: --base wing.obj",
-                        a.mesh.display()
-                    );
-                };
+                let base = base_obj(&a.mesh, a.base.as_deref())?;
                 wingbeat_formats::pc2::read(&a.mesh, base, &load)?
             } else {
                 read_obj_sequence(&a.mesh, &load)?

@@ -24,12 +24,7 @@ fn mesh_source(mesh: wingbeat_core::AnimatedMesh, a: &ServeArgs) -> Result<Sourc
 
 /// A .pc2 or .mdd point cache with its --base OBJ, as one period.
 fn point_cache(p: &std::path::Path, a: &ServeArgs) -> Result<wingbeat_core::AnimatedMesh> {
-    let Some(base) = &a.base else {
-        bail!(
-            "{}: a point cache needs the OBJ that gives its polygons: --base wing.obj",
-            p.display()
-        );
-    };
+    let base = crate::input::base_obj(p, a.base.as_deref())?;
     let dt = match a.fps {
         Some(fps) => Some(1.0 / crate::analyze::positive(fps, "--fps", "frames per second")?),
         None => None,
@@ -57,16 +52,8 @@ fn point_cache(p: &std::path::Path, a: &ServeArgs) -> Result<wingbeat_core::Anim
 }
 
 pub fn run(a: ServeArgs) -> Result<()> {
-    if let (Some(p), Some(_)) = (&a.source, &a.base) {
-        if !matches!(
-            crate::input::mesh_kind(p),
-            crate::input::MeshKind::PointCache | crate::input::MeshKind::Mdd
-        ) {
-            bail!(
-                "--base gives the polygons of a point cache (.pc2 or .mdd); {} is not one",
-                p.display()
-            );
-        }
+    if let Some(p) = &a.source {
+        crate::input::check_base(p, a.base.as_deref())?;
     }
     let source = match &a.source {
         None => Source::Bird(
@@ -107,12 +94,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
             let (mesh, _) = wingbeat_formats::usd::read(p, &options)?;
             mesh_source(mesh, &a)?
         }
-        Some(p)
-            if matches!(
-                crate::input::mesh_kind(p),
-                crate::input::MeshKind::PointCache | crate::input::MeshKind::Mdd
-            ) =>
-        {
+        Some(p) if crate::input::mesh_kind(p).is_point_cache() => {
             mesh_source(point_cache(p, &a)?, &a)?
         }
         Some(p) => {
