@@ -358,43 +358,30 @@ fn stage_units(stage: &Stage) -> (String, f64, bool) {
 fn part(stage: &Stage, mesh: geom::Mesh, path: &Path) -> Result<Part, FormatError> {
     let p = mesh.prim().path().clone();
     let name = p.as_str();
-    let ints = |attr: usd::Attribute, what: &str| -> Result<Vec<i32>, FormatError> {
-        match attr
-            .get_at::<sdf::Value>(TimeCode::EARLIEST)
-            .map_err(|e| bad(path, format!("mesh {name}: {what}: {e:#}")))?
-        {
-            Some(sdf::Value::IntVec(v)) => Ok(v),
-            Some(_) => Err(bad(path, format!("mesh {name}: {what} is not an int[]"))),
-            None => Err(bad(path, format!("mesh {name} has no {what}"))),
-        }
-    };
-    let counts = ints(mesh.face_vertex_counts_attr(), "faceVertexCounts")?;
-    let indices = ints(mesh.face_vertex_indices_attr(), "faceVertexIndices")?;
     // The polygons are read once: a mesh whose polygons are time-sampled
     // with different values (as Blender writes a mesh whose topology changes,
     // a remesh or a fluid) has no fixed topology to difference.
-    for (attr, what, first) in [
-        (mesh.face_vertex_counts_attr(), "faceVertexCounts", &counts),
-        (
-            mesh.face_vertex_indices_attr(),
-            "faceVertexIndices",
-            &indices,
-        ),
-    ] {
-        let samples = attr
-            .time_samples()
-            .map_err(|e| bad(path, format!("mesh {name}: {what}: {e:#}")))?
-            .unwrap_or_default();
+    let ints = |attr: usd::Attribute, what: &str| -> Result<Vec<i32>, FormatError> {
+        let at = |e: anyhow::Error| bad(path, format!("mesh {name}: {what}: {e:#}"));
+        let v = match attr.get_at::<sdf::Value>(TimeCode::EARLIEST).map_err(at)? {
+            Some(sdf::Value::IntVec(v)) => v,
+            Some(_) => return Err(bad(path, format!("mesh {name}: {what} is not an int[]"))),
+            None => return Err(bad(path, format!("mesh {name} has no {what}"))),
+        };
+        let samples = attr.time_samples().map_err(at)?.unwrap_or_default();
         if let Some((t, _)) = samples
             .iter()
-            .find(|(_, v)| !matches!(v, sdf::Value::IntVec(v) if v == first))
+            .find(|(_, s)| !matches!(s, sdf::Value::IntVec(s) if *s == v))
         {
             return Err(bad(
                 path,
                 format!("mesh {name}: its {what} change over time (at time code {t}); the polygons must be the same at every frame"),
             ));
         }
-    }
+        Ok(v)
+    };
+    let counts = ints(mesh.face_vertex_counts_attr(), "faceVertexCounts")?;
+    let indices = ints(mesh.face_vertex_indices_attr(), "faceVertexIndices")?;
     let first = points_at(&mesh, TimeCode::EARLIEST, path)?;
     let points = first.len();
     let left = matches!(
@@ -454,20 +441,11 @@ fn part(stage: &Stage, mesh: geom::Mesh, path: &Path) -> Result<Part, FormatErro
     // ignores the mesh's own transform); any other mesh's by its own
     // transform and its ancestors'.
     let skin = skin::skin(stage, &mesh, points, path)?;
-    let chain = match skin.as_ref().filter(|s| s.by_joints()) {
-        Some(s) => transform_chain(
-            stage,
-            Transformed::Skeleton(s.skeleton.clone()),
-            &format!("skeleton {}", s.skeleton.prim().path().as_str()),
-            path,
-        )?,
-        None => transform_chain(
-            stage,
-            Transformed::Mesh(mesh.clone()),
-            &format!("mesh {name}"),
-            path,
-        )?,
+    let first = match skin.as_ref().filter(|s| s.by_joints()) {
+        Some(s) => Transformed::Skeleton(s.skeleton.clone()),
+        None => Transformed::Mesh(mesh.clone()),
     };
+    let chain = transform_chain(stage, first, path)?;
     Ok(Part {
         mesh,
         polygons,
@@ -496,7 +474,7 @@ fn points_at(mesh: &geom::Mesh, t: TimeCode, path: &Path) -> Result<Vec<DVec3>, 
 }
 
 /// The time codes to sample: the stage's start and end, else the span of
-/// the meshes' points' time samples.
+/// the meshes' points' and their skeletons' animations' time samples.
 fn time_range(stage: &Stage, parts: &[Part], path: &Path) -> Result<(f64, f64), FormatError> {
     let layer = stage.root_layer();
     if layer.has_start_time_code() && layer.has_end_time_code() {

@@ -13,6 +13,12 @@ use openusd::usd::{self, SchemaBase, Stage, TimeCode};
 use super::{bad, Part};
 use crate::error::FormatError;
 
+/// A USD matrix (row-vector convention, stored row by row) as a glam one
+/// (column vectors): the same numbers read column by column.
+pub(super) fn matrix(m: &openusd::gf::Matrix4d) -> DMat4 {
+    DMat4::from_cols_array(&m.0)
+}
+
 /// A prim whose transform applies to a mesh.
 pub(super) enum Transformed {
     Mesh(geom::Mesh),
@@ -64,15 +70,23 @@ impl Transformed {
     }
 }
 
-/// The transforms that place `first`'s points: its own, then each
-/// ancestor's until one resets the stack (checked for held samples).
-/// `what` names the points' owner in a refusal.
+/// The transforms that place `first`'s points (a mesh's, or a skeleton's
+/// for a mesh its joints skin): its own, then each ancestor's until one
+/// resets the stack (checked for held samples).
 pub(super) fn transform_chain(
     stage: &Stage,
     first: Transformed,
-    what: &str,
     path: &Path,
 ) -> Result<Vec<Transformed>, FormatError> {
+    let what = format!(
+        "{} {}",
+        if matches!(first, Transformed::Skeleton(_)) {
+            "skeleton"
+        } else {
+            "mesh"
+        },
+        first.prim().path().as_str()
+    );
     let mut resets = first.resets();
     let mut up = first.prim().path().parent();
     let mut chain = vec![first];
@@ -155,10 +169,8 @@ pub(super) fn world_transform(p: &Part, t: f64, path: &Path) -> Result<DMat4, Fo
                 format!("{}: its transform: {e:#}", x.prim().path().as_str()),
             )
         })?;
-        // USD's matrices act on row vectors (`p M`), stored row by row, which
-        // read column by column is the matrix that acts on column vectors;
-        // the ancestors' apply after the prim's own.
-        m = DMat4::from_cols_array(&local.0) * m;
+        // The ancestors' transforms apply after the prim's own.
+        m = matrix(&local) * m;
     }
     Ok(m)
 }

@@ -10,14 +10,9 @@ use openusd::schemas::skel::{
 use openusd::usd::SchemaBase;
 
 use super::super::bad;
+use super::super::transforms::matrix;
 use super::anim::Animation;
 use crate::error::FormatError;
-
-/// A USD matrix (row-vector convention, stored row by row) as a glam one
-/// (column vectors): the same numbers read column by column.
-fn matrix(m: &openusd::gf::Matrix4d) -> DMat4 {
-    DMat4::from_cols_array(&m.0)
-}
 
 /// A skeleton's joints: their paths, hierarchy and bind and rest poses.
 pub(super) struct Joints {
