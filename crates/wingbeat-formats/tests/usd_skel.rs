@@ -117,6 +117,19 @@ fn expected(k: usize) -> [DVec3; 4] {
     ]
 }
 
+/// Each case (file name, a variant of `good`, what its error must say) is
+/// refused with that message, which names the file.
+fn refused(good: &str, cases: Vec<(&str, String, &str)>) {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, body, want) in cases {
+        assert_ne!(body, good, "{name}: the case changes the stage");
+        let p = write(dir.path(), name, &format!("{HEADER}{body}"));
+        let e = read(&p, &options()).unwrap_err().to_string();
+        assert!(e.contains(want), "{name}: {e}");
+        assert!(e.contains(name), "{name}: the message names the file: {e}");
+    }
+}
+
 fn check(got: &[DVec3], want: &[DVec3], what: &str) {
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
         assert!((*g - *w).length() < 1e-6, "{what}, point {i}: {g} vs {w}");
@@ -216,7 +229,6 @@ fn the_time_range_comes_from_the_animation_when_the_stage_gives_none() {
 
 #[test]
 fn broken_or_unsupported_skins_are_refused_by_name() {
-    let dir = tempfile::tempdir().unwrap();
     let cases: Vec<(&str, String, &str)> = vec![
         (
             "count.usda",
@@ -305,13 +317,7 @@ fn broken_or_unsupported_skins_are_refused_by_name() {
             "has neither an animation (skel:animationSource) nor restTransforms",
         ),
     ];
-    for (name, body, want) in cases {
-        assert_ne!(body, RIG, "{name}: the case changes the stage");
-        let p = write(dir.path(), name, &format!("{HEADER}{body}"));
-        let e = read(&p, &options()).unwrap_err().to_string();
-        assert!(e.contains(want), "{name}: {e}");
-        assert!(e.contains(name), "{name}: the message names the file: {e}");
-    }
+    refused(RIG, cases);
 }
 
 #[test]
@@ -417,7 +423,6 @@ fn blend_shapes_move_points_by_their_animated_weights() {
 
 #[test]
 fn broken_blend_shapes_are_refused_by_name() {
-    let dir = tempfile::tempdir().unwrap();
     let rig = with_fold(RIG);
     let cases: Vec<(&str, String, &str)> = vec![
         (
@@ -449,13 +454,7 @@ fn broken_blend_shapes_are_refused_by_name() {
             "has inbetween shapes",
         ),
     ];
-    for (name, body, want) in cases {
-        assert_ne!(body, rig, "{name}: the case changes the stage");
-        let p = write(dir.path(), name, &format!("{HEADER}{body}"));
-        let e = read(&p, &options()).unwrap_err().to_string();
-        assert!(e.contains(want), "{name}: {e}");
-        assert!(e.contains(name), "{name}: the message names the file: {e}");
-    }
+    refused(&rig, cases);
 }
 
 #[test]
