@@ -54,10 +54,19 @@ pub fn mdd_axes() -> AxisMap {
     AxisMap::parse("-z,y,-x").expect("a valid axis map")
 }
 
-/// The number of frames and points and the frame times, from the header,
-/// and where the points start and whether a rest frame comes first, checked
-/// against the file's length.
-fn header(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>, usize, bool), FormatError> {
+/// What an MDD file's header says, checked against the file's length.
+struct Header {
+    frames: usize,
+    points: usize,
+    /// Each frame's time (s).
+    times: Vec<f64>,
+    /// The byte where the frames' points start.
+    start: usize,
+    /// Blender's extra first frame comes before them.
+    rest_frame: bool,
+}
+
+fn header(bytes: &[u8], path: &Path) -> Result<Header, FormatError> {
     let bad = |m: String| FormatError::content(path, m);
     if bytes.len() < 8 {
         return Err(bad(format!(
@@ -65,9 +74,8 @@ fn header(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>, usize, b
             bytes.len()
         )));
     }
-    let i32_at =
-        |o: usize| i32::from_be_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
-    let (frames, points) = (i32_at(0), i32_at(4));
+    let word = |o: usize| [bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]];
+    let (frames, points) = (i32::from_be_bytes(word(0)), i32::from_be_bytes(word(4)));
     if frames <= 0 || points <= 0 {
         return Err(bad(format!(
             "header gives {frames} frames and {points} points (an MDD file starts with two big-endian counts)"
@@ -80,7 +88,7 @@ fn header(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>, usize, b
             .and_then(|n| n.checked_add(8 + 4 * frames))
     };
     let (plain, rest) = (size(frames), size(frames + 1));
-    let with_rest = if Some(bytes.len()) == plain {
+    let rest_frame = if Some(bytes.len()) == plain {
         false
     } else if Some(bytes.len()) == rest {
         true
@@ -96,18 +104,15 @@ fn header(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>, usize, b
         )));
     };
     let times = (0..frames)
-        .map(|k| {
-            let o = 8 + 4 * k;
-            f64::from(f32::from_be_bytes([
-                bytes[o],
-                bytes[o + 1],
-                bytes[o + 2],
-                bytes[o + 3],
-            ]))
-        })
+        .map(|k| f64::from(f32::from_be_bytes(word(8 + 4 * k))))
         .collect();
-    let start = 8 + 4 * frames + if with_rest { 12 * points } else { 0 };
-    Ok((frames, points, times, start, with_rest))
+    Ok(Header {
+        frames,
+        points,
+        times,
+        start: 8 + 4 * frames + if rest_frame { 12 * points } else { 0 },
+        rest_frame,
+    })
 }
 
 /// The frame interval the times give, when they are finite, increasing and
@@ -131,7 +136,13 @@ pub fn read(
     options: &MddOptions,
 ) -> Result<(AnimatedMesh, MddInfo), FormatError> {
     let bytes = std::fs::read(mdd).map_err(|e| FormatError::io(mdd, e))?;
-    let (frames, points, times, start, dropped_rest_frame) = header(&bytes, mdd)?;
+    let Header {
+        frames,
+        points,
+        times,
+        start,
+        rest_frame,
+    } = header(&bytes, mdd)?;
     if frames < 3 {
         return Err(FormatError::content(
             mdd,
@@ -171,7 +182,7 @@ pub fn read(
         mesh,
         MddInfo {
             frames,
-            dropped_rest_frame,
+            dropped_rest_frame: rest_frame,
             file_dt,
         },
     ))
