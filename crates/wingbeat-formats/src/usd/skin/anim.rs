@@ -110,17 +110,20 @@ impl Animation {
     }
 
     /// An array read at `t` has the wrong length.
-    fn wrong(&self, what: &str, got: usize, want: usize, t: f64, path: &Path) -> FormatError {
+    fn wrong(
+        &self,
+        what: &str,
+        got: usize,
+        want: usize,
+        of: &str,
+        t: f64,
+        path: &Path,
+    ) -> FormatError {
         bad(
             path,
             format!(
-                "animation {}: {what} has {got} entries at time code {t}, for {want} {}",
-                self.name(),
-                if what == "blendShapeWeights" {
-                    "blend shapes"
-                } else {
-                    "joints"
-                }
+                "animation {}: {what} has {got} entries at time code {t}, for {want} {of}",
+                self.name()
             ),
         )
     }
@@ -179,6 +182,7 @@ impl Animation {
                 "blendShapeWeights",
                 weights.len(),
                 self.to_shape.len(),
+                "blend shapes",
                 t,
                 path,
             ));
@@ -230,7 +234,7 @@ impl Animation {
                 }
             };
             if out.len() != n {
-                return Err(self.wrong(what, out.len(), n, t, path));
+                return Err(self.wrong(what, out.len(), n, "joints", t, path));
             }
             Ok(out)
         };
@@ -260,7 +264,7 @@ impl Animation {
                 }
             };
         if rotations.len() != n {
-            return Err(self.wrong("rotations", rotations.len(), n, t, path));
+            return Err(self.wrong("rotations", rotations.len(), n, "joints", t, path));
         }
         let mut out = Vec::with_capacity(n);
         for (k, ((t3, s), [w, x, y, z])) in
