@@ -96,18 +96,15 @@ pub(super) fn skin(
     };
     // Only a mesh with joint influences or blend shapes is moved by a
     // skeleton; any other (SkelBindingAPI with nothing bound) is plain.
-    let influenced = !binding
+    let indices = binding
         .joint_indices()
-        .map_err(err("primvars:skel:jointIndices"))?
-        .is_empty()
-        || !binding
-            .joint_weights()
-            .map_err(err("primvars:skel:jointWeights"))?
-            .is_empty();
-    let shaped = !binding
-        .blend_shapes()
-        .map_err(err("skel:blendShapes"))?
-        .is_empty();
+        .map_err(err("primvars:skel:jointIndices"))?;
+    let weights = binding
+        .joint_weights()
+        .map_err(err("primvars:skel:jointWeights"))?;
+    let blend_shapes = binding.blend_shapes().map_err(err("skel:blendShapes"))?;
+    let influenced = !(indices.is_empty() && weights.is_empty());
+    let shaped = !blend_shapes.is_empty();
     if !(influenced || shaped) {
         return Ok(None);
     }
@@ -132,8 +129,8 @@ pub(super) fn skin(
         ));
     };
     let joints = joints::joints(&skeleton, path)?;
-    let influences = joints::influences(&binding, &joints, points, name, &skel_name, path)?;
-    let shapes = shapes::shapes(stage, &binding, name, points, path)?;
+    let influences = joints::influences(&binding, &joints, &indices, &weights, points, name, path)?;
+    let shapes = shapes::shapes(stage, &binding, blend_shapes, name, points, path)?;
     let shape_names: Vec<&str> = shapes.iter().map(|s| s.name.as_str()).collect();
     let animation = anim::find(stage, &skeleton, &joints.names, &shape_names, path)?;
     if influences.is_some() && animation.is_none() && !joints.has_rest() {
@@ -201,10 +198,7 @@ impl Skin {
             shapes::apply(&self.shapes, &weights, &mut p);
         }
         if let Some(inf) = &self.influences {
-            let skel_name = self.skeleton.prim().path().as_str();
-            let skinning = self
-                .joints
-                .pose(self.animation.as_ref(), t, skel_name, path)?;
+            let skinning = self.joints.pose(self.animation.as_ref(), t, path)?;
             p = inf.deform(&p, &skinning);
         }
         Ok(p)

@@ -16,6 +16,8 @@ use crate::error::FormatError;
 
 /// A skeleton's joints: their paths, hierarchy and bind and rest poses.
 pub(super) struct Joints {
+    /// The skeleton's prim path, for messages.
+    skeleton: String,
     /// The joint paths, for messages.
     pub(super) names: Vec<String>,
     /// Each joint's parent (an earlier joint), or `None` for a root.
@@ -88,6 +90,7 @@ pub(super) fn joints(skeleton: &Skeleton, path: &Path) -> Result<Joints, FormatE
         }
     };
     Ok(Joints {
+        skeleton: skel_name.to_string(),
         names,
         parents,
         rest,
@@ -97,13 +100,11 @@ pub(super) fn joints(skeleton: &Skeleton, path: &Path) -> Result<Joints, FormatE
 
 impl Joints {
     /// Each joint's skinning transform at time code `t`: from the bind pose
-    /// to the pose at `t`, in the skeleton's space. `skel_name` names the
-    /// skeleton in a refusal.
+    /// to the pose at `t`, in the skeleton's space.
     pub(super) fn pose(
         &self,
         animation: Option<&Animation>,
         t: f64,
-        skel_name: &str,
         path: &Path,
     ) -> Result<Vec<DMat4>, FormatError> {
         let mut local: Vec<Option<DMat4>> = match &self.rest {
@@ -123,8 +124,8 @@ impl Joints {
                 return Err(bad(
                     path,
                     format!(
-                        "skeleton {skel_name}: joint {} is not animated and has no rest transform",
-                        self.names[j]
+                        "skeleton {}: joint {} is not animated and has no rest transform",
+                        self.skeleton, self.names[j]
                     ),
                 ));
             };
@@ -157,24 +158,21 @@ pub(super) struct Influences {
 }
 
 /// The joint influences of mesh `name` (with `points` points) bound by
-/// `binding` to a skeleton with `joints`, checked; `None` when it has none.
+/// `binding` to a skeleton with `joints`: its `indices` and `weights`,
+/// checked; `None` when it has none.
 pub(super) fn influences(
     binding: &SkelBindingAPI,
     joints: &Joints,
+    indices: &[i32],
+    weights: &[f32],
     points: usize,
     name: &str,
-    skel_name: &str,
     path: &Path,
 ) -> Result<Option<Influences>, FormatError> {
     let err = |what: &'static str| {
         move |e: anyhow::Error| bad(path, format!("mesh {name}: {what}: {e:#}"))
     };
-    let indices = binding
-        .joint_indices()
-        .map_err(err("primvars:skel:jointIndices"))?;
-    let weights = binding
-        .joint_weights()
-        .map_err(err("primvars:skel:jointWeights"))?;
+    let skel_name = &joints.skeleton;
     if indices.is_empty() && weights.is_empty() {
         return Ok(None);
     }

@@ -17,17 +17,17 @@ pub(super) struct Shape {
     offsets: Vec<(usize, DVec3)>,
 }
 
-/// The blend shapes of mesh `name` (`skel:blendShapes` naming its
-/// `skel:blendShapeTargets`), checked against its `points`.
+/// The blend shapes of mesh `name`: its `skel:blendShapes` `names`, naming
+/// its `skel:blendShapeTargets`, checked against its `points`.
 pub(super) fn shapes(
     stage: &Stage,
     binding: &SkelBindingAPI,
+    names: Vec<String>,
     name: &str,
     points: usize,
     path: &Path,
 ) -> Result<Vec<Shape>, FormatError> {
     let err = |e: anyhow::Error| bad(path, format!("mesh {name}: its blend shapes: {e:#}"));
-    let names = binding.blend_shapes().map_err(err)?;
     let targets = binding.blend_shape_targets().map_err(err)?;
     if names.len() != targets.len() {
         return Err(bad(
