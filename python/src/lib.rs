@@ -453,12 +453,7 @@ fn load_mesh<'py>(
                 "an .mdd point cache needs base=\"wing.obj\" for its polygons",
             ));
         };
-        let dt = match (fps, dt) {
-            (Some(f), None) if f > 0.0 && f.is_finite() => Some(1.0 / f),
-            (None, Some(d)) if d > 0.0 && d.is_finite() => Some(d),
-            (None, None) => None,
-            _ => return Err(value_error("give at most one of fps > 0 or dt > 0")),
-        };
+        let dt = frame_interval(fps, dt, false)?;
         wingbeat_formats::mdd::read(
             p,
             std::path::Path::new(b),
@@ -512,11 +507,7 @@ fn load_mesh<'py>(
         .map_err(format_error)?
         .0
     } else {
-        let dt = match (fps, dt) {
-            (Some(f), None) if f > 0.0 && f.is_finite() => 1.0 / f,
-            (None, Some(d)) if d > 0.0 && d.is_finite() => d,
-            _ => return Err(value_error("give exactly one of fps > 0 or dt > 0")),
-        };
+        let dt = frame_interval(fps, dt, true)?.expect("required");
         let load = wingbeat_formats::sequence::LoadOptions {
             scale,
             flip_normals,
@@ -545,6 +536,18 @@ fn load_mesh<'py>(
         None => mesh,
     };
     Ok(mesh_tuple(py, &mesh))
+}
+
+/// The frame interval (s) from `fps` or `dt`, at most one of them given
+/// and positive; `None` when neither is, unless one is `required`.
+fn frame_interval(fps: Option<f64>, dt: Option<f64>, required: bool) -> PyResult<Option<f64>> {
+    match (fps, dt) {
+        (Some(f), None) if f > 0.0 && f.is_finite() => Ok(Some(1.0 / f)),
+        (None, Some(d)) if d > 0.0 && d.is_finite() => Ok(Some(d)),
+        (None, None) if !required => Ok(None),
+        _ if required => Err(value_error("give exactly one of fps > 0 or dt > 0")),
+        _ => Err(value_error("give at most one of fps > 0 or dt > 0")),
+    }
 }
 
 /// An animated mesh as Python sees it: (positions (frames, vertices, 3) in
