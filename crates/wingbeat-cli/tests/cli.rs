@@ -38,10 +38,13 @@ fn close(a: f64, b: f64, rel: f64, what: &str) {
 /// `wingbeat analyze` at frame interval `dt` (s), flying at 4.36 m/s, with
 /// `args` (the mesh among them), into `out` without plots: its JSON summary.
 fn summary(dt: &str, out: &Path, args: &[&str]) -> serde_json::Value {
+    analysis(out, &[&["--dt", dt], args].concat())
+}
+
+/// [`summary`] with the frame interval left to the mesh (or in `args`).
+fn analysis(out: &Path, args: &[&str]) -> serde_json::Value {
     let mut v = vec![
         "analyze",
-        "--dt",
-        dt,
         "--flight-velocity",
         "4.36,0,0",
         "--json",
@@ -646,20 +649,10 @@ fn an_mdd_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
             wingbeat_formats::mdd::to_bytes(&mesh, to_lightwave, rest),
         )
         .unwrap();
-        let o = wingbeat(&[
-            "analyze",
-            mdd.to_str().unwrap(),
-            "--base",
-            base.to_str().unwrap(),
-            "--flight-velocity",
-            "4.36,0,0",
-            "--json",
-            "--no-plots",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
-        let b: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let b = analysis(
+            &out,
+            &[mdd.to_str().unwrap(), "--base", base.to_str().unwrap()],
+        );
         assert_eq!(a["frames"], b["frames"]);
         for i in 0..3 {
             let (x, y) = (
@@ -723,19 +716,7 @@ fn an_mdd_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
         &["analyze", u.to_str().unwrap(), "--base", b],
         "are not evenly spaced and increasing; give the frame rate with --fps",
     );
-    let o = wingbeat(&[
-        "analyze",
-        u.to_str().unwrap(),
-        "--base",
-        b,
-        "--dt",
-        &dt,
-        "--json",
-        "--no-plots",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    summary(&dt, &out, &[u.to_str().unwrap(), "--base", b]);
     let other = tmp.path().join("tri.obj");
     std::fs::write(&other, TRI).unwrap();
     bad(
