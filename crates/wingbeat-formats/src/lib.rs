@@ -24,6 +24,7 @@ pub mod memory;
 pub mod npz;
 pub mod obj;
 pub mod pc2;
+pub mod period;
 pub mod results;
 pub mod scenario;
 pub mod sequence;

@@ -169,6 +169,70 @@ fn a_hinged_two_bone_wing_skins_as_computed_by_hand() {
 }
 
 #[test]
+fn a_loop_whose_last_key_is_not_its_first_pose_gets_one_more_key_interval() {
+    use wingbeat_formats::period::PeriodEnd;
+    let deg = |d: f64| d.to_radians();
+    // Four keys a quarter second apart, as Blender exports frames 1 to 4 of
+    // a 4-frame cycle: the last is the pose before the first comes round.
+    let open = [
+        (0.0, 0.0),
+        (0.25, deg(40.0)),
+        (0.5, deg(80.0)),
+        (0.75, deg(40.0)),
+    ];
+    let bytes = hinged_wing(&open, "LINEAR", false);
+    let (mesh, info) = parse(&bytes, file(), &opts(None, true)).unwrap();
+    assert_eq!(info.period_end, Some(PeriodEnd::LastBeforeFirst));
+    assert_eq!(mesh.frame_count(), 4, "every key is a frame");
+    assert!((mesh.timing.dt - 0.25).abs() < 1e-12, "{}", mesh.timing.dt);
+    for (k, &(_, angle)) in open.iter().enumerate() {
+        for (v, w) in hinged_answer(angle, 0.0).iter().enumerate() {
+            near(
+                mesh.positions(k)[v],
+                *w,
+                1e-6,
+                &format!("frame {k} vertex {v}"),
+            );
+        }
+    }
+    // At twice the rate, the frame after the last key is halfway from its
+    // pose back to the first.
+    let (mesh, _) = parse(&bytes, file(), &opts(Some(8.0), true)).unwrap();
+    assert_eq!(mesh.frame_count(), 8);
+    let (last, first) = (hinged_answer(deg(40.0), 0.0), hinged_answer(0.0, 0.0));
+    for v in 0..last.len() {
+        near(
+            mesh.positions(7)[v],
+            0.5 * (last[v] + first[v]),
+            1e-6,
+            "halfway back",
+        );
+    }
+    // The same cycle with a fifth key that closes it: the period is the
+    // keys' span, and the closing key is not a frame.
+    let closed = [
+        (0.0, 0.0),
+        (0.25, deg(40.0)),
+        (0.5, deg(80.0)),
+        (0.75, deg(40.0)),
+        (1.0, 0.0),
+    ];
+    let (mesh, info) = parse(
+        &hinged_wing(&closed, "LINEAR", false),
+        file(),
+        &opts(None, true),
+    )
+    .unwrap();
+    assert_eq!(info.period_end, Some(PeriodEnd::LastIsFirst));
+    assert_eq!(mesh.frame_count(), 4);
+    assert!((mesh.timing.dt - 0.25).abs() < 1e-12);
+    // An open clip ends on its last key, whichever it is.
+    let (mesh, info) = parse(&bytes, file(), &opts(None, false)).unwrap();
+    assert_eq!(info.period_end, None);
+    assert_eq!(mesh.frame_count(), 4);
+}
+
+#[test]
 fn cubic_spline_rotation_keys_follow_the_hermite_curve() {
     // Zero tangents: the quaternion components follow 3s^2 - 2s^3 between
     // keys, then are normalised.

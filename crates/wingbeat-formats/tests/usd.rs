@@ -88,15 +88,50 @@ fn points_are_interpolated_and_placed_by_their_transforms() {
 
 #[test]
 fn a_periodic_clip_leaves_out_the_end_and_a_rate_resamples() {
+    use wingbeat_formats::period::PeriodEnd;
     let dir = tempfile::tempdir().unwrap();
-    let p = write(dir.path(), "wing.usda", &stage(TIMES, WING));
     let periodic = UsdOptions {
         periodic: true,
         ..options()
     };
+    // A loop that closes: the end time code is the start again, and is
+    // left out.
+    let looped = WING.replace("5: 90.0", "5: 360.0").replace(
+        "5: [(0, 0, 4), (1, 0, 4), (1, 1, 4), (0, 1, 4), (2, 0, 4)]",
+        "3: [(0, 0, 2), (1, 0, 2), (1, 1, 2), (0, 1, 2), (2, 0, 2)],\n5: [(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, 0), (2, 0, 0)]",
+    );
+    assert_ne!(looped, WING);
+    let p = write(dir.path(), "loop.usda", &stage(TIMES, &looped));
     let (mesh, info) = read(&p, &periodic).unwrap();
-    assert_eq!((mesh.frame_count(), info.end), (4, 4.0));
+    assert_eq!(
+        (mesh.frame_count(), info.end, info.period_end),
+        (4, 4.0, Some(PeriodEnd::LastIsFirst))
+    );
     assert!(mesh.timing.periodic);
+    // A motion that does not come back (as Blender writes frames 1 to N of
+    // an N-frame cycle): the end time code is a frame of its own, the pose
+    // before the start comes round again.
+    let p = write(dir.path(), "wing.usda", &stage(TIMES, WING));
+    let (mesh, info) = read(&p, &periodic).unwrap();
+    assert_eq!(
+        (mesh.frame_count(), info.end, info.period_end),
+        (5, 5.0, Some(PeriodEnd::LastBeforeFirst))
+    );
+    // At twice the rate, time code 5.5 is half way from the end's pose to
+    // the start's: point 0 at (0, 0, 4) turned 90 degrees about x, and at
+    // (0, 0, 0), both moved up by 1.
+    let twice = UsdOptions {
+        fps: Some(200.0),
+        ..periodic.clone()
+    };
+    let (mesh, _) = read(&p, &twice).unwrap();
+    assert_eq!(mesh.frame_count(), 10);
+    let want = 0.5 * (DVec3::new(0.0, -4.0, 1.0) + DVec3::new(0.0, 0.0, 1.0));
+    assert!(
+        close(mesh.positions(9)[0], want),
+        "{}",
+        mesh.positions(9)[0]
+    );
     let faster = UsdOptions {
         fps: Some(200.0),
         ..options()

@@ -27,6 +27,7 @@ use rayon::prelude::*;
 use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
 
 use crate::error::FormatError;
+use crate::period::{between, period_end, PeriodEnd};
 
 mod channels;
 mod checks;
@@ -94,6 +95,12 @@ pub struct GltfInfo {
     pub fps_from_keys: bool,
     /// Duration of the animation's keys (s).
     pub duration: f64,
+    /// The smallest interval between its keys (s).
+    pub key_step: f64,
+    /// For a periodic animation, whether its last key is its first pose
+    /// again or the one before it (then the period is `duration + key_step`);
+    /// `None` for an open clip.
+    pub period_end: Option<PeriodEnd>,
     /// The face groups, `mesh/node`.
     pub groups: Vec<String>,
 }
@@ -207,30 +214,16 @@ fn parse_checked(
             format!("animation `{anim_name}` has no duration: all its keys are at {t0} s"),
         ));
     }
+    // The smallest interval between keys: a frame of the rate they were
+    // keyed at.
+    let key_step = all()
+        .flat_map(|s| s.times.windows(2).map(|w| w[1] - w[0]))
+        .fold(f64::INFINITY, f64::min);
     let (fps, from_keys) = match options.fps {
         Some(f) if f.is_finite() && f > 0.0 => (f, false),
         Some(f) => return Err(bad(path, format!("--fps must be positive, got {f:?}"))),
-        None => {
-            let step = all()
-                .flat_map(|s| s.times.windows(2).map(|w| w[1] - w[0]))
-                .fold(f64::INFINITY, f64::min);
-            (1.0 / step, true)
-        }
+        None => (1.0 / key_step, true),
     };
-    let intervals_f = (duration * fps).round().max(1.0);
-    let frames_f = intervals_f + if options.periodic { 0.0 } else { 1.0 };
-    if !(3.0..=1_000_000.0).contains(&frames_f) {
-        let frames = frames_f;
-        return Err(bad(
-            path,
-            format!(
-                "animation `{anim_name}` lasts {duration} s, which at {fps:.3} frames/s {} gives {frames} frames; give --fps for 3 to 1000000",
-                if from_keys { "(the rate of its keys)" } else { "" }
-            ),
-        ));
-    }
-    let (intervals, frames) = (intervals_f as usize, frames_f as usize);
-    let dt = duration / intervals as f64;
 
     // The scene's node tree.
     let scene = doc
@@ -324,6 +317,44 @@ fn parse_checked(
     let topology = Topology::with_groups(offset as usize, &polygons, groups)
         .map_err(|e| FormatError::core(path, e))?;
 
+    // The whole mesh posed at time `t` (s), in the file's axes and units.
+    let pose_into = |t: f64, posed: &mut Vec<DVec3>| {
+        let global = globals(t, &order, &parent, &rest, &channels);
+        posed.clear();
+        for part in &parts {
+            pose_part(part, t, &global, &channels, posed);
+        }
+    };
+    let pose = |t: f64| {
+        let mut posed = Vec::new();
+        pose_into(t, &mut posed);
+        posed
+    };
+    // A periodic animation's period: its keys' span, or one key interval
+    // more when its last pose is not its first again.
+    let (first, last) = (pose(t0), pose(t1));
+    let end = options.periodic.then(|| {
+        let h = key_step.min(duration);
+        period_end(&first, &pose(t0 + h), &pose(t1 - h), &last)
+    });
+    let wraps = end == Some(PeriodEnd::LastBeforeFirst);
+    let span = if wraps { duration + key_step } else { duration };
+    let intervals_f = (span * fps).round().max(1.0);
+    let frames_f = intervals_f + if options.periodic { 0.0 } else { 1.0 };
+    if !(3.0..=1_000_000.0).contains(&frames_f) {
+        let frames = frames_f;
+        return Err(bad(
+            path,
+            format!(
+                "animation `{anim_name}` {} {span} s, which at {fps:.3} frames/s {} gives {frames} frames; give --fps for 3 to 1000000",
+                if options.periodic { "has a period of" } else { "lasts" },
+                if from_keys { "(the rate of its keys)" } else { "" }
+            ),
+        ));
+    }
+    let (intervals, frames) = (intervals_f as usize, frames_f as usize);
+    let dt = span / intervals as f64;
+
     // Pose every frame.
     // Straight into the one array the mesh keeps, a frame per chunk.
     let (scale, axes) = (options.scale, options.axes);
@@ -335,10 +366,11 @@ fn parse_checked(
         .enumerate()
         .for_each_init(Vec::new, |posed, (k, frame)| {
             let t = t0 + k as f64 * dt;
-            let global = globals(t, &order, &parent, &rest, &channels);
-            posed.clear();
-            for part in &parts {
-                pose_part(part, t, &global, &channels, posed);
+            if wraps && t > t1 {
+                // Between the last key and the first one period on.
+                *posed = between(&last, &first, (t - t1) / key_step);
+            } else {
+                pose_into(t, posed);
             }
             for (slot, p) in frame.iter_mut().zip(posed.iter()) {
                 *slot = axes.apply(*p * scale);
@@ -361,6 +393,8 @@ fn parse_checked(
             fps: 1.0 / dt,
             fps_from_keys: from_keys,
             duration,
+            key_step,
+            period_end: end,
             groups: group_names,
         },
     ))

@@ -31,6 +31,7 @@ use openusd::usd::{self, SchemaBase, Stage, TimeCode};
 use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
 
 use crate::error::FormatError;
+use crate::period::{between, period_end, PeriodEnd};
 
 mod skin;
 mod transforms;
@@ -78,6 +79,10 @@ pub struct UsdInfo {
     pub meters_from_stage: bool,
     /// The stage's up axis, `Y` or `Z`.
     pub up_axis: String,
+    /// For a periodic stage, whether the pose at its end time code is its
+    /// start's again, or the one before it (then the period is one time
+    /// code longer than the range); `None` for an open clip.
+    pub period_end: Option<PeriodEnd>,
     /// The meshes deformed by a skeleton (UsdSkel), each described as
     /// `mesh by skeleton (animation)`.
     pub skinned: Vec<String>,
@@ -178,10 +183,34 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
         .into_iter()
         .map(|m| part(&stage, m, path))
         .collect::<Result<Vec<_>, _>>()?;
-    let (times, fps, tcps) = sample_times(&stage, &parts, options, path)?;
+    let (start, end) = time_range(&stage, &parts, path)?;
+    // A periodic stage's period: its time range, or one time code (a frame,
+    // as Blender, Houdini and Maya write them) more when the pose at its end
+    // is not the pose at its start again. A range of less than two time
+    // codes is taken as the period.
+    let ends = if options.periodic && end - start >= 2.0 {
+        let at = |t: f64| pose(&parts, t, path);
+        Some((at(start)?, at(end)?, at(start + 1.0)?, at(end - 1.0)?))
+    } else {
+        None
+    };
+    let period_end = options.periodic.then(|| {
+        ends.as_ref().map_or(
+            PeriodEnd::LastIsFirst,
+            |(first, last, second, before_last)| period_end(first, second, before_last, last),
+        )
+    });
+    let wrap = match (&ends, period_end) {
+        (Some((first, last, _, _)), Some(PeriodEnd::LastBeforeFirst)) => {
+            Some(Wrap { end, first, last })
+        }
+        _ => None,
+    };
+    let range_end = if wrap.is_some() { end + 1.0 } else { end };
+    let (times, fps, tcps) = sample_times(&stage, (start, range_end), options, path)?;
     let scale = options.scale.unwrap_or(meters);
     let axes = options.axes.unwrap_or_else(|| usd_axes(&up_axis));
-    let positions = sample(&parts, &times, scale, axes, path)?;
+    let positions = sample(&parts, &times, wrap.as_ref(), scale, axes, path)?;
     let topology = topology(&parts, path)?;
     let topology = if options.flip_normals {
         topology.flipped()
@@ -207,6 +236,7 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
         meters_per_unit: scale,
         meters_from_stage: meters_from_stage && options.scale.is_none(),
         up_axis,
+        period_end,
         skinned: parts
             .iter()
             .filter_map(|p| {
@@ -225,11 +255,10 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
 /// stage's time codes per second.
 fn sample_times(
     stage: &Stage,
-    parts: &[Part],
+    (start, end): (f64, f64),
     options: &UsdOptions,
     path: &Path,
 ) -> Result<(Vec<f64>, f64, f64), FormatError> {
-    let (start, end) = time_range(stage, parts, path)?;
     let tcps = stage.root_layer().time_codes_per_second();
     if !(tcps.is_finite() && tcps > 0.0) {
         return Err(bad(
@@ -263,11 +292,62 @@ fn sample_times(
     Ok((times, fps, tcps))
 }
 
+/// The poses at the ends of a stage whose end time code is the pose before
+/// the start comes round again ([`PeriodEnd::LastBeforeFirst`]): times
+/// after `end` lie between its pose and the start's.
+struct Wrap<'a> {
+    end: f64,
+    first: &'a [DVec3],
+    last: &'a [DVec3],
+}
+
+/// Every part's points at time code `t`, placed in the stage (in its units
+/// and axes), part after part.
+fn pose(parts: &[Part], t: f64, path: &Path) -> Result<Vec<DVec3>, FormatError> {
+    let mut out = Vec::new();
+    for p in parts {
+        let world = world_transform(p, t, path)?;
+        let mut points = points_at(&p.mesh, TimeCode::new(t), path)?;
+        if points.len() != p.points {
+            return Err(bad(
+                path,
+                format!(
+                    "mesh {} has {} points at time code {t}, but {} at the first",
+                    p.path().as_str(),
+                    points.len(),
+                    p.points
+                ),
+            ));
+        }
+        if let Some(s) = &p.skin {
+            points = s.posed(&points, t, path)?;
+        }
+        for (i, q) in points.into_iter().enumerate() {
+            let w = world.transform_point3(q);
+            if !w.is_finite() {
+                return Err(bad(
+                    path,
+                    format!(
+                        "mesh {}, point {i} at time code {t}: not finite ({}, {}, {})",
+                        p.path().as_str(),
+                        w.x,
+                        w.y,
+                        w.z
+                    ),
+                ));
+            }
+            out.push(w);
+        }
+    }
+    Ok(out)
+}
+
 /// Every part's points at each of `times`, placed in the stage, scaled to
 /// metres and mapped to wingbeat's axes: `[frame][part][point]` flattened.
 fn sample(
     parts: &[Part],
     times: &[f64],
+    wrap: Option<&Wrap<'_>>,
     scale: f64,
     axes: AxisMap,
     path: &Path,
@@ -276,39 +356,20 @@ fn sample(
     crate::memory::positions_fit(vertices, times.len()).map_err(|e| bad(path, e))?;
     let mut positions = Vec::with_capacity(times.len() * vertices);
     for &t in times {
-        for p in parts {
-            let world = world_transform(p, t, path)?;
-            let mut points = points_at(&p.mesh, TimeCode::new(t), path)?;
-            if points.len() != p.points {
+        let posed = match wrap {
+            Some(w) if t > w.end => between(w.last, w.first, t - w.end),
+            _ => pose(parts, t, path)?,
+        };
+        let scaled = posed.into_iter().map(|w| axes.apply(w * scale));
+        // Scaling may overflow what was finite.
+        for (i, w) in scaled.enumerate() {
+            if !w.is_finite() {
                 return Err(bad(
                     path,
-                    format!(
-                        "mesh {} has {} points at time code {t}, but {} at the first",
-                        p.path().as_str(),
-                        points.len(),
-                        p.points
-                    ),
+                    format!("point {i} at time code {t}: not finite once scaled to metres"),
                 ));
             }
-            if let Some(s) = &p.skin {
-                points = s.posed(&points, t, path)?;
-            }
-            for (i, q) in points.into_iter().enumerate() {
-                let w = world.transform_point3(q) * scale;
-                if !w.is_finite() {
-                    return Err(bad(
-                        path,
-                        format!(
-                            "mesh {}, point {i} at time code {t}: not finite ({}, {}, {})",
-                            p.path().as_str(),
-                            w.x,
-                            w.y,
-                            w.z
-                        ),
-                    ));
-                }
-                positions.push(axes.apply(w));
-            }
+            positions.push(w);
         }
     }
     Ok(positions)
