@@ -404,7 +404,7 @@ fn analyze<'py>(
 
 /// Reads an animated mesh: an OBJ sequence (directory or pattern), a .pc2
 /// point cache with its `base` OBJ, an .mdd cache with its `base` OBJ (in
-/// LightWave's axes, at `fps`/`dt` or its frame times' rate), a glTF animation (.gltf/.glb, in
+/// Blender's scene axes, at `fps`/`dt` or its frame times' rate), a glTF animation (.gltf/.glb, in
 /// glTF's axes mapped to wingbeat's, sampled at `fps` or at its keys' rate),
 /// or a USD stage (.usd/.usda/.usdc/.usdz, in its own units and up axis,
 /// sampled at `fps` or once per time code).

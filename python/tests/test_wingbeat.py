@@ -363,16 +363,17 @@ def SkelRoot "Bird"
     np.testing.assert_allclose(pos[2, 1], [-1.0, 0.0, 0.0], atol=1e-6)
 
 
-def test_an_mdd_cache_loads_in_lightwave_axes(tmp_path):
-    # The example wing as Blender's MDD exporter writes it: big-endian, the
-    # first frame twice, in LightWave's axes, whose (x, y, z) is wingbeat's
-    # (-z, y, -x); times k / 500 s.
+def test_an_mdd_cache_loads_in_blenders_scene_axes(tmp_path):
+    # The example wing as Blender's MDD exporter writes it with its Rest
+    # Frame option: big-endian, the first frame twice (and counted twice),
+    # in Blender's scene axes, whose (x, y, z) is wingbeat's (-z, -x, y);
+    # times k / 500 s.
     import struct
     pos, faces, dt = wingbeat.load_mesh(str(EXAMPLE), fps=500)
     n, v = pos.shape[0], pos.shape[1]
-    data = struct.pack(">2i", n, v) + struct.pack(f">{n}f", *[k / 500 for k in range(n)])
+    data = struct.pack(">2i", n + 1, v) + struct.pack(f">{n + 1}f", *[k / 500 for k in range(n + 1)])
     for k in [0] + list(range(n)):
-        data += struct.pack(f">{3 * v}f", *[c for p in pos[k] for c in (-p[2], p[1], -p[0])])
+        data += struct.pack(f">{3 * v}f", *[c for p in pos[k] for c in (-p[2], -p[0], p[1])])
     (tmp_path / "wing.mdd").write_bytes(data)
     base = str(next(EXAMPLE.glob("*.obj")))
     mpos, mfaces, mdt = wingbeat.load_mesh(str(tmp_path / "wing.mdd"), base=base)

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use anyhow::{bail, Result};
 use wingbeat_core::Timing;
+use wingbeat_formats::period::PeriodEnd;
 use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
 
 use crate::analyze::{flag_error, positive};
@@ -99,7 +100,7 @@ fn read_usd(
     let given_axes = options.axes.is_some();
     let (mesh, info) = wingbeat_formats::usd::read(&a.mesh, &options)?;
     notes.push(format!(
-        "USD stage: meshes {}{}; time codes {}..{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
+        "USD stage: meshes {}{}; time codes {}..{}{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
         info.meshes.join(", "),
         if info.skinned.is_empty() {
             String::new()
@@ -111,6 +112,11 @@ fn read_usd(
         },
         info.start,
         info.end,
+        if info.period_end == Some(PeriodEnd::LastBeforeFirst) {
+            " (the pose at the last is not the first's again, so the period was taken one time code longer, as Blender exports a frame range)"
+        } else {
+            ""
+        },
         info.time_codes_per_second,
         info.fps,
         if info.fps_from_stage { " (one per time code; --fps sets another)" } else { "" },
@@ -151,7 +157,9 @@ fn read_mdd(
     };
     let (mesh, info) = wingbeat_formats::mdd::read(&a.mesh, base, &options)?;
     let timing = match (dt, info.file_dt) {
-        (None, Some(f)) => format!("a frame interval of {f:.6} s from its frame times"),
+        (None, Some(f)) => format!(
+            "a frame interval of {f:.6} s from its frame times (Blender's exporter writes them at its own FPS setting, 25 unless set and at most 120: give --fps if the animation's rate was another)"
+        ),
         (Some(d), Some(f)) if (d - f).abs() > 1e-3 * f => {
             format!("a frame interval of {d:.6} s from the flags (its frame times say {f:.6} s)")
         }
@@ -162,14 +170,14 @@ fn read_mdd(
         "MDD cache: {} frames{}, {timing}; {}.",
         info.frames,
         if info.dropped_rest_frame {
-            " (its first set of points, the extra first frame Blender's exporter writes, left out)"
+            " (its first two sets of points were the same, as Blender's exporter writes them with its Rest Frame option, and the first was left out)"
         } else {
             ""
         },
         if a.axes.given() {
             "axes as the flags give them"
         } else {
-            "LightWave's axes (y up, facing -z, left-handed), as MDD files hold them; --up/--forward or --axes set others"
+            "Blender's scene axes (z up, facing -y), as its MDD exporter writes them; --up/--forward or --axes set others (--up y --forward z for Maya or Houdini)"
         },
     ));
     Ok(mesh)
@@ -231,10 +239,17 @@ pub(crate) fn read_mesh(
                 axes: axes(&a.axes, wingbeat_formats::gltf::gltf_axes())?,
             };
             let (mesh, info) = wingbeat_formats::gltf::read(&a.mesh, &options)?;
+            let span = match info.period_end {
+                Some(PeriodEnd::LastBeforeFirst) => format!(
+                    "keys over {:.4} s; its last pose is not its first again, so the period was taken as {:.4} s, one key interval more, as Blender exports a frame range",
+                    info.duration,
+                    info.duration + info.key_step
+                ),
+                _ => format!("{:.4} s", info.duration),
+            };
             notes.push(format!(
-                "glTF animation `{}` ({:.4} s) sampled at {:.3} frames/s{}; face groups {}.",
+                "glTF animation `{}` ({span}) sampled at {:.3} frames/s{}; face groups {}.",
                 info.animation,
-                info.duration,
                 info.fps,
                 if info.fps_from_keys {
                     " (the rate of its keys; --fps sets another)"

@@ -626,10 +626,11 @@ fn a_pc2_point_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
     );
 }
 
-/// wingbeat's (x, y, z) written in LightWave's axes, as an MDD file holds
-/// them: the inverse of `mdd_axes` (forward -z, up y, side -x).
-fn to_lightwave(p: wingbeat_core::DVec3) -> wingbeat_core::DVec3 {
-    wingbeat_core::DVec3::new(-p.z, p.y, -p.x)
+/// wingbeat's (x, y, z) written in Blender's scene axes, as its MDD
+/// exporter writes them: the inverse of `mdd_axes` (forward -y, up z, side
+/// -x).
+fn to_blender(p: wingbeat_core::DVec3) -> wingbeat_core::DVec3 {
+    wingbeat_core::DVec3::new(-p.z, -p.x, p.y)
 }
 
 #[test]
@@ -640,13 +641,13 @@ fn an_mdd_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
     let dt = mesh.timing.dt.to_string();
     let out = tmp.path().join("o");
     let a = summary(&dt, &out, &[frames.to_str().unwrap()]);
-    // Blender's layout (the first frame written twice) and the plain one;
+    // Blender's Rest Frame (the first frame written twice) and without it;
     // the frame interval from the file's times, so no --dt.
     for rest in [true, false] {
         let mdd = tmp.path().join(format!("wing_{rest}.mdd"));
         std::fs::write(
             &mdd,
-            wingbeat_formats::mdd::to_bytes(&mesh, to_lightwave, rest),
+            wingbeat_formats::mdd::to_bytes(&mesh, to_blender, rest),
         )
         .unwrap();
         let b = analysis(
@@ -669,7 +670,7 @@ fn an_mdd_cache_with_a_base_obj_analyses_like_the_obj_sequence() {
         let notes = b["assumptions"].to_string();
         assert!(notes.contains("MDD cache: 30 frames"), "{notes}");
         assert!(notes.contains("from its frame times"), "{notes}");
-        assert!(notes.contains("LightWave's axes"), "{notes}");
+        assert!(notes.contains("Blender's scene axes"), "{notes}");
         assert_eq!(notes.contains("left out"), rest, "{notes}");
     }
     let p = tmp.path().join("wing_false.mdd");
@@ -750,7 +751,7 @@ fn serve_shows_point_caches_with_their_base_obj() {
     let mdd = tmp.path().join("wing.mdd");
     std::fs::write(
         &mdd,
-        wingbeat_formats::mdd::to_bytes(&mesh, to_lightwave, true),
+        wingbeat_formats::mdd::to_bytes(&mesh, to_blender, true),
     )
     .unwrap();
     let pc2 = tmp.path().join("wing.pc2");

@@ -4,12 +4,13 @@
 //! number of points `P`, `F` `f32` frame times (s), then for every frame
 //! every point's `f32` x, y, z.
 //!
-//! Blender's exporter writes one set of points more than it has frames: the
-//! first frame twice, the extra one first (a "rest frame"). A file of that
-//! length has its first set dropped.
-//!
-//! The coordinates are LightWave's: y up, left-handed, a model facing -z
-//! ([`mdd_axes`] maps them to wingbeat's).
+//! Blender's exporter (its 3.4 source, and files it wrote, checked) writes
+//! its scene's world coordinates as they are (z up, a model facing -y),
+//! which [`mdd_axes`] maps to wingbeat's. Its frame times are `k / fps` with
+//! its own FPS setting (25 unless set, at most 120), not necessarily the
+//! scene's rate. With its Rest Frame option it writes the first frame's
+//! points twice, and counts both: a file whose first two sets of points are
+//! identical has the first dropped.
 
 use std::path::Path;
 
@@ -24,7 +25,7 @@ pub struct MddOptions {
     pub scale: f64,
     /// Reverse every polygon's winding.
     pub flip_normals: bool,
-    /// File axes to wingbeat's ([`mdd_axes`] for LightWave's).
+    /// File axes to wingbeat's ([`mdd_axes`] for Blender's scene).
     pub axes: AxisMap,
     /// The frame interval (s); `None` for the one the file's frame times
     /// give.
@@ -38,20 +39,20 @@ pub struct MddOptions {
 pub struct MddInfo {
     /// Frames read.
     pub frames: usize,
-    /// The file held Blender's extra first frame, which was dropped.
+    /// The file's first two sets of points were identical (Blender's Rest
+    /// Frame), and the first was dropped.
     pub dropped_rest_frame: bool,
     /// The frame interval the file's times give (s), when they are evenly
     /// spaced.
     pub file_dt: Option<f64>,
 }
 
-/// LightWave's axes (y up, a model facing -z, left-handed) as wingbeat's
-/// (x forward, y up, z side): forward is -z, side is -x. The map is a
-/// reflection, which undoes the file's: Blender's exporter writes its
-/// scene's (x, y, z) as (x, z, y).
+/// Blender's scene axes (z up, a model facing -y, so its right wing at -x),
+/// which its MDD exporter writes, as wingbeat's (x forward, y up, z side):
+/// `(-y, z, -x)`, a rotation.
 #[must_use]
 pub fn mdd_axes() -> AxisMap {
-    AxisMap::parse("-z,y,-x").expect("a valid axis map")
+    AxisMap::from_up_forward("z", "-y").expect("a valid axis pair")
 }
 
 /// What an MDD file's header says, checked against the file's length.
@@ -62,8 +63,6 @@ struct Header {
     times: Vec<f64>,
     /// The byte where the frames' points start.
     start: usize,
-    /// Blender's extra first frame comes before them.
-    rest_frame: bool,
 }
 
 fn header(bytes: &[u8], path: &Path) -> Result<Header, FormatError> {
@@ -82,27 +81,17 @@ fn header(bytes: &[u8], path: &Path) -> Result<Header, FormatError> {
         )));
     }
     let (frames, points) = (frames as usize, points as usize);
-    let size = |sets: usize| {
-        sets.checked_mul(points)
-            .and_then(|n| n.checked_mul(12))
-            .and_then(|n| n.checked_add(8 + 4 * frames))
-    };
-    let (plain, rest) = (size(frames), size(frames + 1));
-    let rest_frame = if Some(bytes.len()) == plain {
-        false
-    } else if Some(bytes.len()) == rest {
-        true
-    } else {
-        let show = |s: Option<usize>| {
-            s.map_or("more than can be addressed".to_string(), |n| n.to_string())
-        };
+    let need = points
+        .checked_mul(frames)
+        .and_then(|n| n.checked_mul(12))
+        .and_then(|n| n.checked_add(8 + 4 * frames));
+    if need != Some(bytes.len()) {
         return Err(bad(format!(
-            "is {} bytes, but {frames} frames of {points} points need {} (or {} with Blender's extra first frame)",
+            "is {} bytes, but {frames} frames of {points} points need {}",
             bytes.len(),
-            show(plain),
-            show(rest)
+            need.map_or("more than can be addressed".to_string(), |n| n.to_string())
         )));
-    };
+    }
     let times = (0..frames)
         .map(|k| f64::from(f32::from_be_bytes(word(8 + 4 * k))))
         .collect();
@@ -110,8 +99,7 @@ fn header(bytes: &[u8], path: &Path) -> Result<Header, FormatError> {
         frames,
         points,
         times,
-        start: 8 + 4 * frames + if rest_frame { 12 * points } else { 0 },
-        rest_frame,
+        start: 8 + 4 * frames,
     })
 }
 
@@ -141,17 +129,29 @@ pub fn read(
         points,
         times,
         start,
-        rest_frame,
     } = header(&bytes, mdd)?;
+    // Blender's Rest Frame: the first frame's points written twice.
+    let set = |k: usize| &bytes[start + 12 * points * k..start + 12 * points * (k + 1)];
+    let rest_frame = frames >= 2 && set(0) == set(1);
+    let (frames, times, start) = if rest_frame {
+        (frames - 1, &times[1..], start + 12 * points)
+    } else {
+        (frames, &times[..], start)
+    };
     if frames < 3 {
         return Err(FormatError::content(
             mdd,
             format!(
-                "has {frames} frame(s); at least 3 are needed for velocities and accelerations"
+                "has {frames} frame(s){}; at least 3 are needed for velocities and accelerations",
+                if rest_frame {
+                    " after the repeated first one"
+                } else {
+                    ""
+                }
             ),
         ));
     }
-    let file_dt = even_step(&times);
+    let file_dt = even_step(times);
     let dt = match (options.dt, file_dt) {
         (Some(dt), _) => dt,
         (None, Some(dt)) => dt,
@@ -190,8 +190,8 @@ pub fn read(
 
 /// MDD bytes for a mesh's frames (times `k dt` from 0), in the file's axes
 /// given by `to_file` (for tests and for writing caches); with
-/// `rest_frame`, the first frame is written twice, as Blender's exporter
-/// does.
+/// `rest_frame`, the first frame is written twice and counted twice, as
+/// Blender's exporter does with its Rest Frame option.
 #[must_use]
 pub fn to_bytes(
     mesh: &AnimatedMesh,
@@ -199,10 +199,11 @@ pub fn to_bytes(
     rest_frame: bool,
 ) -> Vec<u8> {
     let (n, v) = (mesh.frame_count(), mesh.topology.vertex_count());
-    let mut b = Vec::with_capacity(8 + 4 * n + 12 * v * (n + 1));
-    b.extend_from_slice(&(n as i32).to_be_bytes());
+    let sets = n + usize::from(rest_frame);
+    let mut b = Vec::with_capacity(8 + 4 * sets + 12 * v * sets);
+    b.extend_from_slice(&(sets as i32).to_be_bytes());
     b.extend_from_slice(&(v as i32).to_be_bytes());
-    for k in 0..n {
+    for k in 0..sets {
         b.extend_from_slice(&((k as f64 * mesh.timing.dt) as f32).to_be_bytes());
     }
     let sets = std::iter::once(0).filter(|_| rest_frame).chain(0..n);
@@ -232,20 +233,19 @@ mod tests {
     }
 
     #[test]
-    fn lightwave_axes_undo_blenders_swap_of_y_and_z() {
-        // Blender's scene: z up, a bird facing -y with its right wing at -x.
-        // Its MDD exporter writes (x, z, y). In wingbeat the bird faces +x,
-        // is up +y, and has its right wing at +z (z = forward x up).
-        let file = |b: glam::DVec3| glam::DVec3::new(b.x, b.z, b.y);
+    fn blenders_scene_axes_become_ours() {
+        // Blender's scene: z up, a bird facing -y with its right wing at -x,
+        // written as it is. In wingbeat the bird faces +x, is up +y, and has
+        // its right wing at +z (z = forward x up).
         let m = mdd_axes();
         let (front, up, right) = (
             glam::DVec3::new(0.0, -1.0, 0.0),
             glam::DVec3::Z,
             glam::DVec3::new(-1.0, 0.0, 0.0),
         );
-        assert_eq!(m.apply(file(front)), glam::DVec3::X);
-        assert_eq!(m.apply(file(up)), glam::DVec3::Y);
-        assert_eq!(m.apply(file(right)), glam::DVec3::Z);
-        assert!(!m.is_proper());
+        assert_eq!(m.apply(front), glam::DVec3::X);
+        assert_eq!(m.apply(up), glam::DVec3::Y);
+        assert_eq!(m.apply(right), glam::DVec3::Z);
+        assert!(m.is_proper());
     }
 }
