@@ -1,0 +1,262 @@
+"""Builds a small flapping bird in Blender and exports it the ways the
+README's "From Blender" section describes, so that wingbeat's readers are
+tested on files Blender itself wrote.
+
+    blender -b --factory-startup --python scripts/blender/export_fixtures.py -- OUT_DIR
+
+(Debian's `blender` package, 3.4, has every exporter used here but USD.)
+
+The scene, in Blender's axes (z up, the bird's front at -y, so its right
+wing at -x), metres:
+- `RightWing`: a flat plate 6 cm in chord (y from -0.03 at the leading edge
+  to +0.03) and 14 cm in span (x from -0.02 to -0.16), 4 x 8 quads, its
+  dorsal normal +z at rest;
+- `Body`: a small box at the origin, so that exports hold more than the wing;
+- `Armature`: a shoulder bone (x -0.02 to -0.09) and a wrist bone (-0.09 to
+  -0.16) that the wing is skinned to; the wrist row of vertices is weighted
+  half to each.
+
+The wingbeat is 40 frames at 480 frames/s (frames 1 to 40, one period, no
+repeated frame): the shoulder flaps about the body's long axis by
+60 deg cos(w) (positive lifts the tip) and pitches the wing nose up by
+10 - 20 sin(w) deg; the wrist flaps a further 20 deg cos(w - 0.5).
+
+It writes to OUT_DIR:
+- `truth.json`: the wing's vertices at every frame, in Blender's world axes,
+  from Blender's own evaluation of the deformed mesh (not from an exporter);
+- `obj/`: File > Export > Wavefront OBJ with Animation ticked (both
+  objects, default axes);
+- `wing.obj`: the wing alone at rest, as the point caches' `--base`;
+- `bird.glb`: glTF binary with the armature as a skin (default options);
+- `wing.mdd`: the MDD export of the wing, as File > Export gives it: its
+  frames-per-second setting starts at the scene's rate but stops at 120, so
+  its frame times are k / 120 s, not k / 480 s;
+- `wing_rest.mdd`: the same with its Rest Frame option, which writes the
+  first frame twice;
+- `wing.pc2`: the Pointcache export of the wing, with Export into Worldspace
+  (and its default Convert to Y-up).
+"""
+
+import json
+import math
+import os
+import sys
+
+import addon_utils
+import bpy
+from mathutils import Matrix, Vector
+
+FPS = 480
+FRAMES = 40
+CHORD, ROOT, TIP = 0.06, 0.02, 0.16
+NC, NS = 4, 8
+WRIST_X = -0.09
+
+
+def out_dir():
+    args = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
+    if len(args) != 1:
+        raise SystemExit("usage: blender -b --python export_fixtures.py -- OUT_DIR")
+    os.makedirs(os.path.join(args[0], "obj"), exist_ok=True)
+    return args[0]
+
+
+def clear_scene():
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    scene.render.fps = FPS
+    scene.render.fps_base = 1.0
+    scene.frame_start = 1
+    scene.frame_end = FRAMES
+    return scene
+
+
+def wing_mesh():
+    verts = []
+    for j in range(NS + 1):
+        x = -ROOT - (TIP - ROOT) * j / NS
+        for i in range(NC + 1):
+            verts.append((x, -CHORD / 2 + CHORD * i / NC, 0.0))
+
+    def vid(i, j):
+        return j * (NC + 1) + i
+
+    faces = []
+    for j in range(NS):
+        for i in range(NC):
+            # Counter-clockwise seen from +z (the dorsal side): chord (i)
+            # runs to +y and span (j) to -x, and +y then -x turns left.
+            faces.append((vid(i, j), vid(i + 1, j), vid(i + 1, j + 1), vid(i, j + 1)))
+    mesh = bpy.data.meshes.new("RightWing")
+    mesh.from_pydata(verts, [], faces)
+    mesh.update()
+    for p in mesh.polygons:
+        assert p.normal.z > 0.99, "the wing's faces must face +z at rest"
+    return bpy.data.objects.new("RightWing", mesh)
+
+
+def body():
+    bpy.ops.mesh.primitive_cube_add(size=0.03, location=(0.0, 0.0, 0.0))
+    ob = bpy.context.active_object
+    ob.name = "Body"
+    ob.data.name = "Body"
+    return ob
+
+
+def armature(scene):
+    data = bpy.data.armatures.new("Armature")
+    arm = bpy.data.objects.new("Armature", data)
+    scene.collection.objects.link(arm)
+    bpy.context.view_layer.objects.active = arm
+    bpy.ops.object.mode_set(mode="EDIT")
+    shoulder = data.edit_bones.new("Shoulder")
+    shoulder.head = (-ROOT, 0.0, 0.0)
+    shoulder.tail = (WRIST_X, 0.0, 0.0)
+    wrist = data.edit_bones.new("Wrist")
+    wrist.head = (WRIST_X, 0.0, 0.0)
+    wrist.tail = (-TIP, 0.0, 0.0)
+    wrist.parent = shoulder
+    wrist.use_connect = True
+    bpy.ops.object.mode_set(mode="OBJECT")
+    return arm
+
+
+def skin(wing, arm):
+    wing.parent = arm
+    mod = wing.modifiers.new("Armature", "ARMATURE")
+    mod.object = arm
+    gs = wing.vertex_groups.new(name="Shoulder")
+    gw = wing.vertex_groups.new(name="Wrist")
+    for v in wing.data.vertices:
+        x = v.co.x
+        if abs(x - WRIST_X) < 1e-9:
+            gs.add([v.index], 0.5, "REPLACE")
+            gw.add([v.index], 0.5, "REPLACE")
+        elif x > WRIST_X:
+            gs.add([v.index], 1.0, "REPLACE")
+        else:
+            gw.add([v.index], 1.0, "REPLACE")
+
+
+def about(point, rot):
+    """The rotation `rot` (3x3) about `point`, as a 4x4."""
+    return Matrix.Translation(point) @ rot.to_4x4() @ Matrix.Translation(-point)
+
+
+def animate(scene, arm):
+    bpy.context.view_layer.objects.active = arm
+    bpy.ops.object.mode_set(mode="POSE")
+    ps, pw = arm.pose.bones["Shoulder"], arm.pose.bones["Wrist"]
+    for pb in (ps, pw):
+        pb.rotation_mode = "QUATERNION"
+    for k in range(FRAMES):
+        scene.frame_set(k + 1)
+        w = 2 * math.pi * k / FRAMES
+        phi = math.radians(60) * math.cos(w)
+        eta = math.radians(10 - 20 * math.sin(w))
+        psi = math.radians(20) * math.cos(w - 0.5)
+        # Pitch first (nose up: the leading edge, at -y, rises, which is a
+        # rotation about -x), then the flap about +y (lifting the -x tip).
+        shoulder = about(
+            Vector((-ROOT, 0, 0)),
+            Matrix.Rotation(phi, 3, "Y") @ Matrix.Rotation(-eta, 3, "X"),
+        )
+        wrist = shoulder @ about(Vector((WRIST_X, 0, 0)), Matrix.Rotation(psi, 3, "Y"))
+        ps.matrix = shoulder @ ps.bone.matrix_local
+        bpy.context.view_layer.update()
+        pw.matrix = wrist @ pw.bone.matrix_local
+        bpy.context.view_layer.update()
+        for pb in (ps, pw):
+            pb.keyframe_insert("rotation_quaternion", frame=k + 1)
+            pb.keyframe_insert("location", frame=k + 1)
+    bpy.ops.object.mode_set(mode="OBJECT")
+
+
+def truth(scene, wing):
+    frames = []
+    for k in range(FRAMES):
+        scene.frame_set(k + 1)
+        dg = bpy.context.evaluated_depsgraph_get()
+        ev = wing.evaluated_get(dg)
+        m = ev.to_mesh()
+        mw = ev.matrix_world
+        frames.append([list(mw @ v.co) for v in m.vertices])
+        ev.to_mesh_clear()
+    return {
+        "fps": FPS,
+        "axes": "Blender world: x to the bird's left, y backwards, z up (m)",
+        "faces": [list(p.vertices) for p in wing.data.polygons],
+        "frames": frames,
+    }
+
+
+def select_only(ob):
+    bpy.ops.object.select_all(action="DESELECT")
+    ob.select_set(True)
+    bpy.context.view_layer.objects.active = ob
+
+
+def main():
+    out = out_dir()
+    scene = clear_scene()
+    wing = wing_mesh()
+    scene.collection.objects.link(wing)
+    body()
+    arm = armature(scene)
+    skin(wing, arm)
+    animate(scene, arm)
+
+    with open(os.path.join(out, "truth.json"), "w") as f:
+        json.dump(truth(scene, wing), f, separators=(",", ":"))
+
+    scene.frame_set(1)
+    bpy.ops.object.select_all(action="DESELECT")
+    bpy.ops.wm.obj_export(
+        filepath=os.path.join(out, "obj", "bird.obj"),
+        export_animation=True,
+        start_frame=1,
+        end_frame=FRAMES,
+        export_uv=False,
+        export_normals=False,
+        export_materials=False,
+    )
+    # The base for the point caches: the wing alone, at rest (its armature
+    # modifier off, so its vertices are the rest mesh's, in its order).
+    wing.modifiers["Armature"].show_viewport = False
+    select_only(wing)
+    bpy.ops.wm.obj_export(
+        filepath=os.path.join(out, "wing.obj"),
+        export_selected_objects=True,
+        export_uv=False,
+        export_normals=False,
+        export_materials=False,
+    )
+    wing.modifiers["Armature"].show_viewport = True
+
+    bpy.ops.object.select_all(action="DESELECT")
+    bpy.ops.export_scene.gltf(filepath=os.path.join(out, "bird.glb"), export_format="GLB")
+
+    for addon in ("io_shape_mdd", "io_export_pc2"):
+        addon_utils.enable(addon, default_set=True)
+    # The exporter's dialog sets its rate to the scene's, which its
+    # property clamps to 120.
+    mdd_fps = min(FPS, 120)
+    for name, rest in (("wing.mdd", False), ("wing_rest.mdd", True)):
+        select_only(wing)
+        bpy.ops.export_shape.mdd(
+            filepath=os.path.join(out, name),
+            fps=mdd_fps,
+            frame_start=1,
+            frame_end=FRAMES,
+            use_rest_frame=rest,
+        )
+    select_only(wing)
+    bpy.ops.export_shape.pc2(
+        filepath=os.path.join(out, "wing.pc2"),
+        world_space=True,
+        range_start=1,
+        range_end=FRAMES,
+    )
+
+
+main()
