@@ -35,6 +35,14 @@ It writes to OUT_DIR:
   first frame twice;
 - `wing.pc2`: the Pointcache export of the wing, with Export into Worldspace
   (and its default Convert to Y-up).
+
+Then a second scene, the same plate with no armature: its object flaps and
+pitches by its own keyframed rotation about the root, and a shape key
+(`Bend`, the tip raised 5 mm) goes from 0 to 1 and back once a wingbeat.
+Blender's glTF export writes the object's action and the shape keys'
+action as two animations:
+- `shape_keys.glb`: that export, default options;
+- `shape_keys_truth.json`: the wing's vertices, as Blender evaluated them.
 """
 
 import json
@@ -136,6 +144,37 @@ def skin(wing, arm):
             gs.add([v.index], 1.0, "REPLACE")
         else:
             gw.add([v.index], 1.0, "REPLACE")
+
+
+def shape_key_scene(out):
+    scene = clear_scene()
+    wing = wing_mesh()
+    scene.collection.objects.link(wing)
+    # The object's origin at the root, so that its rotation turns the wing
+    # about the root.
+    wing.data.transform(Matrix.Translation((ROOT, 0.0, 0.0)))
+    wing.location = (-ROOT, 0.0, 0.0)
+    wing.shape_key_add(name="Basis")
+    bend = wing.shape_key_add(name="Bend")
+    for v in bend.data:
+        s = -v.co.x / (TIP - ROOT)
+        v.co.z += 0.005 * s * s
+    wing.rotation_mode = "QUATERNION"
+    for k in range(FRAMES):
+        w = 2 * math.pi * k / FRAMES
+        phi = math.radians(60) * math.cos(w)
+        eta = math.radians(10 - 20 * math.sin(w))
+        rot = Matrix.Rotation(phi, 3, "Y") @ Matrix.Rotation(-eta, 3, "X")
+        wing.rotation_quaternion = rot.to_quaternion()
+        wing.keyframe_insert("rotation_quaternion", frame=k + 1)
+        bend.value = 0.5 - 0.5 * math.cos(w)
+        bend.keyframe_insert("value", frame=k + 1)
+    with open(os.path.join(out, "shape_keys_truth.json"), "w") as f:
+        json.dump(truth(scene, wing), f, separators=(",", ":"))
+    bpy.ops.object.select_all(action="DESELECT")
+    bpy.ops.export_scene.gltf(
+        filepath=os.path.join(out, "shape_keys.glb"), export_format="GLB"
+    )
 
 
 def about(point, rot):
@@ -257,6 +296,8 @@ def main():
         range_start=1,
         range_end=FRAMES,
     )
+
+    shape_key_scene(out)
 
 
 main()

@@ -402,7 +402,10 @@ pub struct AnalyzeArgs {
     /// --base); a glTF animation (.gltf or .glb); or a USD stage (.usd,
     /// .usda, .usdc, .usdz) whose meshes are animated.
     pub mesh: PathBuf,
-    /// glTF: the animation to evaluate, by name or index (default the first).
+    /// glTF: the animation to evaluate, by name or index, or `all` to play
+    /// every one together (default: all of them when no two animate the
+    /// same thing, as Blender exports one per object and shape-key block,
+    /// else the first).
     #[arg(long, value_name = "NAME|INDEX")]
     pub animation: Option<String>,
     /// glTF: only the mesh (or node) of this name; USD: only the Mesh prims

@@ -247,8 +247,16 @@ pub(crate) fn read_mesh(
                 ),
                 _ => format!("{:.4} s", info.duration),
             };
+            let others = if info.left_out.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    "; left out: {} (--animation NAME, INDEX or all chooses)",
+                    info.left_out.join(", ")
+                )
+            };
             notes.push(format!(
-                "glTF animation `{}` ({span}) sampled at {:.3} frames/s{}; face groups {}.",
+                "glTF animation `{}` ({span}) sampled at {:.3} frames/s{}; face groups {}{others}.",
                 info.animation,
                 info.fps,
                 if info.fps_from_keys {

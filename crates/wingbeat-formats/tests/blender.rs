@@ -32,7 +32,11 @@ struct Truth {
 }
 
 fn truth() -> Truth {
-    let text = std::fs::read_to_string(dir().join("truth.json")).unwrap();
+    truth_of("truth.json")
+}
+
+fn truth_of(file: &str) -> Truth {
+    let text = std::fs::read_to_string(dir().join(file)).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["fps"].as_f64(), Some(FPS));
     let num = |x: &serde_json::Value| x.as_f64().unwrap();
@@ -288,4 +292,42 @@ fn a_glb_export_is_blenders_motion_with_its_frame_range_as_the_period() {
     .unwrap();
     assert_eq!(info.period_end, None);
     same_motion(&clip, &map, &t, 1e-5, "glTF clip");
+}
+
+#[test]
+fn a_glb_of_an_object_action_and_a_shape_key_action_plays_both() {
+    // Blender writes the object's rotation and its shape keys' weights as
+    // two animations; by default both are played.
+    let t = truth_of("shape_keys_truth.json");
+    let mut options = GltfOptions {
+        animation: None,
+        mesh_name: None,
+        fps: None,
+        periodic: true,
+        scale: 1.0,
+        flip_normals: false,
+        axes: gltf_axes(),
+    };
+    let file = dir().join("shape_keys.glb");
+    let (mesh, info) = gltf::read(&file, &options).unwrap();
+    assert_eq!(info.animation, "KeyAction + RightWingAction");
+    assert!(info.left_out.is_empty());
+    let map = matching(&mesh, &t, 1e-5);
+    same_motion(&mesh, &map, &t, 1e-5, "object and shape keys");
+    // Either alone is not the motion: the shape keys alone do not flap,
+    // the rotation alone does not bend the tip.
+    for (choice, moved) in [("KeyAction", 0.01), ("RightWingAction", 1e-4)] {
+        options.animation = Some(gltf::AnimationChoice::parse(choice));
+        let (alone, info) = gltf::read(&file, &options).unwrap();
+        assert_eq!(info.left_out.len(), 1, "{choice}");
+        let off = (0..FRAMES)
+            .flat_map(|k| {
+                let (alone, t) = (&alone, &t);
+                map.iter()
+                    .enumerate()
+                    .map(move |(i, &j)| (alone.positions(k)[j] - t.frames[k][i]).length())
+            })
+            .fold(0.0, f64::max);
+        assert!(off > moved, "{choice} alone is off by at most {off} m");
+    }
 }

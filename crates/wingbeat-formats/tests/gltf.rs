@@ -430,6 +430,9 @@ fn animations_and_meshes_are_chosen_by_name_or_index() {
         .unwrap_err()
         .to_string()
         .contains("no animation 3"));
+    o.animation = Some(AnimationChoice::parse("all"));
+    assert_eq!(o.animation, Some(AnimationChoice::All));
+    assert!(parse(&bytes, file(), &o).is_ok());
     o.animation = None;
     o.mesh_name = Some("membrane".into());
     assert!(parse(&bytes, file(), &o).is_ok());
@@ -446,6 +449,64 @@ fn edit(bytes: &[u8], f: impl Fn(&mut Value)) -> Vec<u8> {
     let bin = &bytes[20 + jlen + 8..];
     f(&mut doc);
     glb_bytes(&doc, bin)
+}
+
+#[test]
+fn animations_of_different_things_play_together_and_alternatives_do_not() {
+    // The hinged wing with its elbow animated, plus a second animation of
+    // the shoulder: different nodes, so both play by default.
+    let bytes = hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "LINEAR", true);
+    let split = edit(&bytes, |d| {
+        let a = d["animations"][0].clone();
+        let mut elbow = a.clone();
+        elbow["name"] = json!("elbow");
+        elbow["channels"] = json!([a["channels"][0]]);
+        let mut shoulder = a.clone();
+        shoulder["name"] = json!("shoulder");
+        let mut ch = a["channels"][1].clone();
+        ch["sampler"] = json!(1);
+        shoulder["channels"] = json!([ch]);
+        d["animations"] = json!([elbow, shoulder]);
+    });
+    let (together, info) = parse(&split, file(), &opts(Some(8.0), false)).unwrap();
+    assert_eq!(info.animation, "elbow + shoulder");
+    assert!(info.left_out.is_empty());
+    let (one, _) = parse(&bytes, file(), &opts(Some(8.0), false)).unwrap();
+    for k in 0..9 {
+        assert_eq!(together.positions(k), one.positions(k), "frame {k}");
+    }
+    // Two animations of the same rotation are alternatives: the first is
+    // played, the other named as left out; `all` refuses them by name.
+    let rivals = edit(&bytes, |d| {
+        let mut b = d["animations"][0].clone();
+        b["name"] = json!("glide");
+        d["animations"].as_array_mut().unwrap().push(b);
+    });
+    let (first, info) = parse(&rivals, file(), &opts(Some(8.0), false)).unwrap();
+    assert_eq!(
+        (info.animation.as_str(), info.left_out.clone()),
+        ("flap", vec!["glide".to_string()])
+    );
+    assert_eq!(first.positions(8), one.positions(8));
+    let mut o = opts(Some(8.0), false);
+    o.animation = Some(AnimationChoice::All);
+    let e = parse(&rivals, file(), &o).unwrap_err().to_string();
+    assert!(
+        e.contains("animations `flap` and `glide` both animate node 2's rotation"),
+        "{e}"
+    );
+    // One animation that targets the same thing twice is malformed.
+    let twice = edit(&bytes, |d| {
+        let c = d["animations"][0]["channels"][0].clone();
+        d["animations"][0]["channels"]
+            .as_array_mut()
+            .unwrap()
+            .push(c);
+    });
+    let e = parse(&twice, file(), &opts(Some(8.0), false))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("node 2's rotation is animated twice"), "{e}");
 }
 
 #[test]

@@ -87,18 +87,57 @@ pub(super) struct NodeChannels {
     pub(super) weights: Option<Sampler>,
 }
 
-/// Every channel of `anim`, by target node, with its keys checked (finite,
-/// increasing, as many values as the keys need).
+/// Why animations' channels could not be read together.
+pub(super) enum Clash {
+    /// Two animations animate the same property of the same node.
+    Same(FormatError),
+    /// A channel is malformed.
+    Bad(FormatError),
+}
+
+impl Clash {
+    pub(super) fn into_error(self) -> FormatError {
+        match self {
+            Clash::Same(e) | Clash::Bad(e) => e,
+        }
+    }
+}
+
+/// Every channel of `anims`, by target node, with its keys checked (finite,
+/// increasing, as many values as the keys need); `label` names an
+/// animation in messages.
 pub(super) fn read_channels(
+    anims: &[gltf::Animation],
+    label: &impl Fn(&gltf::Animation) -> String,
+    buffers: &[Vec<u8>],
+    path: &Path,
+) -> Result<HashMap<usize, NodeChannels>, Clash> {
+    let mut channels: HashMap<usize, NodeChannels> = HashMap::new();
+    // Which animation set each (node, property).
+    let mut owner: HashMap<(usize, u8), String> = HashMap::new();
+    for anim in anims {
+        let anim_name = label(anim);
+        read_one(anim, &anim_name, buffers, path, &mut channels, &mut owner)?;
+    }
+    Ok(channels)
+}
+
+fn read_one(
     anim: &gltf::Animation,
     anim_name: &str,
     buffers: &[Vec<u8>],
     path: &Path,
-) -> Result<HashMap<usize, NodeChannels>, FormatError> {
+    channels: &mut HashMap<usize, NodeChannels>,
+    owner: &mut HashMap<(usize, u8), String>,
+) -> Result<(), Clash> {
     let get = |b: gltf::Buffer| buffers.get(b.index()).map(Vec::as_slice);
-    let mut channels: HashMap<usize, NodeChannels> = HashMap::new();
     for (ci, ch) in anim.channels().enumerate() {
-        let at = |m: &str| bad(path, format!("animation `{anim_name}`, channel {ci}: {m}"));
+        let at = |m: &str| {
+            Clash::Bad(bad(
+                path,
+                format!("animation `{anim_name}`, channel {ci}: {m}"),
+            ))
+        };
         let r = ch.reader(get);
         let times: Vec<f64> = r
             .read_inputs()
@@ -178,7 +217,27 @@ pub(super) fn read_channels(
             values,
             width,
         };
-        let e = channels.entry(ch.target().node().index()).or_default();
+        let node = ch.target().node().index();
+        let (key, what) = match property {
+            Property::Translation => (0, "translation"),
+            Property::Rotation => (1, "rotation"),
+            Property::Scale => (2, "scale"),
+            Property::MorphTargetWeights => (3, "weights"),
+        };
+        if let Some(first) = owner.insert((node, key), anim_name.to_string()) {
+            if first == anim_name {
+                return Err(at(&format!(
+                    "node {node}'s {what} is animated twice in this animation"
+                )));
+            }
+            return Err(Clash::Same(bad(
+                path,
+                format!(
+                    "animations `{first}` and `{anim_name}` both animate node {node}'s {what}, so they cannot be played together; choose one with --animation NAME|INDEX"
+                ),
+            )));
+        }
+        let e = channels.entry(node).or_default();
         match property {
             Property::Translation => e.translation = Some(s),
             Property::Rotation => e.rotation = Some(s),
@@ -186,5 +245,5 @@ pub(super) fn read_channels(
             Property::MorphTargetWeights => e.weights = Some(s),
         }
     }
-    Ok(channels)
+    Ok(())
 }

@@ -33,7 +33,7 @@ mod channels;
 mod checks;
 mod part;
 
-use channels::{read_channels, NodeChannels};
+use channels::{read_channels, Clash, NodeChannels};
 use checks::{check_accessors, load_buffers, precheck};
 use part::{pose_part, read_part};
 
@@ -44,12 +44,18 @@ pub enum AnimationChoice {
     Index(usize),
     /// By its name.
     Name(String),
+    /// Every animation in the file, played together (they must not animate
+    /// the same property of the same node).
+    All,
 }
 
 impl AnimationChoice {
-    /// A number is an index, anything else a name.
+    /// `all` is every animation, a number an index, anything else a name.
     #[must_use]
     pub fn parse(s: &str) -> AnimationChoice {
+        if s == "all" {
+            return AnimationChoice::All;
+        }
         s.parse().map_or_else(
             |_| AnimationChoice::Name(s.to_string()),
             AnimationChoice::Index,
@@ -60,7 +66,10 @@ impl AnimationChoice {
 /// How to read a glTF animation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GltfOptions {
-    /// The animation; the first when `None`.
+    /// The animation; when `None`, every animation played together if no
+    /// two of them animate the same property of a node (as Blender exports
+    /// each object's and each shape-key block's action as an animation of
+    /// its own), else the first.
     pub animation: Option<AnimationChoice>,
     /// Only the meshes whose mesh or node name is this.
     pub mesh_name: Option<String>,
@@ -87,8 +96,10 @@ pub fn gltf_axes() -> AxisMap {
 /// What was read, for the summary.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GltfInfo {
-    /// The animation's name (or `animation N`).
+    /// The animations played, by name (or `animation N`), joined by ` + `.
     pub animation: String,
+    /// The file's other animations, left out (by name or `animation N`).
+    pub left_out: Vec<String>,
     /// Frames per second used.
     pub fps: f64,
     /// Whether the rate came from the keys rather than the user.
@@ -175,13 +186,17 @@ fn parse_checked(
             "has no animations; wingbeat needs an animated wing",
         ));
     }
-    let anim = match &options.animation {
-        None => anims[0].clone(),
-        Some(AnimationChoice::Index(i)) => anims
+    let label = |a: &gltf::Animation| {
+        a.name()
+            .map_or_else(|| format!("animation {}", a.index()), str::to_string)
+    };
+    let chosen: Vec<gltf::Animation> = match &options.animation {
+        None | Some(AnimationChoice::All) => anims.clone(),
+        Some(AnimationChoice::Index(i)) => vec![anims
             .get(*i)
             .cloned()
-            .ok_or_else(|| bad(path, format!("has no animation {i}; it has: {}", names())))?,
-        Some(AnimationChoice::Name(n)) => anims
+            .ok_or_else(|| bad(path, format!("has no animation {i}; it has: {}", names())))?],
+        Some(AnimationChoice::Name(n)) => vec![anims
             .iter()
             .find(|a| a.name() == Some(n.as_str()))
             .cloned()
@@ -190,12 +205,28 @@ fn parse_checked(
                     path,
                     format!("has no animation named `{n}`; it has: {}", names()),
                 )
-            })?,
+            })?],
     };
-    let anim_name = anim
-        .name()
-        .map_or_else(|| format!("animation {}", anim.index()), str::to_string);
-    let channels = read_channels(&anim, &anim_name, &buffers, path)?;
+    let merged = read_channels(&chosen, &label, &buffers, path);
+    let (channels, played) = match (merged, &options.animation) {
+        (Ok(c), _) => (c, chosen),
+        // By default, animations that animate the same thing are
+        // alternatives (a walk and a run): the first is played.
+        (Err(Clash::Same(_)), None) => {
+            let first = vec![anims[0].clone()];
+            match read_channels(&first, &label, &buffers, path) {
+                Ok(c) => (c, first),
+                Err(e) => return Err(e.into_error()),
+            }
+        }
+        (Err(e), _) => return Err(e.into_error()),
+    };
+    let anim_name = played.iter().map(label).collect::<Vec<_>>().join(" + ");
+    let left_out: Vec<String> = anims
+        .iter()
+        .filter(|a| played.iter().all(|p| p.index() != a.index()))
+        .map(label)
+        .collect();
     let all = || {
         channels.values().flat_map(|c| {
             [&c.translation, &c.rotation, &c.scale, &c.weights]
@@ -390,6 +421,7 @@ fn parse_checked(
         mesh,
         GltfInfo {
             animation: anim_name,
+            left_out,
             fps: 1.0 / dt,
             fps_from_keys: from_keys,
             duration,
