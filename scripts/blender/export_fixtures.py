@@ -25,7 +25,8 @@ It writes to OUT_DIR:
 - `truth.json`: the wing's vertices at every frame, in Blender's world axes,
   from Blender's own evaluation of the deformed mesh (not from an exporter);
 - `obj/`: File > Export > Wavefront OBJ with Animation ticked (both
-  objects, default axes);
+  objects, its other options as they come: axes, normals, UVs, a material
+  file per frame);
 - `wing.obj`: the wing alone at rest, as the point caches' `--base`;
 - `bird.glb`: glTF binary with the armature as a skin (default options);
 - `wing.mdd`: the MDD export of the wing, as File > Export gives it: its
@@ -250,14 +251,13 @@ def main():
 
     scene.frame_set(1)
     bpy.ops.object.select_all(action="DESELECT")
+    # Default options but Animation (normals, UVs and a material file per
+    # frame too).
     bpy.ops.wm.obj_export(
         filepath=os.path.join(out, "obj", "bird.obj"),
         export_animation=True,
         start_frame=1,
         end_frame=FRAMES,
-        export_uv=False,
-        export_normals=False,
-        export_materials=False,
     )
     # The base for the point caches: the wing alone, at rest (its armature
     # modifier off, so its vertices are the rest mesh's, in its order).
