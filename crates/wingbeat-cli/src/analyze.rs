@@ -351,20 +351,8 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     let progress = crate::progress::Progress::new(3, a.output.quiet || a.output.json);
     progress.step("reading frames");
     let periodic = !a.clip;
-    let mesh = crate::input::read_mesh(&a, periodic, &mut flight.assumptions)?;
-    let mesh = if a.groups.is_empty() {
-        mesh
-    } else {
-        let all = mesh.topology.face_count();
-        let part = mesh.topology.only_groups(&a.groups).map_err(flag_error)?;
-        flight.assumptions.push(format!(
-            "Only the face groups {} were analysed ({} of the mesh's {all} faces; per-face output numbers the kept faces from 0, in the mesh's order).",
-            a.groups.join(", "),
-            part.face_count()
-        ));
-        mesh.with_topology(part)?
-    };
-    if a.units == UnitsArg::M {
+    let mesh = crate::input::read_mesh(&a.mesh, &a.input, periodic, &mut flight.assumptions)?;
+    if a.input.units == UnitsArg::M {
         if let Some(note) = units_hint(mesh.positions(0)) {
             flight.assumptions.push(note);
         }

@@ -39,31 +39,22 @@ pub enum Command {
 }
 
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct ServeArgs {
     /// A scenario (.toml: a bird or an angle-driven wing), a glTF
     /// animation (.glb, .gltf), a USD stage (.usd, .usda, .usdc, .usdz), a
     /// .pc2 or .mdd point cache (with --base), or a directory/pattern of OBJ
-    /// frames; none for the built-in blackbird.
+    /// frames (with --fps); none for the built-in blackbird. A mesh is
+    /// shown as one period.
     pub source: Option<PathBuf>,
-    /// The OBJ that gives a .pc2 or .mdd point cache its polygons.
-    #[arg(long, value_name = "OBJ")]
-    pub base: Option<PathBuf>,
+    #[command(flatten)]
+    pub input: MeshArgs,
     /// Port (0 picks a free one).
     #[arg(long, default_value_t = 8000)]
     pub port: u16,
     /// Address to listen on; 127.0.0.1 keeps the viewer on this machine.
     #[arg(long, default_value = "127.0.0.1")]
     pub host: String,
-    /// Frames per second of an OBJ sequence or a .pc2 cache (for glTF, the
-    /// rate to sample it at, by default the rate of its keys; for .mdd, by
-    /// default the rate of its frame times).
-    #[arg(long)]
-    pub fps: Option<f64>,
-    /// Length units of an OBJ sequence or glTF file.
-    #[arg(long, value_enum, default_value_t = UnitsArg::M)]
-    pub units: UnitsArg,
-    #[command(flatten)]
-    pub axes: AxesArgs,
     #[command(flatten)]
     pub flight: FlightArgs,
 }
@@ -394,14 +385,9 @@ pub enum ColorBy {
     None,
 }
 
+/// Which mesh file is read, and how: the flags `analyze` and `serve` share.
 #[derive(Debug, Args)]
-#[command(allow_negative_numbers = true)]
-pub struct AnalyzeArgs {
-    /// A directory of OBJ frames, a pattern such as 'frames/wing_*.obj'
-    /// (quote it), in natural order; a .pc2 or .mdd point cache (with
-    /// --base); a glTF animation (.gltf or .glb); or a USD stage (.usd,
-    /// .usda, .usdc, .usdz) whose meshes are animated.
-    pub mesh: PathBuf,
+pub struct MeshArgs {
     /// glTF: the animation to evaluate, by name or index, or `all` to play
     /// every one together (default: all of them when no two animate the
     /// same thing, as Blender exports one per object and shape-key block,
@@ -421,18 +407,13 @@ pub struct AnalyzeArgs {
     pub groups: Vec<String>,
     /// Frames per second of the animation (for glTF: the rate to sample
     /// it at, by default the rate of its keys; for USD, by default one
-    /// frame per time code).
+    /// frame per time code; for .mdd, by default the rate of its frame
+    /// times).
     #[arg(long, conflicts_with = "dt")]
     pub fps: Option<f64>,
     /// Frame interval (s).
     #[arg(long)]
     pub dt: Option<f64>,
-    /// The frames are one period that wraps around (default).
-    #[arg(long, conflicts_with = "clip")]
-    pub periodic: bool,
-    /// The frames are an open clip (one-sided differences at its ends).
-    #[arg(long)]
-    pub clip: bool,
     /// Length units of the mesh (a USD stage gives its own, metersPerUnit,
     /// which cm or mm here override).
     #[arg(long, value_enum, default_value_t = UnitsArg::M)]
@@ -442,6 +423,43 @@ pub struct AnalyzeArgs {
     pub flip_normals: bool,
     #[command(flatten)]
     pub axes: AxesArgs,
+}
+
+impl MeshArgs {
+    /// The first of these flags that was given, if any.
+    pub fn first_given(&self) -> Option<&'static str> {
+        [
+            (self.animation.is_some(), "--animation"),
+            (self.mesh_name.is_some(), "--mesh-name"),
+            (self.base.is_some(), "--base"),
+            (!self.groups.is_empty(), "--groups"),
+            (self.fps.is_some(), "--fps"),
+            (self.dt.is_some(), "--dt"),
+            (self.units != UnitsArg::M, "--units"),
+            (self.flip_normals, "--flip-normals"),
+            (self.axes.given(), "--up, --forward or --axes"),
+        ]
+        .into_iter()
+        .find_map(|(given, flag)| given.then_some(flag))
+    }
+}
+
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct AnalyzeArgs {
+    /// A directory of OBJ frames, a pattern such as 'frames/wing_*.obj'
+    /// (quote it), in natural order; a .pc2 or .mdd point cache (with
+    /// --base); a glTF animation (.gltf or .glb); or a USD stage (.usd,
+    /// .usda, .usdc, .usdz) whose meshes are animated.
+    pub mesh: PathBuf,
+    #[command(flatten)]
+    pub input: MeshArgs,
+    /// The frames are one period that wraps around (default).
+    #[arg(long, conflicts_with = "clip")]
+    pub periodic: bool,
+    /// The frames are an open clip (one-sided differences at its ends).
+    #[arg(long)]
+    pub clip: bool,
     #[command(flatten)]
     pub model: ModelArgs,
     #[command(flatten)]

@@ -9,7 +9,7 @@ use wingbeat_formats::period::PeriodEnd;
 use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
 
 use crate::analyze::{flag_error, positive};
-use crate::args::{AnalyzeArgs, UnitsArg};
+use crate::args::{MeshArgs, UnitsArg};
 
 /// The mesh's file kind, from its extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,7 +87,8 @@ pub(crate) fn usd_options(
 
 /// Reads a USD stage as the flags say, noting what it assumed.
 fn read_usd(
-    a: &AnalyzeArgs,
+    path: &Path,
+    a: &MeshArgs,
     periodic: bool,
     notes: &mut Vec<String>,
 ) -> Result<wingbeat_core::AnimatedMesh> {
@@ -98,7 +99,7 @@ fn read_usd(
         ..usd_options(a.fps, a.units, &a.axes)?
     };
     let given_axes = options.axes.is_some();
-    let (mesh, info) = wingbeat_formats::usd::read(&a.mesh, &options)?;
+    let (mesh, info) = wingbeat_formats::usd::read(path, &options)?;
     notes.push(format!(
         "USD stage: meshes {}{}; time codes {}..{}{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
         info.meshes.join(", "),
@@ -142,12 +143,13 @@ fn read_usd(
 
 /// Reads an MDD cache as the flags say, noting what it assumed.
 fn read_mdd(
-    a: &AnalyzeArgs,
+    path: &Path,
+    a: &MeshArgs,
     dt: Option<f64>,
     periodic: bool,
     notes: &mut Vec<String>,
 ) -> Result<wingbeat_core::AnimatedMesh> {
-    let base = base_obj(&a.mesh, a.base.as_deref())?;
+    let base = base_obj(path, a.base.as_deref())?;
     let options = wingbeat_formats::mdd::MddOptions {
         scale: a.units.scale(),
         flip_normals: a.flip_normals,
@@ -155,7 +157,7 @@ fn read_mdd(
         dt,
         periodic,
     };
-    let (mesh, info) = wingbeat_formats::mdd::read(&a.mesh, base, &options)?;
+    let (mesh, info) = wingbeat_formats::mdd::read(path, base, &options)?;
     let timing = match (dt, info.file_dt) {
         (None, Some(f)) => format!(
             "a frame interval of {f:.6} s from its frame times (Blender's exporter writes them at its own FPS setting, 25 unless set and at most 120: give --fps if the animation's rate was another)"
@@ -197,21 +199,44 @@ pub fn axes(
     })
 }
 
-/// The mesh `analyze` reads, as its flags say (one period when `periodic`),
-/// with what was assumed in reading it added to `notes`.
+/// The mesh at `path`, read as the flags say (one period when `periodic`)
+/// and cut to the face groups they name, with what was assumed in reading
+/// it added to `notes`.
 pub(crate) fn read_mesh(
-    a: &AnalyzeArgs,
+    path: &Path,
+    a: &MeshArgs,
     periodic: bool,
     notes: &mut Vec<String>,
 ) -> Result<wingbeat_core::AnimatedMesh> {
-    let kind = mesh_kind(&a.mesh);
+    let mesh = read_whole(path, a, periodic, notes)?;
+    if a.groups.is_empty() {
+        return Ok(mesh);
+    }
+    let all = mesh.topology.face_count();
+    let part = mesh.topology.only_groups(&a.groups).map_err(flag_error)?;
+    notes.push(format!(
+        "Only the face groups {} were analysed ({} of the mesh's {all} faces; per-face output numbers the kept faces from 0, in the mesh's order).",
+        a.groups.join(", "),
+        part.face_count()
+    ));
+    Ok(mesh.with_topology(part)?)
+}
+
+/// Every face of the mesh at `path`, read as the flags say.
+fn read_whole(
+    path: &Path,
+    a: &MeshArgs,
+    periodic: bool,
+    notes: &mut Vec<String>,
+) -> Result<wingbeat_core::AnimatedMesh> {
+    let kind = mesh_kind(path);
     if kind != MeshKind::Gltf && a.animation.is_some() {
         bail!("--animation chooses within a glTF file (.gltf or .glb)");
     }
     if !matches!(kind, MeshKind::Gltf | MeshKind::Usd) && a.mesh_name.is_some() {
         bail!("--mesh-name chooses within a glTF file (.gltf or .glb) or a USD stage (.usd, .usda, .usdc, .usdz)");
     }
-    check_base(&a.mesh, a.base.as_deref())?;
+    check_base(path, a.base.as_deref())?;
     if kind == MeshKind::Gltf && a.dt.is_some() {
         bail!("a glTF animation is sampled at --fps N (default: the rate of its keys), not --dt");
     }
@@ -238,7 +263,7 @@ pub(crate) fn read_mesh(
                 flip_normals: a.flip_normals,
                 axes: axes(&a.axes, wingbeat_formats::gltf::gltf_axes())?,
             };
-            let (mesh, info) = wingbeat_formats::gltf::read(&a.mesh, &options)?;
+            let (mesh, info) = wingbeat_formats::gltf::read(path, &options)?;
             let span = match info.period_end {
                 Some(PeriodEnd::LastBeforeFirst) => format!(
                     "keys over {:.4} s; its last pose is not its first again, so the period was taken as {:.4} s, one key interval more, as Blender exports a frame range",
@@ -268,8 +293,8 @@ pub(crate) fn read_mesh(
             ));
             mesh
         }
-        MeshKind::Usd => read_usd(a, periodic, notes)?,
-        MeshKind::Mdd => read_mdd(a, dt, periodic, notes)?,
+        MeshKind::Usd => read_usd(path, a, periodic, notes)?,
+        MeshKind::Mdd => read_mdd(path, a, dt, periodic, notes)?,
         _ => {
             let load = LoadOptions {
                 scale: a.units.scale(),
@@ -281,10 +306,10 @@ pub(crate) fn read_mesh(
                 },
             };
             if kind == MeshKind::PointCache {
-                let base = base_obj(&a.mesh, a.base.as_deref())?;
-                wingbeat_formats::pc2::read(&a.mesh, base, &load)?
+                let base = base_obj(path, a.base.as_deref())?;
+                wingbeat_formats::pc2::read(path, base, &load)?
             } else {
-                read_obj_sequence(&a.mesh, &load)?
+                read_obj_sequence(path, &load)?
             }
         }
     })

@@ -3,10 +3,8 @@
 use std::io::Write as _;
 use std::net::{IpAddr, SocketAddr};
 
-use anyhow::{bail, Context, Result};
-use wingbeat_core::Timing;
+use anyhow::{Context, Result};
 use wingbeat_formats::scenario::AnyScenario;
-use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
 use wingbeat_viewer::{MeshSource, Source, Viewer};
 
 use crate::args::ServeArgs;
@@ -22,38 +20,15 @@ fn mesh_source(mesh: wingbeat_core::AnimatedMesh, a: &ServeArgs) -> Result<Sourc
     })))
 }
 
-/// A .pc2 or .mdd point cache with its --base OBJ, as one period.
-fn point_cache(p: &std::path::Path, a: &ServeArgs) -> Result<wingbeat_core::AnimatedMesh> {
-    let base = crate::input::base_obj(p, a.base.as_deref())?;
-    let dt = match a.fps {
-        Some(fps) => Some(1.0 / crate::analyze::positive(fps, "--fps", "frames per second")?),
-        None => None,
-    };
-    if crate::input::mesh_kind(p) == crate::input::MeshKind::Mdd {
-        let options = wingbeat_formats::mdd::MddOptions {
-            scale: a.units.scale(),
-            flip_normals: false,
-            axes: crate::input::axes(&a.axes, wingbeat_formats::mdd::mdd_axes())?,
-            dt,
-            periodic: true,
-        };
-        return Ok(wingbeat_formats::mdd::read(p, base, &options)?.0);
-    }
-    let Some(dt) = dt else {
-        bail!("a .pc2 point cache needs its frame rate: --fps N");
-    };
-    let load = LoadOptions {
-        scale: a.units.scale(),
-        flip_normals: false,
-        axes: crate::input::axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
-        timing: Timing { dt, periodic: true },
-    };
-    Ok(wingbeat_formats::pc2::read(p, base, &load)?)
-}
-
 pub fn run(a: ServeArgs) -> Result<()> {
-    if let Some(p) = &a.source {
-        crate::input::check_base(p, a.base.as_deref())?;
+    let scenario = a
+        .source
+        .as_ref()
+        .is_none_or(|p| p.extension().is_some_and(|e| e == "toml"));
+    if let (true, Some(flag)) = (scenario, a.input.first_given()) {
+        anyhow::bail!(
+            "{flag} is for a mesh file (glTF, USD, a point cache or OBJ frames); a scenario names its own inputs"
+        );
     }
     let source = match &a.source {
         None => Source::Bird(
@@ -74,46 +49,13 @@ pub fn run(a: ServeArgs) -> Result<()> {
                 }
             }
         }
-        Some(p) if crate::input::mesh_kind(p) == crate::input::MeshKind::Gltf => {
-            let (mesh, _) = wingbeat_formats::gltf::read(
-                p,
-                &wingbeat_formats::gltf::GltfOptions {
-                    animation: None,
-                    mesh_name: None,
-                    fps: a.fps,
-                    periodic: true,
-                    scale: a.units.scale(),
-                    flip_normals: false,
-                    axes: crate::input::axes(&a.axes, wingbeat_formats::gltf::gltf_axes())?,
-                },
-            )?;
-            mesh_source(mesh, &a)?
-        }
-        Some(p) if crate::input::mesh_kind(p) == crate::input::MeshKind::Usd => {
-            let options = crate::input::usd_options(a.fps, a.units, &a.axes)?;
-            let (mesh, _) = wingbeat_formats::usd::read(p, &options)?;
-            mesh_source(mesh, &a)?
-        }
-        Some(p) if crate::input::mesh_kind(p).is_point_cache() => {
-            mesh_source(point_cache(p, &a)?, &a)?
-        }
         Some(p) => {
-            let Some(fps) = a.fps else {
-                bail!("an OBJ sequence needs its frame rate: --fps N");
-            };
-            crate::analyze::positive(fps, "--fps", "frames per second")?;
-            let mesh = read_obj_sequence(
-                p,
-                &LoadOptions {
-                    scale: a.units.scale(),
-                    flip_normals: false,
-                    axes: crate::input::axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
-                    timing: Timing {
-                        dt: 1.0 / fps,
-                        periodic: true,
-                    },
-                },
-            )?;
+            // Shown as one period, as the viewer plays it.
+            let mut notes = Vec::new();
+            let mesh = crate::input::read_mesh(p, &a.input, true, &mut notes)?;
+            for n in &notes {
+                eprintln!("assumed: {n}");
+            }
             mesh_source(mesh, &a)?
         }
     };

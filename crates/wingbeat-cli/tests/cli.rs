@@ -744,7 +744,6 @@ fn http_get(addr: &str, path: &str) -> (String, String) {
 
 #[test]
 fn serve_shows_point_caches_with_their_base_obj() {
-    use std::io::BufRead;
     let tmp = tempfile::tempdir().unwrap();
     let (frames, mesh) = fixture(tmp.path());
     let base = frames.join("wing_0000.obj");
@@ -764,7 +763,7 @@ fn serve_shows_point_caches_with_their_base_obj() {
     bad(&["serve", m, "--port", "0"], "--base");
     bad(
         &["serve", p, "--base", b, "--port", "0"],
-        "a .pc2 point cache needs its frame rate: --fps N",
+        "give the frame rate with --fps N or the frame interval with --dt S",
     );
     let short = tmp.path().join("short.mdd");
     std::fs::write(&short, [0u8; 5]).unwrap();
@@ -777,30 +776,65 @@ fn serve_shows_point_caches_with_their_base_obj() {
         vec!["serve", m, "--base", b],
         vec!["serve", p, "--base", b, "--fps", &fps],
     ] {
-        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_wingbeat"))
-            .args(&args)
-            .args(["--port", "0"])
-            .stdout(std::process::Stdio::piped())
-            .stderr(std::process::Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut line = String::new();
-        std::io::BufReader::new(child.stdout.take().unwrap())
-            .read_line(&mut line)
-            .unwrap();
-        let addr = line
-            .split("http://")
-            .nth(1)
-            .and_then(|s| s.split('/').next())
-            .unwrap_or_else(|| panic!("{args:?}: no address in {line:?}"))
-            .to_string();
-        let (status, body) = http_get(&addr, "/api/model");
-        child.kill().unwrap();
-        let _ = child.wait();
-        assert!(status.contains("200"), "{args:?}: {status}");
-        let model: serde_json::Value = serde_json::from_str(&body).unwrap();
-        assert_eq!(model["frames"], 30, "{args:?}: {body:.300}");
+        let model = served_model(&args);
+        assert_eq!(model["frames"], 30, "{args:?}");
     }
+}
+
+/// `/api/model` of `wingbeat serve ARGS` on a free port.
+fn served_model(args: &[&str]) -> serde_json::Value {
+    use std::io::BufRead;
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_wingbeat"))
+        .args(args)
+        .args(["--port", "0"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let addr = line
+        .split("http://")
+        .nth(1)
+        .and_then(|s| s.split('/').next())
+        .unwrap_or_else(|| panic!("{args:?}: no address in {line:?}"))
+        .to_string();
+    let (status, body) = http_get(&addr, "/api/model");
+    child.kill().unwrap();
+    let _ = child.wait();
+    assert!(status.contains("200"), "{args:?}: {status}");
+    serde_json::from_str(&body).unwrap()
+}
+
+#[test]
+fn serve_reads_a_mesh_with_the_flags_analyze_takes() {
+    // The Blender bird's OBJ frames hold the wing and a body; --groups
+    // shows the wing alone, as analyze would analyse it.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/blender_bird/obj");
+    let d = dir.to_str().unwrap();
+    let flags = ["--fps", "480", "--up", "y", "--forward", "z"];
+    let whole = served_model(&[&["serve", d][..], &flags].concat());
+    let wing = served_model(&[&["serve", d][..], &flags, &["--groups", "RightWing"]].concat());
+    assert_eq!(whole["faces"].as_array().unwrap().len(), 38);
+    assert_eq!(wing["faces"].as_array().unwrap().len(), 32);
+    assert_eq!(wing["frames"], 40);
+    bad(
+        &[
+            "serve", d, "--fps", "480", "--groups", "Tail", "--port", "0",
+        ],
+        "Tail",
+    );
+    // A scenario names its own inputs: mesh flags beside one are refused.
+    bad(
+        &["serve", "--groups", "RightWing", "--port", "0"],
+        "--groups is for a mesh file",
+    );
+    bad(
+        &["serve", "--fps", "480", "--port", "0"],
+        "--fps is for a mesh file",
+    );
 }
 
 #[test]
