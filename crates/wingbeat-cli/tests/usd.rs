@@ -1,6 +1,7 @@
 //! `wingbeat analyze` on a USD stage: the example wing written as a `.usda`
-//! (as Blender writes one: y up, points time-sampled per frame) analyses to
-//! the forces of its OBJ frames.
+//! (y up, points time-sampled per frame; and with its time codes laid out
+//! as Blender writes a frame range) analyses to the forces of its OBJ
+//! frames.
 
 use std::fmt::Write;
 use std::process::{Command, Output};
@@ -29,6 +30,13 @@ fn summary(args: &[&str], out: &std::path::Path) -> serde_json::Value {
 /// centimetres (metersPerUnit 0.01), one time code per frame at 500 per
 /// second, the period ending at time code 42.
 fn example_usda() -> String {
+    example_stage(false)
+}
+
+/// [`example_usda`], or with `frame_range` laid out as Blender writes a
+/// frame range: time codes 1 to 42, a sample at each, the last pose the
+/// one before the first comes round.
+fn example_stage(frame_range: bool) -> String {
     let mesh = wingbeat_formats::sequence::read_obj_sequence(
         std::path::Path::new(EXAMPLE),
         &wingbeat_formats::sequence::LoadOptions {
@@ -44,7 +52,8 @@ fn example_usda() -> String {
     .unwrap();
     let n = mesh.frame_count();
     let mut s = String::new();
-    writeln!(s, "#usda 1.0\n(\n    startTimeCode = 0\n    endTimeCode = {n}\n    timeCodesPerSecond = 500\n    metersPerUnit = 0.01\n    upAxis = \"Y\"\n)\n").unwrap();
+    let (first, last) = if frame_range { (1, n) } else { (0, n) };
+    writeln!(s, "#usda 1.0\n(\n    startTimeCode = {first}\n    endTimeCode = {last}\n    timeCodesPerSecond = 500\n    metersPerUnit = 0.01\n    upAxis = \"Y\"\n)\n").unwrap();
     let counts: Vec<String> = mesh.topology.faces().map(|f| f.len().to_string()).collect();
     let ids: Vec<String> = mesh
         .topology
@@ -71,10 +80,36 @@ fn example_usda() -> String {
             .iter()
             .map(|p| format!("({:e}, {:e}, {:e})", -p.z * 100.0, p.y * 100.0, p.x * 100.0))
             .collect();
-        writeln!(s, "            {k}: [{}],", pts.join(", ")).unwrap();
+        writeln!(s, "            {}: [{}],", k + first, pts.join(", ")).unwrap();
     }
     writeln!(s, "        }}\n    }}\n}}").unwrap();
     s
+}
+
+#[test]
+fn a_stage_of_a_blender_frame_range_keeps_every_frame() {
+    // Time codes 1 to 42 with a sample at each: the end is a frame of its
+    // own, and the period one time code longer than the range.
+    let tmp = tempfile::tempdir().unwrap();
+    let usda = tmp.path().join("range.usda");
+    std::fs::write(&usda, example_stage(true)).unwrap();
+    let a = summary(&["analyze", EXAMPLE, "--fps", "500"], &tmp.path().join("a"));
+    let b = summary(&["analyze", usda.to_str().unwrap()], &tmp.path().join("b"));
+    assert_eq!(a["frames"], b["frames"]);
+    assert_eq!(a["period_s"], b["period_s"]);
+    let (ia, ib) = (&a["impulse_one_wing_n_s"], &b["impulse_one_wing_n_s"]);
+    for i in 0..3 {
+        let (x, y) = (ia[i].as_f64().unwrap(), ib[i].as_f64().unwrap());
+        assert!(
+            (x - y).abs() <= 1e-5 * ia[1].as_f64().unwrap().abs(),
+            "{i}: {x} vs {y}"
+        );
+    }
+    let notes = b["assumptions"].to_string();
+    assert!(
+        notes.contains("as Blender exports a frame range"),
+        "{notes}"
+    );
 }
 
 #[test]
