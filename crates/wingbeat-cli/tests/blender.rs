@@ -53,23 +53,31 @@ fn term(s: &Value, name: &str) -> [f64; 3] {
     vector(&s["terms"][name]["impulse_one_wing_n_s"])
 }
 
+/// The README's command for the OBJ frames (the wing alone of the bird).
+fn obj_args() -> Vec<String> {
+    let flags = "--fps 480 --up y --forward z --groups RightWing";
+    std::iter::once(example("obj"))
+        .chain(flags.split(' ').map(String::from))
+        .collect()
+}
+
+/// The glTF's, the wing alone.
+fn glb_args() -> Vec<String> {
+    vec![
+        example("bird.glb"),
+        "--mesh-name".into(),
+        "RightWing".into(),
+    ]
+}
+
+fn strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
 fn readme_commands() -> Vec<(&'static str, Vec<String>)> {
     let base = example("wing.obj");
     vec![
-        (
-            "OBJ frames",
-            vec![
-                example("obj"),
-                "--fps".into(),
-                "480".into(),
-                "--up".into(),
-                "y".into(),
-                "--forward".into(),
-                "z".into(),
-                "--groups".into(),
-                "RightWing".into(),
-            ],
-        ),
+        ("OBJ frames", obj_args()),
         (
             "PC2",
             vec![
@@ -104,14 +112,7 @@ fn readme_commands() -> Vec<(&'static str, Vec<String>)> {
                 "480".into(),
             ],
         ),
-        (
-            "glTF",
-            vec![
-                example("bird.glb"),
-                "--mesh-name".into(),
-                "RightWing".into(),
-            ],
-        ),
+        ("glTF", glb_args()),
     ]
 }
 
@@ -119,10 +120,7 @@ fn readme_commands() -> Vec<(&'static str, Vec<String>)> {
 fn every_export_of_the_blender_bird_gives_the_same_forces() {
     let runs: Vec<(&str, Value)> = readme_commands()
         .into_iter()
-        .map(|(name, args)| {
-            let args: Vec<&str> = args.iter().map(String::as_str).collect();
-            (name, analyze(&args, &[]))
-        })
+        .map(|(name, args)| (name, analyze(&strs(&args), &[])))
         .collect();
     let obj = &runs[0].1;
     let i_obj = vector(&obj["impulse_one_wing_n_s"]);
@@ -161,21 +159,9 @@ fn every_export_of_the_blender_bird_gives_the_same_forces() {
 #[test]
 fn strip_elements_make_the_triangulated_glb_agree_with_the_quads() {
     let strip = ["--element", "strip", "--model", "thin-plate"];
-    let obj = analyze(
-        &[
-            &example("obj"),
-            "--fps",
-            "480",
-            "--up",
-            "y",
-            "--forward",
-            "z",
-            "--groups",
-            "RightWing",
-        ],
-        &strip,
-    );
-    let glb = analyze(&[&example("bird.glb"), "--mesh-name", "RightWing"], &strip);
+    let (obj_args, glb_args) = (obj_args(), glb_args());
+    let obj = analyze(&strs(&obj_args), &strip);
+    let glb = analyze(&strs(&glb_args), &strip);
     let scale = vector(&obj["impulse_one_wing_n_s"])[1].abs();
     for t in ["lift", "drag", "added_mass", "rotational"] {
         agree(term(&glb, t), term(&obj, t), 1e-2, scale, t);
@@ -183,24 +169,9 @@ fn strip_elements_make_the_triangulated_glb_agree_with_the_quads() {
     // Square elements do not: the triangles' unsteady terms are about
     // 1/sqrt(2) of the quads'.
     let square = |s: &Value| term(s, "added_mass")[2] + term(s, "rotational")[2];
-    let obj_sq = analyze(
-        &[
-            &example("obj"),
-            "--fps",
-            "480",
-            "--up",
-            "y",
-            "--forward",
-            "z",
-            "--groups",
-            "RightWing",
-        ],
-        &["--model", "thin-plate"],
-    );
-    let glb_sq = analyze(
-        &[&example("bird.glb"), "--mesh-name", "RightWing"],
-        &["--model", "thin-plate"],
-    );
+    let thin = ["--model", "thin-plate"];
+    let obj_sq = analyze(&strs(&obj_args), &thin);
+    let glb_sq = analyze(&strs(&glb_args), &thin);
     let ratio = square(&glb_sq) / square(&obj_sq);
     assert!((ratio - 0.5f64.sqrt()).abs() < 0.05, "ratio {ratio}");
 }
@@ -213,7 +184,7 @@ fn an_mdd_read_at_its_own_frame_times_says_where_the_rate_came_from() {
     let notes = s["assumptions"].to_string();
     assert!(notes.contains("from its frame times"), "{notes}");
     assert!(notes.contains("give --fps"), "{notes}");
-    let glb = analyze(&[&example("bird.glb"), "--mesh-name", "RightWing"], &[]);
+    let glb = analyze(&strs(&glb_args()), &[]);
     let notes = glb["assumptions"].to_string();
     assert!(
         notes.contains("as Blender exports a frame range"),

@@ -86,6 +86,18 @@ fn example_stage(frame_range: bool) -> String {
     s
 }
 
+/// The two summaries' impulses agree to the 32-bit points' precision.
+fn same_impulse(a: &serde_json::Value, b: &serde_json::Value) {
+    let (ia, ib) = (&a["impulse_one_wing_n_s"], &b["impulse_one_wing_n_s"]);
+    for i in 0..3 {
+        let (x, y) = (ia[i].as_f64().unwrap(), ib[i].as_f64().unwrap());
+        assert!(
+            (x - y).abs() <= 1e-5 * ia[1].as_f64().unwrap().abs(),
+            "{i}: {x} vs {y}"
+        );
+    }
+}
+
 #[test]
 fn a_stage_of_a_blender_frame_range_keeps_every_frame() {
     // Time codes 1 to 42 with a sample at each: the end is a frame of its
@@ -97,14 +109,7 @@ fn a_stage_of_a_blender_frame_range_keeps_every_frame() {
     let b = summary(&["analyze", usda.to_str().unwrap()], &tmp.path().join("b"));
     assert_eq!(a["frames"], b["frames"]);
     assert_eq!(a["period_s"], b["period_s"]);
-    let (ia, ib) = (&a["impulse_one_wing_n_s"], &b["impulse_one_wing_n_s"]);
-    for i in 0..3 {
-        let (x, y) = (ia[i].as_f64().unwrap(), ib[i].as_f64().unwrap());
-        assert!(
-            (x - y).abs() <= 1e-5 * ia[1].as_f64().unwrap().abs(),
-            "{i}: {x} vs {y}"
-        );
-    }
+    same_impulse(&a, &b);
     let notes = b["assumptions"].to_string();
     assert!(
         notes.contains("as Blender exports a frame range"),
@@ -121,14 +126,7 @@ fn a_usd_stage_analyses_like_its_obj_frames() {
     let b = summary(&["analyze", usda.to_str().unwrap()], &tmp.path().join("b"));
     assert_eq!(a["frames"], b["frames"]);
     // The points are 32-bit floats in USD: agreement to their precision.
-    let (ia, ib) = (&a["impulse_one_wing_n_s"], &b["impulse_one_wing_n_s"]);
-    for i in 0..3 {
-        let (x, y) = (ia[i].as_f64().unwrap(), ib[i].as_f64().unwrap());
-        assert!(
-            (x - y).abs() <= 1e-5 * ia[1].as_f64().unwrap().abs(),
-            "{i}: {x} vs {y}"
-        );
-    }
+    same_impulse(&a, &b);
     let (ra, rb) = (
         a["lift_ratio"].as_f64().unwrap(),
         b["lift_ratio"].as_f64().unwrap(),
