@@ -404,10 +404,12 @@ fn analyze<'py>(
 
 /// Reads an animated mesh: an OBJ sequence (directory or pattern), a .pc2
 /// point cache with its `base` OBJ, an .mdd cache with its `base` OBJ (in
-/// Blender's scene axes, at `fps`/`dt` or its frame times' rate), a glTF animation (.gltf/.glb, in
-/// glTF's axes mapped to wingbeat's, sampled at `fps` or at its keys' rate),
-/// or a USD stage (.usd/.usda/.usdc/.usdz, in its own units and up axis,
-/// sampled at `fps` or once per time code).
+/// Blender's scene axes, at `fps`/`dt` or its frame times' rate), a glTF
+/// animation (.gltf/.glb, in glTF's axes mapped to wingbeat's, sampled at
+/// `fps` or at its keys' rate; `animation` a name, an index or "all", by
+/// default all of them when no two animate the same thing), or a USD stage
+/// (.usd/.usda/.usdc/.usdz, in its own units and up axis, sampled at `fps`
+/// or once per time code).
 /// `groups` keeps only the faces of the named face groups (OBJ `g`/`o`
 /// names, glTF meshes). Returns (positions (frames, vertices, 3) in m,
 /// faces, dt).
