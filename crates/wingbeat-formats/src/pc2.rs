@@ -154,6 +154,7 @@ pub fn read(pc2: &Path, base: &Path, options: &LoadOptions) -> Result<AnimatedMe
     let bytes = std::fs::read(pc2).map_err(|e| FormatError::io(pc2, e))?;
     let (frames, points) = header(&bytes, pc2)?;
     let topology = base_topology(pc2, base, points, options.flip_normals)?;
+    crate::memory::positions_fit(points, frames).map_err(|e| FormatError::content(pc2, e))?;
     let (s, axes) = (options.scale, options.axes);
     let positions = decode(&bytes[HEADER..], points, pc2, f32::from_le_bytes, |p| {
         axes.apply(p * s)
