@@ -4,7 +4,8 @@ Blender plays back the mesh wingbeat analysed.
     wingbeat analyze ... --export-glb --export-mesh --out OUT
     blender -b --factory-startup --python scripts/blender/check_import.py -- OUT FPS
 
-FPS is the analysis's frame rate. Blender's glTF importer places keys by
+FPS is the analysis's frame rate (frames / period_s in its summary; it
+need not be a whole number, though Blender's scene rate must be). Blender's glTF importer places keys by
 the scene's frame rate, so the scene is set to FPS before the import;
 frame k of the analysis is then Blender's frame k (from 0). Every vertex
 of `OUT/mesh/*.obj` (wingbeat's axes) must be within 1e-6 m of a vertex of
@@ -42,13 +43,19 @@ def main():
     out, fps = sys.argv[sys.argv.index("--") + 1 :][:2]
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
-    scene.render.fps = int(fps)
+    # Blender's importer places a key at time t on frame t x the scene's
+    # whole-number rate (it leaves fps_base out), so for a rate such as the
+    # built-in bird's 506.02 frame k of the analysis lands a little off
+    # Blender's frame k; it is looked at where it landed.
+    scene.render.fps = max(1, round(float(fps)))
+    landed = scene.render.fps / float(fps)
     bpy.ops.import_scene.gltf(filepath=os.path.join(out, "wing.glb"))
     ob = next(o for o in scene.objects if o.type == "MESH")
     worst = 0.0
     frames = sorted(glob.glob(os.path.join(out, "mesh", "*.obj")))
     for k, path in enumerate(frames):
-        scene.frame_set(k)
+        f = k * landed
+        scene.frame_set(int(f), subframe=f - int(f))
         ev = ob.evaluated_get(bpy.context.evaluated_depsgraph_get())
         m = ev.to_mesh()
         theirs = numpy.array([tuple(ev.matrix_world @ v.co) for v in m.vertices])
