@@ -80,10 +80,11 @@ impl Figure {
             return (-1.0, 1.0);
         }
         // A flat series (a rigid wing's area, say) is padded by its own size.
-        // Flat is relative: values of 1e4 that differ by rounding (1e-12) are
-        // flat too, or the axis would span a few units in the last place,
-        // where the plotting crate's tick arithmetic overflows.
-        if hi - lo <= 1e-12_f64.max(1e-9 * lo.abs().max(hi.abs())) {
+        // Flat is relative: values that differ by rounding are flat too,
+        // single precision's (a part in 1e7, from a point cache) included,
+        // or the axis would magnify the rounding into a curve, and span so
+        // little that the plotting crate's pixel arithmetic overflows.
+        if hi - lo <= 1e-12_f64.max(1e-6 * lo.abs().max(hi.abs())) {
             let pad = lo.abs().max(hi.abs()).max(1e-6);
             return (lo - pad, hi + pad);
         }

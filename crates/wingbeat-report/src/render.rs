@@ -80,12 +80,16 @@ fn draw<DB: DrawingBackend>(fig: &Figure, root: DrawingArea<DB, Shift>) -> DrawR
                     });
                 }
             }
-            chart
-                .draw_series(LineSeries::new(
-                    vec![(x0, 0.0), (x1, 0.0)],
-                    RGBColor(150, 150, 150).stroke_width(1),
-                ))
-                .map_err(err)?;
+            // The zero line, where the axis shows zero (a point far off the
+            // chart would overflow the plotting crate's integer pixels).
+            if (y0..=y1).contains(&0.0) {
+                chart
+                    .draw_series(LineSeries::new(
+                        vec![(x0, 0.0), (x1, 0.0)],
+                        RGBColor(150, 150, 150).stroke_width(1),
+                    ))
+                    .map_err(err)?;
+            }
             for (i, s) in fig.series.iter().enumerate() {
                 let color = PALETTE[i % PALETTE.len()];
                 let width = if s.stroke == Stroke::Bold { 3 } else { 2 };

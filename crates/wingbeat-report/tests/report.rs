@@ -217,6 +217,34 @@ fn plots_of_a_wing_a_thousand_times_too_large_draw() {
 }
 
 #[test]
+fn plots_of_a_wing_held_in_single_precision_draw() {
+    // A rigid wing whose positions went through 32 bits (a point cache, a
+    // baked USD stage): its area wobbles by a few parts in 1e8. Drawn over
+    // so narrow a range, the zero line fell some 1e9 pixels off the chart,
+    // past the plotting crate's integer pixels.
+    let (mesh, _) = analysis();
+    let single = mesh.map_positions(|p| p.as_vec3().as_dvec3());
+    let a = analyze(
+        &single,
+        &SolveOptions {
+            flight_velocity: DVec3::new(4.36, 0.0, 0.0),
+            ..SolveOptions::default()
+        },
+    )
+    .unwrap();
+    let plots = analysis_plots(
+        &a,
+        &single.topology,
+        Some(WEIGHT),
+        Some(&single),
+        None,
+        DVec3::new(4.36, 0.0, 0.0),
+    )
+    .unwrap();
+    assert!(!plots.is_empty());
+}
+
+#[test]
 fn a_dense_mesh_is_drawn_by_its_outline_and_a_large_drawing_goes_in_as_an_image() {
     // 4,100 faces: over the limit, so the snapshots draw each frame's
     // outline, a few lines, not every face.
