@@ -101,7 +101,7 @@ fn read_usd(
     let given_axes = options.axes.is_some();
     let (mesh, info) = wingbeat_formats::usd::read(path, &options)?;
     notes.push(format!(
-        "USD stage: meshes {}{}; time codes {}..{}{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
+        "USD stage: meshes {}{}{}; time codes {}..{}{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
         info.meshes.join(", "),
         if info.skinned.is_empty() {
             String::new()
@@ -109,6 +109,14 @@ fn read_usd(
             format!(
                 "; posed by their skeletons (UsdSkel): {}",
                 info.skinned.join(", ")
+            )
+        },
+        if info.unskinned_outside_root.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; bound to a skeleton but under no SkelRoot, so not skinned (as USD does not) and read as their points: {}",
+                info.unskinned_outside_root.join(", ")
             )
         },
         info.start,

@@ -191,3 +191,30 @@ fn an_mdd_read_at_its_own_frame_times_says_where_the_rate_came_from() {
         "{notes}"
     );
 }
+
+#[test]
+fn the_same_flap_written_by_pixars_usd_library_gives_blenders_forces() {
+    // examples/usd_wing holds the same wing and joint motion, built with
+    // Pixar's USD library (scripts/usd/make_fixtures.py) rather than
+    // Blender: skinned, and baked by UsdSkel. Two programs' skinning, read
+    // by two readers, give one answer.
+    let usd = |f: &str| {
+        let p: PathBuf = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/usd_wing");
+        p.join(f).to_str().unwrap().to_string()
+    };
+    let obj = analyze(&strs(&obj_args()), &[]);
+    let i_obj = vector(&obj["impulse_one_wing_n_s"]);
+    for f in ["skinned.usdc", "baked.usdc"] {
+        let s = analyze(&[&usd(f)], &[]);
+        assert_eq!(s["frames"], 40, "{f}");
+        assert_eq!(s["warnings"], serde_json::json!([]), "{f}");
+        // Blender's OBJ frames have six decimals; USD's points 32 bits.
+        agree(
+            vector(&s["impulse_one_wing_n_s"]),
+            i_obj,
+            1e-4,
+            i_obj[1].abs(),
+            f,
+        );
+    }
+}

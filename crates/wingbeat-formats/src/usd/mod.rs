@@ -36,7 +36,7 @@ use crate::period::{between, period_end, PeriodEnd};
 mod skin;
 mod transforms;
 
-use skin::Skin;
+use skin::{Binding, Skin};
 use transforms::{transform_chain, world_transform, Transformed};
 
 /// How to read a USD stage.
@@ -83,6 +83,9 @@ pub struct UsdInfo {
     /// start's again, or the one before it (then the period is one time
     /// code longer than the range); `None` for an open clip.
     pub period_end: Option<PeriodEnd>,
+    /// Meshes bound to a skeleton outside any `SkelRoot`, which UsdSkel
+    /// does not skin: read as their points.
+    pub unskinned_outside_root: Vec<String>,
     /// The meshes deformed by a skeleton (UsdSkel), each described as
     /// `mesh by skeleton (animation)`.
     pub skinned: Vec<String>,
@@ -128,6 +131,9 @@ struct Part {
     chain: Vec<Transformed>,
     /// The skeleton that deforms the mesh, if one does.
     skin: Option<Skin>,
+    /// The mesh is bound to a skeleton but not under a SkelRoot, so USD
+    /// (and this reader) does not skin it.
+    outside_root: bool,
 }
 
 impl Part {
@@ -237,6 +243,11 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
         meters_from_stage: meters_from_stage && options.scale.is_none(),
         up_axis,
         period_end,
+        unskinned_outside_root: parts
+            .iter()
+            .filter(|p| p.outside_root)
+            .map(|p| p.path().as_str().to_string())
+            .collect(),
         skinned: parts
             .iter()
             .filter_map(|p| {
@@ -501,7 +512,11 @@ fn part(stage: &Stage, mesh: geom::Mesh, path: &Path) -> Result<Part, FormatErro
     // A skinned mesh's points are posed in its skeleton's space (UsdSkel
     // ignores the mesh's own transform); any other mesh's by its own
     // transform and its ancestors'.
-    let skin = skin::skin(stage, &mesh, points, path)?;
+    let (skin, outside_root) = match skin::skin(stage, &mesh, points, path)? {
+        Binding::None => (None, false),
+        Binding::Skin(s) => (Some(*s), false),
+        Binding::OutsideSkelRoot => (None, true),
+    };
     let first = match skin.as_ref().filter(|s| s.by_joints()) {
         Some(s) => Transformed::Skeleton(s.skeleton.clone()),
         None => Transformed::Mesh(mesh.clone()),
@@ -513,6 +528,7 @@ fn part(stage: &Stage, mesh: geom::Mesh, path: &Path) -> Result<Part, FormatErro
         points,
         chain,
         skin,
+        outside_root,
     })
 }
 

@@ -27,12 +27,14 @@
 //! The result of joint skinning is in the skeleton's space, which its own
 //! and its ancestors' transforms place in the stage (the mesh's own
 //! transform does not apply, as UsdSkel defines it). A mesh with blend
-//! shapes but no joint influences stays in its own space.
+//! shapes but no joint influences stays in its own space. Only a mesh under
+//! a `SkelRoot` is skinned, as in USD itself; a binding elsewhere (as
+//! `UsdSkel.BakeSkinning` leaves one, beside the baked points) is ignored.
 
 use std::path::Path;
 
 use glam::DVec3;
-use openusd::schemas::skel::{SkelBindingAPI, Skeleton};
+use openusd::schemas::skel::{SkelBindingAPI, SkelRoot, Skeleton};
 use openusd::sdf::Value;
 use openusd::usd::{SchemaBase, Stage};
 
@@ -66,6 +68,31 @@ fn authored(attr: &openusd::usd::Attribute) -> bool {
         || attr.time_sample_times().is_ok_and(|t| !t.is_empty())
 }
 
+/// What binds a mesh to a skeleton.
+pub(super) enum Binding {
+    /// Nothing: the mesh is read as its points.
+    None,
+    /// A skeleton moves it.
+    Skin(Box<Skin>),
+    /// A skeleton binding, but not under a `SkelRoot`: UsdSkel skins only
+    /// what a SkelRoot encapsulates (`UsdSkel.BakeSkinning` leaves its
+    /// result so, the SkelRoot turned into an Xform), so the mesh is read as
+    /// its points.
+    OutsideSkelRoot,
+}
+
+/// Whether a prim at or above `at` is a `SkelRoot`.
+fn under_skel_root(stage: &Stage, at: &openusd::sdf::Path) -> bool {
+    let mut p = Some(at.clone());
+    while let Some(q) = p {
+        if matches!(SkelRoot::get(stage, q.clone()), Ok(Some(_))) {
+            return true;
+        }
+        p = q.parent();
+    }
+    false
+}
+
 /// The skin of `mesh` (with `points` points), if a skeleton moves it;
 /// refuses a binding this reader cannot evaluate, or one that is broken.
 pub(super) fn skin(
@@ -73,7 +100,7 @@ pub(super) fn skin(
     mesh: &openusd::schemas::geom::Mesh,
     points: usize,
     path: &Path,
-) -> Result<Option<Skin>, FormatError> {
+) -> Result<Binding, FormatError> {
     let mp = mesh.prim().path().clone();
     let name = mp.as_str();
     let err = |what: &'static str| {
@@ -92,7 +119,7 @@ pub(super) fn skin(
                 format!("mesh {name} has joint influences (primvars:skel:jointIndices) but does not apply SkelBindingAPI, so USD does not skin it; apply the API or export the deformation baked into the points"),
             ));
         }
-        return Ok(None);
+        return Ok(Binding::None);
     };
     // Only a mesh with joint influences or blend shapes is moved by a
     // skeleton; any other (SkelBindingAPI with nothing bound) is plain.
@@ -106,7 +133,10 @@ pub(super) fn skin(
     let influenced = !(indices.is_empty() && weights.is_empty());
     let shaped = !blend_shapes.is_empty();
     if !(influenced || shaped) {
-        return Ok(None);
+        return Ok(Binding::None);
+    }
+    if !under_skel_root(stage, &mp) {
+        return Ok(Binding::OutsideSkelRoot);
     }
     let Some(skel_path) = binding.inherited_skeleton().map_err(err("skel:skeleton"))? else {
         return Err(bad(
@@ -139,13 +169,13 @@ pub(super) fn skin(
             format!("skeleton {skel_name} has neither an animation (skel:animationSource) nor restTransforms, so it has no pose"),
         ));
     }
-    Ok(Some(Skin {
+    Ok(Binding::Skin(Box::new(Skin {
         skeleton,
         joints,
         influences,
         shapes,
         animation,
-    }))
+    })))
 }
 
 impl Skin {

@@ -1,0 +1,91 @@
+//! Stages written by Pixar's USD library (`usd-core`, the library
+//! Houdini, Maya and Omniverse write USD with), read against that
+//! library's own UsdSkel skinning of them.
+//!
+//! `examples/usd_wing/` was made by `scripts/usd/make_fixtures.py`: a
+//! skinned flapping wing as binary and text stages, the same stage with the
+//! skinning baked into its points by `UsdSkel.BakeSkinning`, and
+//! `truth.json`, the points UsdSkel's skinning query computes at every
+//! time code (in the stage's axes: z up, the bird facing -y).
+
+use std::path::{Path, PathBuf};
+
+use wingbeat_core::{AnimatedMesh, DVec3};
+use wingbeat_formats::period::PeriodEnd;
+use wingbeat_formats::usd::{read, UsdInfo, UsdOptions};
+
+fn dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/usd_wing")
+}
+
+/// UsdSkel's points at every time code, mapped by hand from the stage's
+/// axes to wingbeat's: x = -y, y = z, z = -x.
+fn truth() -> Vec<Vec<DVec3>> {
+    let text = std::fs::read_to_string(dir().join("truth.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let num = |x: &serde_json::Value| x.as_f64().unwrap();
+    v["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            f.as_array()
+                .unwrap()
+                .iter()
+                .map(|p| DVec3::new(-num(&p[1]), num(&p[2]), -num(&p[0])))
+                .collect()
+        })
+        .collect()
+}
+
+fn read_stage(file: &str) -> (AnimatedMesh, UsdInfo) {
+    let options = UsdOptions {
+        mesh_name: None,
+        fps: None,
+        periodic: true,
+        scale: None,
+        flip_normals: false,
+        axes: None,
+    };
+    read(&dir().join(file), &options).unwrap()
+}
+
+fn same_points(mesh: &AnimatedMesh, truth: &[Vec<DVec3>], what: &str) {
+    assert_eq!(mesh.frame_count(), truth.len(), "{what}: frames");
+    for (k, frame) in truth.iter().enumerate() {
+        for (i, want) in frame.iter().enumerate() {
+            let got = mesh.positions(k)[i];
+            // UsdSkel skins in 32 bits; wingbeat in 64.
+            assert!(
+                (got - *want).length() < 1e-6,
+                "{what}: time code {}, point {i}: {got} vs {want}",
+                k + 1
+            );
+        }
+    }
+}
+
+#[test]
+fn a_skinned_stage_is_posed_as_usdskel_poses_it() {
+    let t = truth();
+    for file in ["skinned.usdc", "skinned.usda"] {
+        let (mesh, info) = read_stage(file);
+        assert_eq!(info.skinned.len(), 1, "{file}: {:?}", info.skinned);
+        assert!(info.skinned[0].starts_with("/Bird/RightWing by skeleton /Bird/Skeleton"));
+        // Time codes 1 to 40, the last pose the one before the first.
+        assert_eq!(info.period_end, Some(PeriodEnd::LastBeforeFirst));
+        assert!((mesh.timing.dt - 1.0 / 480.0).abs() < 1e-12);
+        same_points(&mesh, &t, file);
+    }
+}
+
+#[test]
+fn a_stage_baked_by_usdskel_reads_as_its_points() {
+    // BakeSkinning leaves the binding on the mesh but turns the SkelRoot
+    // into an Xform: USD no longer skins it, and neither does wingbeat
+    // (skinning the baked points again would move them twice).
+    let (mesh, info) = read_stage("baked.usdc");
+    assert!(info.skinned.is_empty(), "{:?}", info.skinned);
+    assert_eq!(info.unskinned_outside_root, ["/Bird/RightWing"]);
+    same_points(&mesh, &truth(), "baked");
+}

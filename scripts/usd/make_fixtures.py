@@ -1,0 +1,190 @@
+"""Writes a skinned flapping wing with Pixar's USD library (the `usd-core`
+package from PyPI, the library Houdini, Maya and Omniverse write USD
+with), and its points as that library's own UsdSkel skinning computes
+them, so that wingbeat's USD reader is tested on files and answers that
+are not its own.
+
+    python3 -m venv /tmp/usd && /tmp/usd/bin/pip install usd-core
+    /tmp/usd/bin/python scripts/usd/make_fixtures.py examples/usd_wing
+
+The wing is the one of `scripts/blender/export_fixtures.py`, laid out as
+Blender lays out a scene (z up, the bird facing -y, its right wing at -x;
+metres): a plate 6 cm in chord and 14 cm in span, 4 x 8 quads, skinned to a
+shoulder joint and a wrist joint, the wrist row weighted half to each. The
+wingbeat is 40 frames at 480 frames/s on time codes 1 to 40 (one period,
+no repeated frame, as Blender writes a frame range): the shoulder flaps
+60 deg cos(w) about the body's long axis and pitches the wing nose up by
+10 - 20 sin(w) deg, and the wrist flaps a further 20 deg cos(w - 0.5).
+The whole bird sits under a SkelRoot moved 1 m up.
+
+It writes to OUT_DIR:
+- `skinned.usdc`: the stage in USD's binary (crate) format;
+- `skinned.usda`: the same stage as text;
+- `baked.usdc`: the same motion with the skinning baked into the mesh's
+  points by the library (UsdSkel.BakeSkinning), no skeleton left to pose;
+- `truth.json`: the wing's points at every time code in the stage's space,
+  from UsdSkel's skinning query (UsdSkel.SkinningQuery).
+"""
+
+import json
+import math
+import os
+import shutil
+import sys
+
+from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
+
+FPS = 480
+FRAMES = 40
+CHORD, ROOT, TIP = 0.06, 0.02, 0.16
+NC, NS = 4, 8
+WRIST_X = -0.09
+
+
+def wing():
+    points, faces = [], []
+    for j in range(NS + 1):
+        x = -ROOT - (TIP - ROOT) * j / NS
+        for i in range(NC + 1):
+            points.append(Gf.Vec3f(x, -CHORD / 2 + CHORD * i / NC, 0.0))
+
+    def vid(i, j):
+        return j * (NC + 1) + i
+
+    for j in range(NS):
+        for i in range(NC):
+            # Counter-clockwise seen from +z: the dorsal normal up.
+            faces.append([vid(i, j), vid(i + 1, j), vid(i + 1, j + 1), vid(i, j + 1)])
+    return points, faces
+
+
+def rotation(axis, angle):
+    return Gf.Rotation(Gf.Vec3d(*axis), math.degrees(angle))
+
+
+def joint_pose(k):
+    """The shoulder's and wrist's local (parent-relative) rotations at
+    frame k."""
+    w = 2 * math.pi * k / FRAMES
+    phi = math.radians(60) * math.cos(w)
+    eta = math.radians(10 - 20 * math.sin(w))
+    psi = math.radians(20) * math.cos(w - 0.5)
+    # Pitch first (nose up: a rotation about -x), then the flap about +y.
+    shoulder = (rotation((1, 0, 0), -eta) * rotation((0, 1, 0), phi)).GetQuat()
+    wrist = rotation((0, 1, 0), psi).GetQuat()
+    return shoulder, wrist
+
+
+def stage_at(path):
+    stage = Usd.Stage.CreateNew(path)
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
+    UsdGeom.SetStageMetersPerUnit(stage, 1.0)
+    stage.SetTimeCodesPerSecond(FPS)
+    stage.SetStartTimeCode(1)
+    stage.SetEndTimeCode(FRAMES)
+
+    root = UsdSkel.Root.Define(stage, "/Bird")
+    UsdGeom.Xformable(root).AddTranslateOp().Set(Gf.Vec3d(0, 0, 1))
+    stage.SetDefaultPrim(root.GetPrim())
+
+    skel = UsdSkel.Skeleton.Define(stage, "/Bird/Skeleton")
+    joints = ["Shoulder", "Shoulder/Wrist"]
+    skel.CreateJointsAttr(joints)
+    # Bind transforms are in the skeleton's space; rest transforms local.
+    bind = [
+        Gf.Matrix4d().SetTranslate(Gf.Vec3d(-ROOT, 0, 0)),
+        Gf.Matrix4d().SetTranslate(Gf.Vec3d(WRIST_X, 0, 0)),
+    ]
+    skel.CreateBindTransformsAttr(bind)
+    rest = [
+        Gf.Matrix4d().SetTranslate(Gf.Vec3d(-ROOT, 0, 0)),
+        Gf.Matrix4d().SetTranslate(Gf.Vec3d(WRIST_X + ROOT, 0, 0)),
+    ]
+    skel.CreateRestTransformsAttr(rest)
+
+    anim = UsdSkel.Animation.Define(stage, "/Bird/Skeleton/Flap")
+    anim.CreateJointsAttr(joints)
+    translations = anim.CreateTranslationsAttr()
+    rotations = anim.CreateRotationsAttr()
+    scales = anim.CreateScalesAttr()
+    for k in range(FRAMES):
+        t = Usd.TimeCode(k + 1)
+        shoulder, wrist = joint_pose(k)
+        translations.Set(
+            Vt.Vec3fArray([Gf.Vec3f(-ROOT, 0, 0), Gf.Vec3f(WRIST_X + ROOT, 0, 0)]), t
+        )
+        rotations.Set(Vt.QuatfArray([Gf.Quatf(shoulder), Gf.Quatf(wrist)]), t)
+        scales.Set(Vt.Vec3hArray([Gf.Vec3h(1, 1, 1), Gf.Vec3h(1, 1, 1)]), t)
+    UsdSkel.BindingAPI.Apply(skel.GetPrim()).CreateAnimationSourceRel().SetTargets(
+        [anim.GetPath()]
+    )
+
+    points, faces = wing()
+    mesh = UsdGeom.Mesh.Define(stage, "/Bird/RightWing")
+    mesh.CreatePointsAttr(points)
+    mesh.CreateFaceVertexCountsAttr([len(f) for f in faces])
+    mesh.CreateFaceVertexIndicesAttr([i for f in faces for i in f])
+    binding = UsdSkel.BindingAPI.Apply(mesh.GetPrim())
+    binding.CreateSkeletonRel().SetTargets([skel.GetPath()])
+    indices, weights = [], []
+    for p in points:
+        if abs(p[0] - WRIST_X) < 1e-6:
+            indices += [0, 1]
+            weights += [0.5, 0.5]
+        elif p[0] > WRIST_X:
+            indices += [0, 1]
+            weights += [1.0, 0.0]
+        else:
+            indices += [1, 0]
+            weights += [1.0, 0.0]
+    binding.CreateJointIndicesPrimvar(False, 2).Set(indices)
+    binding.CreateJointWeightsPrimvar(False, 2).Set(weights)
+    binding.CreateGeomBindTransformAttr(Gf.Matrix4d(1))
+    return stage
+
+
+def truth(stage):
+    cache = UsdSkel.Cache()
+    root = UsdSkel.Root(stage.GetPrimAtPath("/Bird"))
+    cache.Populate(root, Usd.PrimDefaultPredicate)
+    skel = UsdSkel.Skeleton(stage.GetPrimAtPath("/Bird/Skeleton"))
+    skel_query = cache.GetSkelQuery(skel)
+    mesh_prim = stage.GetPrimAtPath("/Bird/RightWing")
+    skinning = cache.GetSkinningQuery(mesh_prim)
+    mesh = UsdGeom.Mesh(mesh_prim)
+    frames = []
+    for k in range(FRAMES):
+        t = Usd.TimeCode(k + 1)
+        xforms = skel_query.ComputeSkinningTransforms(t)
+        points = mesh.GetPointsAttr().Get(t)
+        assert skinning.ComputeSkinnedPoints(xforms, points, t)
+        # Skinned points are in the skeleton's space.
+        to_world = UsdGeom.Xformable(skel).ComputeLocalToWorldTransform(t)
+        frames.append([list(to_world.Transform(Gf.Vec3d(p))) for p in points])
+    return {
+        "fps": FPS,
+        "axes": "the stage's: z up, the bird facing -y (m)",
+        "faces": wing()[1],
+        "frames": frames,
+    }
+
+
+def main():
+    if len(sys.argv) != 2:
+        raise SystemExit("usage: make_fixtures.py OUT_DIR")
+    out = sys.argv[1]
+    os.makedirs(out, exist_ok=True)
+    usdc = os.path.join(out, "skinned.usdc")
+    stage = stage_at(usdc)
+    stage.GetRootLayer().Save()
+    stage.GetRootLayer().Export(os.path.join(out, "skinned.usda"))
+    with open(os.path.join(out, "truth.json"), "w") as f:
+        json.dump(truth(stage), f, separators=(",", ":"))
+    baked = os.path.join(out, "baked.usdc")
+    shutil.copyfile(usdc, baked)
+    b = Usd.Stage.Open(baked)
+    assert UsdSkel.BakeSkinning(b.Traverse())
+    b.GetRootLayer().Save()
+
+
+main()
