@@ -23,7 +23,13 @@ It writes to OUT_DIR:
 - `baked.usdc`: the same motion with the skinning baked into the mesh's
   points by the library (UsdSkel.BakeSkinning), no skeleton left to pose;
 - `truth.json`: the wing's points at every time code in the stage's space,
-  from UsdSkel's skinning query (UsdSkel.SkinningQuery).
+  from UsdSkel's skinning query (UsdSkel.SkinningQuery);
+- `xforms.usdc`: a quad under three nested Xforms with the transform ops
+  Maya and Houdini write (translate, a pivot and its inverse, rotateXYZ
+  animated, scale, orient, a matrix op animated, rotateZYX, a suffixed
+  rotateY), in centimetres, time codes 0 to 10;
+- `xforms_truth.json`: its points at every time code in the stage's space
+  and units, from UsdGeom.XformCache.
 """
 
 import json
@@ -169,6 +175,45 @@ def truth(stage):
     }
 
 
+def xforms(path):
+    """The quad under nested transforms, and its points by XformCache."""
+    st = Usd.Stage.CreateNew(path)
+    UsdGeom.SetStageUpAxis(st, UsdGeom.Tokens.y)
+    UsdGeom.SetStageMetersPerUnit(st, 0.01)
+    st.SetTimeCodesPerSecond(100)
+    st.SetStartTimeCode(0)
+    st.SetEndTimeCode(10)
+    a = UsdGeom.Xform.Define(st, "/A")
+    a.AddTranslateOp().Set(Gf.Vec3d(1, 2, 3))
+    a.AddTranslateOp(opSuffix="pivot").Set(Gf.Vec3d(0.5, 0, 0))
+    r = a.AddRotateXYZOp()
+    a.AddScaleOp().Set(Gf.Vec3f(1, 2, 1))
+    a.AddTranslateOp(opSuffix="pivot", isInverseOp=True)
+    b = UsdGeom.Xform.Define(st, "/A/B")
+    b.AddOrientOp().Set(Gf.Quatf(Gf.Rotation(Gf.Vec3d(1, 1, 0), 30).GetQuat()))
+    m = b.AddTransformOp()
+    for k in range(11):
+        r.Set(Gf.Vec3f(10 * k, 5 * k, -3 * k), k)
+        turn = Gf.Matrix4d().SetRotate(Gf.Rotation(Gf.Vec3d(0, 0, 1), 9 * k))
+        m.Set(turn * Gf.Matrix4d().SetTranslateOnly(Gf.Vec3d(0, 0.1 * k, 0)), k)
+    c = UsdGeom.Xform.Define(st, "/A/B/C")
+    c.AddRotateZYXOp().Set(Gf.Vec3f(20, 40, 60))
+    c.AddRotateYOp(opSuffix="extra").Set(15.0)
+    mesh = UsdGeom.Mesh.Define(st, "/A/B/C/Wing")
+    pts = [Gf.Vec3f(0, 0, 0), Gf.Vec3f(1, 0, 0), Gf.Vec3f(1, 0, 1), Gf.Vec3f(0, 0, 1)]
+    mesh.CreatePointsAttr(pts)
+    mesh.CreateFaceVertexCountsAttr([4])
+    mesh.CreateFaceVertexIndicesAttr([0, 1, 2, 3])
+    st.GetRootLayer().Save()
+    cache = UsdGeom.XformCache()
+    frames = []
+    for k in range(11):
+        cache.SetTime(Usd.TimeCode(k))
+        to_world = cache.GetLocalToWorldTransform(mesh.GetPrim())
+        frames.append([list(to_world.Transform(Gf.Vec3d(q))) for q in pts])
+    return frames
+
+
 def main():
     if len(sys.argv) != 2:
         raise SystemExit("usage: make_fixtures.py OUT_DIR")
@@ -185,6 +230,9 @@ def main():
     b = Usd.Stage.Open(baked)
     assert UsdSkel.BakeSkinning(b.Traverse())
     b.GetRootLayer().Save()
+    frames = xforms(os.path.join(out, "xforms.usdc"))
+    with open(os.path.join(out, "xforms_truth.json"), "w") as f:
+        json.dump({"axes": "the stage's: y up (cm)", "frames": frames}, f)
 
 
 main()

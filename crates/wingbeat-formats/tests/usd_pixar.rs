@@ -89,3 +89,40 @@ fn a_stage_baked_by_usdskel_reads_as_its_points() {
     assert_eq!(info.unskinned_outside_root, ["/Bird/RightWing"]);
     same_points(&mesh, &truth(), "baked");
 }
+
+#[test]
+fn nested_transform_ops_place_points_as_usdgeom_does() {
+    // Translate, a pivot and its inverse, an animated rotateXYZ, scale,
+    // orient, an animated matrix op, rotateZYX and a suffixed rotateY,
+    // in three nested Xforms, against UsdGeom.XformCache.
+    let text = std::fs::read_to_string(dir().join("xforms_truth.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let options = UsdOptions {
+        mesh_name: None,
+        fps: None,
+        periodic: false,
+        // The stage's own units and axes, to compare with its points.
+        scale: Some(1.0),
+        flip_normals: false,
+        axes: Some(wingbeat_core::AxisMap::IDENTITY),
+    };
+    let (mesh, _) = read(&dir().join("xforms.usdc"), &options).unwrap();
+    let frames = v["frames"].as_array().unwrap();
+    assert_eq!(mesh.frame_count(), frames.len());
+    for (k, f) in frames.iter().enumerate() {
+        for (i, p) in f.as_array().unwrap().iter().enumerate() {
+            let want = DVec3::new(
+                p[0].as_f64().unwrap(),
+                p[1].as_f64().unwrap(),
+                p[2].as_f64().unwrap(),
+            );
+            let got = mesh.positions(k)[i];
+            // The ops hold 32-bit values, which USD and wingbeat may turn
+            // into matrices at different precisions.
+            assert!(
+                (got - want).length() < 1e-6 * want.length().max(1.0),
+                "time code {k}, point {i}: {got} vs {want}"
+            );
+        }
+    }
+}
