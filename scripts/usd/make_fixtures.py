@@ -24,6 +24,11 @@ It writes to OUT_DIR:
   points by the library (UsdSkel.BakeSkinning), no skeleton left to pose;
 - `truth.json`: the wing's points at every time code in the stage's space,
   from UsdSkel's skinning query (UsdSkel.SkinningQuery);
+- `shapes.usdc`: the skinned stage with a blend shape too (`Bend`, the
+  tip raised 5 mm on the points beyond the wrist, given sparsely by
+  pointIndices), its weight animated from 0 to 1 and back once a wingbeat;
+- `shapes_truth.json`: its points, from the library's own UsdSkel.BakeSkinning
+  (blend shapes, then the joints);
 - `xforms.usdc`: a quad under three nested Xforms with the transform ops
   Maya and Houdini write (translate, a pivot and its inverse, rotateXYZ
   animated, scale, orient, a matrix op animated, rotateZYX, a suffixed
@@ -79,6 +84,47 @@ def joint_pose(k):
     shoulder = (rotation((1, 0, 0), -eta) * rotation((0, 1, 0), phi)).GetQuat()
     wrist = rotation((0, 1, 0), psi).GetQuat()
     return shoulder, wrist
+
+
+def add_blend_shape(stage):
+    """A sparse blend shape on the wing, its weight animated."""
+    mesh = stage.GetPrimAtPath("/Bird/RightWing")
+    shape = UsdSkel.BlendShape.Define(stage, "/Bird/RightWing/Bend")
+    points, _ = wing()
+    tip = [i for i, p in enumerate(points) if p[0] < WRIST_X - 1e-6]
+    shape.CreatePointIndicesAttr(tip)
+    shape.CreateOffsetsAttr(
+        [Gf.Vec3f(0, 0, 0.005 * ((-points[i][0] + WRIST_X) / (TIP + WRIST_X)) ** 2) for i in tip]
+    )
+    binding = UsdSkel.BindingAPI(mesh)
+    binding.CreateBlendShapesAttr(["Bend"])
+    binding.CreateBlendShapeTargetsRel().SetTargets([shape.GetPath()])
+    anim = UsdSkel.Animation(stage.GetPrimAtPath("/Bird/Skeleton/Flap"))
+    anim.CreateBlendShapesAttr(["Bend"])
+    weights = anim.CreateBlendShapeWeightsAttr()
+    for k in range(FRAMES):
+        w = 2 * math.pi * k / FRAMES
+        weights.Set(Vt.FloatArray([0.5 - 0.5 * math.cos(w)]), Usd.TimeCode(k + 1))
+
+
+def baked_points(path):
+    """The mesh's points at every time code once the library has baked the
+    stage at `path` (a copy is baked; the stage is left as it is)."""
+    copy = path + ".baking.usdc"
+    shutil.copyfile(path, copy)
+    b = Usd.Stage.Open(copy)
+    assert UsdSkel.BakeSkinning(b.Traverse())
+    mesh = UsdGeom.Mesh(b.GetPrimAtPath("/Bird/RightWing"))
+    cache = UsdGeom.XformCache()
+    frames = []
+    for k in range(FRAMES):
+        t = Usd.TimeCode(k + 1)
+        cache.SetTime(t)
+        to_world = cache.GetLocalToWorldTransform(mesh.GetPrim())
+        frames.append([list(to_world.Transform(Gf.Vec3d(p))) for p in mesh.GetPointsAttr().Get(t)])
+    del b
+    os.remove(copy)
+    return frames
 
 
 def stage_at(path):
@@ -230,6 +276,13 @@ def main():
     b = Usd.Stage.Open(baked)
     assert UsdSkel.BakeSkinning(b.Traverse())
     b.GetRootLayer().Save()
+    shapes = os.path.join(out, "shapes.usdc")
+    s = stage_at(shapes)
+    add_blend_shape(s)
+    s.GetRootLayer().Save()
+    del s
+    with open(os.path.join(out, "shapes_truth.json"), "w") as f:
+        json.dump({"frames": baked_points(shapes)}, f, separators=(",", ":"))
     frames = xforms(os.path.join(out, "xforms.usdc"))
     with open(os.path.join(out, "xforms_truth.json"), "w") as f:
         json.dump({"axes": "the stage's: y up (cm)", "frames": frames}, f)

@@ -21,7 +21,11 @@ fn dir() -> PathBuf {
 /// UsdSkel's points at every time code, mapped by hand from the stage's
 /// axes to wingbeat's: x = -y, y = z, z = -x.
 fn truth() -> Vec<Vec<DVec3>> {
-    let text = std::fs::read_to_string(dir().join("truth.json")).unwrap();
+    truth_of("truth.json")
+}
+
+fn truth_of(file: &str) -> Vec<Vec<DVec3>> {
+    let text = std::fs::read_to_string(dir().join(file)).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let num = |x: &serde_json::Value| x.as_f64().unwrap();
     v["frames"]
@@ -88,6 +92,35 @@ fn a_stage_baked_by_usdskel_reads_as_its_points() {
     assert!(info.skinned.is_empty(), "{:?}", info.skinned);
     assert_eq!(info.unskinned_outside_root, ["/Bird/RightWing"]);
     same_points(&mesh, &truth(), "baked");
+}
+
+#[test]
+fn a_blend_shape_under_the_joints_is_posed_as_usdskel_bakes_it() {
+    // A sparse blend shape with an animated weight, then the joints:
+    // against the points the library's BakeSkinning writes.
+    let (mesh, info) = read_stage("shapes.usdc");
+    assert!(
+        info.skinned[0].contains("blend shapes Bend"),
+        "{:?}",
+        info.skinned
+    );
+    let baked = truth_of("shapes_truth.json");
+    same_points(&mesh, &baked, "blend shape and joints");
+    // The shape moves the tip: without it the points are the joints' alone.
+    let off = baked
+        .iter()
+        .zip(truth())
+        .flat_map(|(a, b)| {
+            a.iter()
+                .zip(b)
+                .map(|(p, q)| (*p - q).length())
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        (off - 0.005).abs() < 1e-4,
+        "the shape moves the tip {off} m"
+    );
 }
 
 #[test]
