@@ -24,6 +24,9 @@ It writes to OUT_DIR:
   points by the library (UsdSkel.BakeSkinning), no skeleton left to pose;
 - `truth.json`: the wing's points at every time code in the stage's space,
   from UsdSkel's skinning query (UsdSkel.SkinningQuery);
+- `truth_halves.json`: the same at every half time code from 1 to 40, where
+  the library interpolates the animation between its samples;
+- `skinned.usdz`: the binary stage packaged by UsdUtils;
 - `shapes.usdc`: the skinned stage with a blend shape too (`Bend`, the
   tip raised 5 mm on the points beyond the wrist, given sparsely by
   pointIndices), its weight animated from 0 to 1 and back once a wingbeat;
@@ -43,7 +46,7 @@ import os
 import shutil
 import sys
 
-from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
+from pxr import Gf, Usd, UsdGeom, UsdSkel, UsdUtils, Vt
 
 FPS = 480
 FRAMES = 40
@@ -195,7 +198,7 @@ def stage_at(path):
     return stage
 
 
-def truth(stage):
+def truth(stage, step=1.0):
     cache = UsdSkel.Cache()
     root = UsdSkel.Root(stage.GetPrimAtPath("/Bird"))
     cache.Populate(root, Usd.PrimDefaultPredicate)
@@ -205,8 +208,8 @@ def truth(stage):
     skinning = cache.GetSkinningQuery(mesh_prim)
     mesh = UsdGeom.Mesh(mesh_prim)
     frames = []
-    for k in range(FRAMES):
-        t = Usd.TimeCode(k + 1)
+    for k in range(int((FRAMES - 1) / step) + 1):
+        t = Usd.TimeCode(1 + k * step)
         xforms = skel_query.ComputeSkinningTransforms(t)
         points = mesh.GetPointsAttr().Get(t)
         assert skinning.ComputeSkinnedPoints(xforms, points, t)
@@ -271,6 +274,9 @@ def main():
     stage.GetRootLayer().Export(os.path.join(out, "skinned.usda"))
     with open(os.path.join(out, "truth.json"), "w") as f:
         json.dump(truth(stage), f, separators=(",", ":"))
+    with open(os.path.join(out, "truth_halves.json"), "w") as f:
+        json.dump(truth(stage, 0.5), f, separators=(",", ":"))
+    assert UsdUtils.CreateNewUsdzPackage(usdc, os.path.join(out, "skinned.usdz"))
     baked = os.path.join(out, "baked.usdc")
     shutil.copyfile(usdc, baked)
     b = Usd.Stage.Open(baked)

@@ -62,8 +62,7 @@ fn same_points(mesh: &AnimatedMesh, truth: &[Vec<DVec3>], what: &str) {
             // UsdSkel skins in 32 bits; wingbeat in 64.
             assert!(
                 (got - *want).length() < 1e-6,
-                "{what}: time code {}, point {i}: {got} vs {want}",
-                k + 1
+                "{what}: frame {k}, point {i}: {got} vs {want}"
             );
         }
     }
@@ -72,7 +71,7 @@ fn same_points(mesh: &AnimatedMesh, truth: &[Vec<DVec3>], what: &str) {
 #[test]
 fn a_skinned_stage_is_posed_as_usdskel_poses_it() {
     let t = truth();
-    for file in ["skinned.usdc", "skinned.usda"] {
+    for file in ["skinned.usdc", "skinned.usda", "skinned.usdz"] {
         let (mesh, info) = read_stage(file);
         assert_eq!(info.skinned.len(), 1, "{file}: {:?}", info.skinned);
         assert!(info.skinned[0].starts_with("/Bird/RightWing by skeleton /Bird/Skeleton"));
@@ -81,6 +80,23 @@ fn a_skinned_stage_is_posed_as_usdskel_poses_it() {
         assert!((mesh.timing.dt - 1.0 / 480.0).abs() < 1e-12);
         same_points(&mesh, &t, file);
     }
+}
+
+#[test]
+fn between_time_codes_the_animation_is_interpolated_as_usdskel_does() {
+    // At 960 frames/s, an open clip from time code 1 to 40: every half
+    // code, where the library interpolates translations linearly and
+    // rotations spherically.
+    let options = UsdOptions {
+        mesh_name: None,
+        fps: Some(960.0),
+        periodic: false,
+        scale: None,
+        flip_normals: false,
+        axes: None,
+    };
+    let (mesh, _) = read(&dir().join("skinned.usdc"), &options).unwrap();
+    same_points(&mesh, &truth_of("truth_halves.json"), "half time codes");
 }
 
 #[test]
