@@ -161,7 +161,7 @@ pub fn report(
         );
         summary_table(&mut o, s);
     }
-    let _ = writeln!(o, "<h2>Figures</h2><p>Time in milliseconds from the first frame; the downstroke (when the wing moves up and down) is shaded grey. Forces are of one (the right) wing, x forward, y up, z to the side.</p>");
+    let _ = writeln!(o, "<h2>Figures</h2><p>Time in milliseconds from the first frame; the downstroke, the frames in which the wing's area moves down, is shaded grey (for a wing that beats up and down; a horizontal stroke has no downstroke to shade). Forces are of one (the right) wing, x forward, y up, z to the side.</p>");
     for p in plots {
         let _ = writeln!(o, "<figure id=\"{}\">", esc(&p.key));
         if p.svg.len() <= MAX_INLINE_SVG {
