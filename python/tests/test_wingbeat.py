@@ -397,3 +397,24 @@ def test_the_type_stub_names_the_parameters_the_functions_take():
             assert want == got, f"{node.name}: stub {want}, native {got}"
             checked += 1
     assert checked >= 3
+
+
+def test_files_blender_wrote_load_as_one_motion():
+    # examples/blender_bird: the same wing as Blender exported it to glTF
+    # (a skin; keys at frames 1 to 40) and to MDD. Both load as 40 frames
+    # of one period at 480 frames/s, and as the same points.
+    bird = ROOT / "examples" / "blender_bird"
+    gpos, gfaces, gdt = wingbeat.load_mesh(str(bird / "bird.glb"), mesh_name="RightWing")
+    mpos, mfaces, mdt = wingbeat.load_mesh(str(bird / "wing.mdd"), base=str(bird / "wing.obj"), fps=480)
+    assert gpos.shape == (40, 45, 3) and mpos.shape == (40, 45, 3)
+    assert abs(gdt - 1 / 480) < 1e-9 and abs(mdt - 1 / 480) < 1e-12
+    # glTF triangulates and orders vertices its own way: match by position.
+    d = np.linalg.norm(gpos[:, :, None, :] - mpos[:, None, :, :], axis=3).min(axis=2)
+    assert d.max() < 1e-5
+    # The object's rotation and its shape keys, two glTF animations, play
+    # together by default; "all" says so, and one alone is another motion.
+    both, _, _ = wingbeat.load_mesh(str(bird / "shape_keys.glb"))
+    named, _, _ = wingbeat.load_mesh(str(bird / "shape_keys.glb"), animation="all")
+    alone, _, _ = wingbeat.load_mesh(str(bird / "shape_keys.glb"), animation="KeyAction")
+    np.testing.assert_array_equal(both, named)
+    assert np.abs(both - alone).max() > 0.01
