@@ -14,7 +14,7 @@ use crate::analyze::{write_report, write_summary};
 use crate::args::RunArgs;
 
 /// What a reader must know about the inputs of a run.
-fn assumptions(s: &Scenario, builtin: bool) -> Vec<String> {
+pub(crate) fn assumptions(s: &Scenario, builtin: bool) -> Vec<String> {
     let mut a = Vec::new();
     if builtin || s.name == "blackbird" {
         a.push("The bird is wingbeat's built-in Red-winged blackbird: a reconstruction from the dimensions published in Kaplan's thesis and the joint-angle curves it describes, not the thesis's scanned bird or its motion capture.".into());

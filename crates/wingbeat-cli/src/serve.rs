@@ -9,9 +9,18 @@ use wingbeat_viewer::{MeshSource, Source, Viewer};
 
 use crate::args::ServeArgs;
 
-/// A mesh with the flight flags, computed with the default force model.
-fn mesh_source(mesh: wingbeat_core::AnimatedMesh, a: &ServeArgs) -> Result<Source> {
+/// A mesh with the flight flags, computed with the default force model;
+/// what the flags left assumed is added to `notes`.
+fn mesh_source(
+    mesh: wingbeat_core::AnimatedMesh,
+    a: &ServeArgs,
+    notes: &mut Vec<String>,
+) -> Result<Source> {
     let f = crate::analyze::flight(&a.flight, None)?;
+    notes.extend(f.assumptions);
+    if f.weight.is_none() {
+        notes.push("No mass given (--mass), so no lift ratio.".into());
+    }
     Ok(Source::Mesh(Box::new(MeshSource {
         mesh,
         velocity: f.velocity,
@@ -30,19 +39,34 @@ pub fn run(a: ServeArgs) -> Result<()> {
             "{flag} is for a mesh file (glTF, USD, a point cache or OBJ frames); a scenario names its own inputs"
         );
     }
+    // What was assumed, printed and shown on the page.
+    let mut notes = Vec::new();
     let source = match &a.source {
-        None => Source::Bird(
-            Box::new(wingbeat_bird::Scenario::blackbird()),
-            Default::default(),
-        ),
+        None => {
+            let s = wingbeat_bird::Scenario::blackbird();
+            notes = crate::run::assumptions(&s, true);
+            Source::Bird(Box::new(s), Default::default())
+        }
         Some(p) if p.extension().is_some_and(|e| e == "toml") => {
             match wingbeat_formats::scenario::read_any(p)? {
-                AnyScenario::Bird(s, loaded) => Source::Bird(s, loaded),
+                AnyScenario::Bird(s, loaded) => {
+                    notes = crate::run::assumptions(&s, false);
+                    Source::Bird(s, loaded)
+                }
                 AnyScenario::Wing(s, loaded) => {
                     // An angle-driven wing is shown as its posed mesh.
+                    let v = s.flight_velocity();
+                    notes.push(format!(
+                        "Flight velocity ({}, {}, {}) m/s{} from the scenario.",
+                        v.x,
+                        v.y,
+                        v.z,
+                        s.weight()
+                            .map_or(String::new(), |w| format!(" and mass {} kg", w.mass))
+                    ));
                     Source::Mesh(Box::new(MeshSource {
                         mesh: s.wing(&loaded)?.to_mesh()?,
-                        velocity: s.flight_velocity(),
+                        velocity: v,
                         weight: s.weight(),
                         model: s.force_model(loaded.table.clone())?,
                     }))
@@ -51,14 +75,13 @@ pub fn run(a: ServeArgs) -> Result<()> {
         }
         Some(p) => {
             // Shown as one period, as the viewer plays it.
-            let mut notes = Vec::new();
             let mesh = crate::input::read_mesh(p, &a.input, true, &mut notes)?;
-            for n in &notes {
-                eprintln!("assumed: {n}");
-            }
-            mesh_source(mesh, &a)?
+            mesh_source(mesh, &a, &mut notes)?
         }
     };
+    for n in &notes {
+        eprintln!("assumed: {n}");
+    }
     // The viewer colours every face at every frame, so each computation
     // holds the per-face fields.
     if let Source::Mesh(m) = &source {
@@ -76,7 +99,8 @@ pub fn run(a: ServeArgs) -> Result<()> {
         .enable_all()
         .build()
         .context("starting the server")?;
-    rt.block_on(wingbeat_viewer::serve(Viewer::new(source), addr, |bound| {
+    let viewer = Viewer::new(source).with_notes(notes);
+    rt.block_on(wingbeat_viewer::serve(viewer, addr, |bound| {
         println!("wingbeat viewer at http://{bound}/  (Ctrl-C to stop)");
         let _ = std::io::stdout().flush();
     }))

@@ -820,6 +820,12 @@ fn serve_reads_a_mesh_with_the_flags_analyze_takes() {
     assert_eq!(whole["faces"].as_array().unwrap().len(), 38);
     assert_eq!(wing["faces"].as_array().unwrap().len(), 32);
     assert_eq!(wing["frames"], 40);
+    // The page is told what was assumed: the groups kept, no flight
+    // velocity given, no mass.
+    let notes = wing["assumptions"].to_string();
+    assert!(notes.contains("Only the face groups RightWing"), "{notes}");
+    assert!(notes.contains("no flight velocity given"), "{notes}");
+    assert!(notes.contains("No mass given"), "{notes}");
     bad(
         &[
             "serve", d, "--fps", "480", "--groups", "Tail", "--port", "0",

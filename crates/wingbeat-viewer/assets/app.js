@@ -305,6 +305,8 @@ async function start() {
   model = await (await fetch('/api/model')).json();
   buildGeometry();
   $('mode-note').textContent = model.mode === 'bird' ? 'Bird scenario: all controls recompute on the server.' : 'Mesh: twist, bend and occlusion apply to a bird scenario only.';
+  const notes = model.assumptions.length ? model.assumptions : ['None recorded.'];
+  $('assumptions').replaceChildren(...notes.map((n) => { const li = document.createElement('li'); li.textContent = n; return li; }));
   if (model.mode !== 'bird') {
     ['twist', 'bend', 'occlusion'].forEach((id) => { $(id).disabled = true; });
     // Not a bird: no bird body unless asked for.

@@ -100,6 +100,8 @@ pub struct Computed {
 /// The server's state: the source, shared by every request.
 pub struct Viewer {
     source: Source,
+    /// What was assumed in reading and flying the source, for the page.
+    notes: Vec<String>,
 }
 
 /// The parameters a page may change; missing ones keep the source's value.
@@ -234,7 +236,18 @@ impl Viewer {
     /// A viewer of `source`.
     #[must_use]
     pub fn new(source: Source) -> Viewer {
-        Viewer { source }
+        Viewer {
+            source,
+            notes: Vec::new(),
+        }
+    }
+
+    /// The viewer, with `notes` (what was assumed in reading and flying the
+    /// source: a flight speed, a mass, a frame rate) shown on the page.
+    #[must_use]
+    pub fn with_notes(mut self, notes: Vec<String>) -> Viewer {
+        self.notes = notes;
+        self
     }
 
     /// Runs the model with `p`: the posed mesh, the mask and the analysis.
@@ -325,6 +338,7 @@ impl Viewer {
         let t = &mesh.topology;
         Ok(json!({
             "mode": mode,
+            "assumptions": self.notes,
             "frames": mesh.frame_count(),
             "dt_s": mesh.timing.dt,
             "vertices": t.vertex_count(),

@@ -179,6 +179,31 @@ async fn the_page_and_its_scripts_are_served_from_the_binary() {
     assert_eq!(s, StatusCode::OK);
     assert_eq!(m["mode"], "bird");
     assert_eq!(m["groups"].as_array().unwrap().len(), 19);
+    assert_eq!(m["assumptions"], serde_json::json!([]));
+}
+
+#[tokio::test]
+async fn the_model_carries_what_was_assumed_for_the_page() {
+    let notes = vec![
+        "Mass 0.043 kg: assumed.".to_string(),
+        "glTF animation `flap` sampled at 480 frames/s.".to_string(),
+    ];
+    let app = router(
+        Viewer::new(Source::Bird(
+            Box::new(Scenario::blackbird()),
+            Loaded::default(),
+        ))
+        .with_notes(notes.clone()),
+    );
+    let (s, m) = call(app.clone(), "GET", "/api/model", "").await;
+    assert_eq!(s, StatusCode::OK);
+    assert_eq!(m["assumptions"], serde_json::json!(notes));
+    // The page has the list the script fills.
+    let (s, page) = send(app, "GET", "/", "").await;
+    assert_eq!(s, StatusCode::OK);
+    assert!(String::from_utf8(page)
+        .unwrap()
+        .contains("id=\"assumptions\""));
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -72,6 +72,9 @@ try {
     const p = document.getElementById('plot');
     return [Number(p.dataset.cursorX), Number(p.dataset.frame)];
   }, v);
+  const notes = await page.textContent('#assumptions');
+  check('the page lists what the built-in bird assumes', notes.includes('reconstruction') && notes.includes('Mass'), `(${notes})`);
+
   const [x1, f1] = await cursor(3);
   const [x2, f2] = await cursor(30);
   check('the scrubber moves the plot cursor', x2 > x1 && f1 === 3 && f2 === 30, `(x ${x1} -> ${x2}, frames ${f1} -> ${f2})`);
