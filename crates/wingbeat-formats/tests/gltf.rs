@@ -452,6 +452,59 @@ fn edit(bytes: &[u8], f: impl Fn(&mut Value)) -> Vec<u8> {
 }
 
 #[test]
+fn only_what_moves_the_mesh_sets_the_time_range() {
+    // A camera node beside the wing, animated over 5 s by an animation of
+    // its own (its keys in a second buffer): it plays along (no clash) but
+    // does not stretch the wing's 1 s, and alone it moves nothing read.
+    use base64::Engine as _;
+    let bytes = hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "LINEAR", false);
+    let mut b = BinBuilder::default();
+    let t = b.floats(&[0.0, 5.0], "SCALAR", 1, true);
+    let v = b.floats(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0], "VEC3", 3, false);
+    let camera = edit(&bytes, |d| {
+        let b64 = base64::engine::general_purpose::STANDARD.encode(&b.bin);
+        let buffers = d["buffers"].as_array_mut().unwrap();
+        let bi = buffers.len();
+        buffers.push(json!({"byteLength": b.bin.len(), "uri": format!("data:application/octet-stream;base64,{b64}")}));
+        let (v0, a0) = (
+            d["bufferViews"].as_array().unwrap().len(),
+            d["accessors"].as_array().unwrap().len(),
+        );
+        for view in &b.views {
+            let mut view = view.clone();
+            view["buffer"] = json!(bi);
+            d["bufferViews"].as_array_mut().unwrap().push(view);
+        }
+        for acc in &b.accessors {
+            let mut acc = acc.clone();
+            acc["bufferView"] = json!(v0 + acc["bufferView"].as_u64().unwrap() as usize);
+            d["accessors"].as_array_mut().unwrap().push(acc);
+        }
+        d["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"name": "camera"}));
+        d["scenes"][0]["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!(3));
+        d["animations"].as_array_mut().unwrap().push(json!({
+            "name": "pan",
+            "samplers": [{"input": a0 + t, "output": a0 + v, "interpolation": "LINEAR"}],
+            "channels": [{"sampler": 0, "target": {"node": 3, "path": "translation"}}],
+        }));
+    });
+    let (mesh, info) = parse(&camera, file(), &opts(Some(8.0), false)).unwrap();
+    assert_eq!(info.animation, "flap + pan");
+    assert!((info.duration - 1.0).abs() < 1e-12, "{}", info.duration);
+    assert_eq!(mesh.frame_count(), 9);
+    let mut o = opts(Some(8.0), false);
+    o.animation = Some(AnimationChoice::parse("pan"));
+    let e = parse(&camera, file(), &o).unwrap_err().to_string();
+    assert!(e.contains("moves none of the meshes read"), "{e}");
+}
+
+#[test]
 fn animations_of_different_things_play_together_and_alternatives_do_not() {
     // The hinged wing with its elbow animated, plus a second animation of
     // the shoulder: different nodes, so both play by default.

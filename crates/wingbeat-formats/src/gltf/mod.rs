@@ -19,7 +19,7 @@
 //! [`AxisMap`] can be given.
 
 use std::borrow::Cow;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use glam::{DMat4, DQuat, DVec3};
@@ -227,35 +227,6 @@ fn parse_checked(
         .filter(|a| played.iter().all(|p| p.index() != a.index()))
         .map(label)
         .collect();
-    let all = || {
-        channels.values().flat_map(|c| {
-            [&c.translation, &c.rotation, &c.scale, &c.weights]
-                .into_iter()
-                .flatten()
-        })
-    };
-    let t0 = all().map(|s| s.times[0]).fold(f64::INFINITY, f64::min);
-    let t1 = all()
-        .map(|s| s.times[s.times.len() - 1])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let duration = t1 - t0;
-    if !(duration > 0.0) {
-        return Err(bad(
-            path,
-            format!("animation `{anim_name}` has no duration: all its keys are at {t0} s"),
-        ));
-    }
-    // The smallest interval between keys: a frame of the rate they were
-    // keyed at.
-    let key_step = all()
-        .flat_map(|s| s.times.windows(2).map(|w| w[1] - w[0]))
-        .fold(f64::INFINITY, f64::min);
-    let (fps, from_keys) = match options.fps {
-        Some(f) if f.is_finite() && f > 0.0 => (f, false),
-        Some(f) => return Err(bad(path, format!("--fps must be positive, got {f:?}"))),
-        None => (1.0 / key_step, true),
-    };
-
     // The scene's node tree.
     let scene = doc
         .default_scene()
@@ -328,6 +299,58 @@ fn parse_checked(
             },
         ));
     }
+
+    // The time range and rate come from the channels that move what is
+    // read: the meshes' nodes, their skins' joints, and their ancestors (a
+    // camera's longer animation, say, does not stretch the wingbeat).
+    let mut moving = HashSet::new();
+    for part in &parts {
+        for mut n in part.nodes() {
+            while moving.insert(n) {
+                match parent[n] {
+                    Some(p) => n = p,
+                    None => break,
+                }
+            }
+        }
+    }
+    let all = || {
+        channels
+            .iter()
+            .filter(|(n, _)| moving.contains(*n))
+            .flat_map(|(_, c)| {
+                [&c.translation, &c.rotation, &c.scale, &c.weights]
+                    .into_iter()
+                    .flatten()
+            })
+    };
+    if all().next().is_none() {
+        return Err(bad(
+            path,
+            format!("animation `{anim_name}` moves none of the meshes read, nor their joints"),
+        ));
+    }
+    let t0 = all().map(|s| s.times[0]).fold(f64::INFINITY, f64::min);
+    let t1 = all()
+        .map(|s| s.times[s.times.len() - 1])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let duration = t1 - t0;
+    if !(duration > 0.0) {
+        return Err(bad(
+            path,
+            format!("animation `{anim_name}` has no duration: all its keys are at {t0} s"),
+        ));
+    }
+    // The smallest interval between keys: a frame of the rate they were
+    // keyed at.
+    let key_step = all()
+        .flat_map(|s| s.times.windows(2).map(|w| w[1] - w[0]))
+        .fold(f64::INFINITY, f64::min);
+    let (fps, from_keys) = match options.fps {
+        Some(f) if f.is_finite() && f > 0.0 => (f, false),
+        Some(f) => return Err(bad(path, format!("--fps must be positive, got {f:?}"))),
+        None => (1.0 / key_step, true),
+    };
 
     // Topology: parts one after another.
     let mut polygons = Vec::new();

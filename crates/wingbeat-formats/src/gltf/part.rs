@@ -27,6 +27,14 @@ pub(super) struct Part {
     pub(super) triangles: Vec<[u32; 3]>,
 }
 
+impl Part {
+    /// The nodes whose transforms move the part: its own and its skin's
+    /// joints.
+    pub(super) fn nodes(&self) -> impl Iterator<Item = usize> + '_ {
+        std::iter::once(self.node).chain(self.joints.iter().map(|&(n, _)| n))
+    }
+}
+
 pub(super) fn read_part(
     node: &gltf::Node,
     mesh: &gltf::Mesh,
