@@ -300,4 +300,5 @@ def main():
     shape_key_scene(out)
 
 
-main()
+if __name__ == "__main__":
+    main()
