@@ -117,7 +117,7 @@ def import_result(context, out, first_frame):
 
 
 class WingbeatSettings(bpy.types.PropertyGroup):
-    executable: StringProperty(name="wingbeat", description="The wingbeat program (empty: the one on the PATH)", subtype="FILE_PATH", default="")
+    executable: StringProperty(name="Program", description="The wingbeat program (empty: the one on the PATH)", subtype="FILE_PATH", default="")
     flight_speed: FloatProperty(name="Flight speed", description="Speed of flight along the bird's forward axis (-y), added to every face's velocity (m/s); 0 for hover or for motion already in the animation", default=0.0, min=0.0, unit="VELOCITY")
     mass: FloatProperty(name="Mass", description="The bird's mass, for the lift ratio (kg; 0: none)", default=0.0, min=0.0, unit="MASS")
     model: EnumProperty(name="Model", items=[("thesis", "Thesis", "Kaplan's Eqs. 5.28-5.31"), ("thin-plate", "Thin plate", "Physically consistent added mass and rotational lift")], default="thesis")
@@ -127,6 +127,7 @@ class WingbeatSettings(bpy.types.PropertyGroup):
     output: StringProperty(name="Results", description="Where the last analysis wrote its files", default="")
     lift_ratio: StringProperty(default="")
     impulse: StringProperty(default="")
+    mean_force: StringProperty(default="")
     warnings: StringProperty(default="")
 
 
@@ -168,7 +169,8 @@ class WINGBEAT_OT_analyze(bpy.types.Operator):
         s.output = out
         ratio = summary.get("lift_ratio")
         s.lift_ratio = "no mass given" if ratio is None else f"{ratio:.3f}"
-        s.impulse = f"{summary['impulse_one_wing_n_s'][1]:.4g} N s (one wing)"
+        s.impulse = f"{summary['impulse_one_wing_n_s'][1]:.4g} N s"
+        s.mean_force = f"{summary['mean_force_one_wing_n'][1]:.4g} N"
         s.warnings = " | ".join(summary["warnings"])
         if s.import_result:
             import_result(context, out, scene.frame_start)
@@ -189,11 +191,19 @@ class WINGBEAT_PT_panel(bpy.types.Panel):
             col.prop(s, name)
         col.operator(WINGBEAT_OT_analyze.bl_idname)
         if s.output:
-            col.label(text=f"Lift ratio: {s.lift_ratio}")
-            col.label(text=f"Vertical impulse: {s.impulse}")
-            if s.warnings:
-                col.label(text=f"Warnings: {s.warnings}", icon="ERROR")
-            col.label(text=f"Report: {os.path.join(s.output, 'report.html')}")
+            box = col.box()
+            for name, value in (
+                ("Lift ratio (both wings)", s.lift_ratio),
+                ("Impulse up, one wing", s.impulse),
+                ("Mean force up, one wing", s.mean_force),
+            ):
+                row = box.row()
+                row.label(text=name)
+                row.label(text=value)
+            for w in s.warnings.split(" | ") if s.warnings else []:
+                box.label(text=w, icon="ERROR")
+            report = os.path.join(s.output, "report.html")
+            box.operator("wm.url_open", text="Open the report").url = "file://" + report
 
 
 classes = (WingbeatSettings, WINGBEAT_OT_analyze, WINGBEAT_PT_panel)
