@@ -8,6 +8,8 @@
 //! without its Rest Frame option) and PC2. `truth.json` holds the wing's
 //! vertices at every frame as Blender evaluated them, in Blender's axes.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use wingbeat_core::{AnimatedMesh, AxisMap, DVec3, Timing};
@@ -52,19 +54,7 @@ fn truth_of(file: &str) -> Truth {
                 .collect()
         })
         .collect();
-    let frames = v["frames"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|frame| {
-            frame
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|p| DVec3::new(-num(&p[1]), num(&p[2]), -num(&p[0])))
-                .collect()
-        })
-        .collect();
+    let frames = common::z_up_frames(&v);
     Truth { faces, frames }
 }
 

@@ -8,6 +8,8 @@
 //! `truth.json`, the points UsdSkel's skinning query computes at every
 //! time code (in the stage's axes: z up, the bird facing -y).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use wingbeat_core::{AnimatedMesh, DVec3};
@@ -26,20 +28,7 @@ fn truth() -> Vec<Vec<DVec3>> {
 
 fn truth_of(file: &str) -> Vec<Vec<DVec3>> {
     let text = std::fs::read_to_string(dir().join(file)).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let num = |x: &serde_json::Value| x.as_f64().unwrap();
-    v["frames"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|f| {
-            f.as_array()
-                .unwrap()
-                .iter()
-                .map(|p| DVec3::new(-num(&p[1]), num(&p[2]), -num(&p[0])))
-                .collect()
-        })
-        .collect()
+    common::z_up_frames(&serde_json::from_str(&text).unwrap())
 }
 
 fn read_stage(file: &str) -> (AnimatedMesh, UsdInfo) {
