@@ -2,7 +2,7 @@
 README's "From Blender" section describes, so that wingbeat's readers are
 tested on files Blender itself wrote.
 
-    blender -b --factory-startup --python scripts/blender/export_fixtures.py -- OUT_DIR
+    blender -b --factory-startup --python scripts/blender/export_fixtures.py -- OUT_DIR [--fbx FILE]
 
 (Debian's `blender` package, 3.4, has every exporter used here but USD.)
 
@@ -21,7 +21,8 @@ repeated frame): the shoulder flaps about the body's long axis by
 60 deg cos(w) (positive lifts the tip) and pitches the wing nose up by
 10 - 20 sin(w) deg; the wrist flaps a further 20 deg cos(w - 0.5).
 
-It writes to OUT_DIR:
+It writes to OUT_DIR (and with `--fbx FILE`, the scene as Blender's FBX
+export writes it, to FILE, which is not a fixture):
 - `truth.json`: the wing's vertices at every frame, in Blender's world axes,
   from Blender's own evaluation of the deformed mesh (not from an exporter);
 - `obj/`: File > Export > Wavefront OBJ with Animation ticked (both
@@ -62,12 +63,13 @@ NC, NS = 4, 8
 WRIST_X = -0.09
 
 
-def out_dir():
+def arguments():
+    """OUT_DIR, and the FBX file to write too (or None)."""
     args = sys.argv[sys.argv.index("--") + 1 :] if "--" in sys.argv else []
-    if len(args) != 1:
-        raise SystemExit("usage: blender -b --python export_fixtures.py -- OUT_DIR")
+    if len(args) not in (1, 3) or (len(args) == 3 and args[1] != "--fbx"):
+        raise SystemExit("usage: blender -b --python export_fixtures.py -- OUT_DIR [--fbx FILE]")
     os.makedirs(os.path.join(args[0], "obj"), exist_ok=True)
-    return args[0]
+    return args[0], args[2] if len(args) == 3 else None
 
 
 def clear_scene():
@@ -237,7 +239,7 @@ def select_only(ob):
 
 
 def main():
-    out = out_dir()
+    out, fbx = arguments()
     scene = clear_scene()
     wing = wing_mesh()
     scene.collection.objects.link(wing)
@@ -296,6 +298,12 @@ def main():
         range_start=1,
         range_end=FRAMES,
     )
+
+    if fbx:
+        # Not a fixture (an FBX file holds the time it was written): for
+        # checking scripts/blender/convert.py.
+        bpy.ops.object.select_all(action="DESELECT")
+        bpy.ops.export_scene.fbx(filepath=fbx, bake_anim=True)
 
     shape_key_scene(out)
 
