@@ -454,8 +454,9 @@ fn edit(bytes: &[u8], f: impl Fn(&mut Value)) -> Vec<u8> {
 #[test]
 fn only_what_moves_the_mesh_sets_the_time_range() {
     // A camera node beside the wing, animated over 5 s by an animation of
-    // its own (its keys in a second buffer): it plays along (no clash) but
-    // does not stretch the wing's 1 s, and alone it moves nothing read.
+    // its own (its keys in a second buffer): left out by default, it does
+    // not stretch the wing's 1 s when played along, and alone it moves
+    // nothing read.
     use base64::Engine as _;
     let bytes = hinged_wing(&[(0.0, 0.0), (1.0, FRAC_PI_2)], "LINEAR", false);
     let mut b = BinBuilder::default();
@@ -494,11 +495,19 @@ fn only_what_moves_the_mesh_sets_the_time_range() {
             "channels": [{"sampler": 0, "target": {"node": 3, "path": "translation"}}],
         }));
     });
+    // By default only the animations that move what is read play.
     let (mesh, info) = parse(&camera, file(), &opts(Some(8.0), false)).unwrap();
+    assert_eq!(info.animation, "flap");
+    assert_eq!(info.left_out, ["pan"]);
+    assert!((info.duration - 1.0).abs() < 1e-12, "{}", info.duration);
+    assert_eq!(mesh.frame_count(), 9);
+    // All of them: the camera plays along, and does not stretch the range.
+    let mut o = opts(Some(8.0), false);
+    o.animation = Some(AnimationChoice::All);
+    let (mesh, info) = parse(&camera, file(), &o).unwrap();
     assert_eq!(info.animation, "flap + pan");
     assert!((info.duration - 1.0).abs() < 1e-12, "{}", info.duration);
     assert_eq!(mesh.frame_count(), 9);
-    let mut o = opts(Some(8.0), false);
     o.animation = Some(AnimationChoice::parse("pan"));
     let e = parse(&camera, file(), &o).unwrap_err().to_string();
     assert!(e.contains("moves none of the meshes read"), "{e}");

@@ -66,10 +66,11 @@ impl AnimationChoice {
 /// How to read a glTF animation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GltfOptions {
-    /// The animation; when `None`, every animation played together if no
-    /// two of them animate the same property of a node (as Blender exports
-    /// each object's and each shape-key block's action as an animation of
-    /// its own), else the first.
+    /// The animation; when `None`, every animation that moves the meshes
+    /// read (their nodes, skins' joints or ancestors), played together if
+    /// no two of them animate the same property of a node (as Blender
+    /// exports each object's and each shape-key block's action as an
+    /// animation of its own), else the first of them.
     pub animation: Option<AnimationChoice>,
     /// Only the meshes whose mesh or node name is this.
     pub mesh_name: Option<String>,
@@ -171,62 +172,6 @@ fn parse_checked(
     check_accessors(&g.document, &buffers, path)?;
     let doc = &g.document;
 
-    // The animation.
-    let anims: Vec<gltf::Animation> = doc.animations().collect();
-    let names = || {
-        anims
-            .iter()
-            .map(|a| format!("{} ({})", a.index(), a.name().unwrap_or("unnamed")))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    if anims.is_empty() {
-        return Err(bad(
-            path,
-            "has no animations; wingbeat needs an animated wing",
-        ));
-    }
-    let label = |a: &gltf::Animation| {
-        a.name()
-            .map_or_else(|| format!("animation {}", a.index()), str::to_string)
-    };
-    let chosen: Vec<gltf::Animation> = match &options.animation {
-        None | Some(AnimationChoice::All) => anims.clone(),
-        Some(AnimationChoice::Index(i)) => vec![anims
-            .get(*i)
-            .cloned()
-            .ok_or_else(|| bad(path, format!("has no animation {i}; it has: {}", names())))?],
-        Some(AnimationChoice::Name(n)) => vec![anims
-            .iter()
-            .find(|a| a.name() == Some(n.as_str()))
-            .cloned()
-            .ok_or_else(|| {
-                bad(
-                    path,
-                    format!("has no animation named `{n}`; it has: {}", names()),
-                )
-            })?],
-    };
-    let merged = read_channels(&chosen, &label, &buffers, path);
-    let (channels, played) = match (merged, &options.animation) {
-        (Ok(c), _) => (c, chosen),
-        // By default, animations that animate the same thing are
-        // alternatives (a walk and a run): the first is played.
-        (Err(Clash::Same(_)), None) => {
-            let first = vec![anims[0].clone()];
-            match read_channels(&first, &label, &buffers, path) {
-                Ok(c) => (c, first),
-                Err(e) => return Err(e.into_error()),
-            }
-        }
-        (Err(e), _) => return Err(e.into_error()),
-    };
-    let anim_name = played.iter().map(label).collect::<Vec<_>>().join(" + ");
-    let left_out: Vec<String> = anims
-        .iter()
-        .filter(|a| played.iter().all(|p| p.index() != a.index()))
-        .map(label)
-        .collect();
     // The scene's node tree.
     let scene = doc
         .default_scene()
@@ -314,6 +259,78 @@ fn parse_checked(
             }
         }
     }
+    // The animation.
+    let anims: Vec<gltf::Animation> = doc.animations().collect();
+    let names = || {
+        anims
+            .iter()
+            .map(|a| format!("{} ({})", a.index(), a.name().unwrap_or("unnamed")))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if anims.is_empty() {
+        return Err(bad(
+            path,
+            "has no animations; wingbeat needs an animated wing",
+        ));
+    }
+    let label = |a: &gltf::Animation| {
+        a.name()
+            .map_or_else(|| format!("animation {}", a.index()), str::to_string)
+    };
+    // By default, the animations that move what is read (all of them if
+    // none does, for the message below).
+    let moves = |a: &gltf::Animation| {
+        a.channels()
+            .any(|c| moving.contains(&c.target().node().index()))
+    };
+    let candidates: Vec<gltf::Animation> = match anims
+        .iter()
+        .filter(|a| moves(a))
+        .cloned()
+        .collect::<Vec<_>>()
+    {
+        c if c.is_empty() => anims.clone(),
+        c => c,
+    };
+    let chosen: Vec<gltf::Animation> = match &options.animation {
+        None => candidates.clone(),
+        Some(AnimationChoice::All) => anims.clone(),
+        Some(AnimationChoice::Index(i)) => vec![anims
+            .get(*i)
+            .cloned()
+            .ok_or_else(|| bad(path, format!("has no animation {i}; it has: {}", names())))?],
+        Some(AnimationChoice::Name(n)) => vec![anims
+            .iter()
+            .find(|a| a.name() == Some(n.as_str()))
+            .cloned()
+            .ok_or_else(|| {
+                bad(
+                    path,
+                    format!("has no animation named `{n}`; it has: {}", names()),
+                )
+            })?],
+    };
+    let merged = read_channels(&chosen, &label, &buffers, path);
+    let (channels, played) = match (merged, &options.animation) {
+        (Ok(c), _) => (c, chosen),
+        // By default, animations that animate the same thing are
+        // alternatives (a walk and a run): the first is played.
+        (Err(Clash::Same(_)), None) => {
+            let first = vec![candidates[0].clone()];
+            match read_channels(&first, &label, &buffers, path) {
+                Ok(c) => (c, first),
+                Err(e) => return Err(e.into_error()),
+            }
+        }
+        (Err(e), _) => return Err(e.into_error()),
+    };
+    let anim_name = played.iter().map(label).collect::<Vec<_>>().join(" + ");
+    let left_out: Vec<String> = anims
+        .iter()
+        .filter(|a| played.iter().all(|p| p.index() != a.index()))
+        .map(label)
+        .collect();
     let all = || {
         channels
             .iter()
