@@ -119,8 +119,12 @@ impl Walk {
             return false;
         }
         let p = self.point;
-        let d = (vv * self.dir - self.dir.dot(v) * v).normalize_or_zero();
-        if d == DVec3::ZERO {
+        // The direction projected on the face's plane, not normalised: the
+        // tests below need only its sense, and the length walked is scaled
+        // by its norm afterwards, off the chain of steps.
+        let d = self.dir - (self.dir.dot(v) / vv) * v;
+        let dd = d.length_squared();
+        if !(dd > 1e-200 && dd.is_finite()) {
             return false;
         }
         let e2 = v.cross(d);
@@ -139,10 +143,11 @@ impl Walk {
             let ab = b - a;
             let s = (a2 / (a2 - b2)).clamp(0.0, 1.0);
             let hit = a + s * ab;
+            // `t` is the distance ahead times |d|.
             let t = (hit - p).dot(d);
             // Forward by more than 1e-12 of the edge's length (squared, to
             // spare a square root).
-            let ahead = t > 0.0 && t * t > 1e-24 * ab.length_squared().max(1e-24);
+            let ahead = t > 0.0 && t * t > 1e-24 * ab.length_squared().max(1e-24) * dd;
             if ahead && best.is_none_or(|(bt, _, _)| t < bt) {
                 best = Some((t, j, hit));
             }
@@ -150,9 +155,10 @@ impl Walk {
         let Some((t, j, hit)) = best else {
             return false;
         };
-        self.length += t;
+        self.length += t / dd.sqrt();
         self.point = hit;
-        self.dir = d;
+        // Kept near unit length: each projection can only shorten it.
+        self.dir = if dd < 1e-8 { d / dd.sqrt() } else { d };
         match adjacency.neighbour(self.face, j) {
             Some((nf, _)) if nf == self.start => {
                 self.closed = true;
