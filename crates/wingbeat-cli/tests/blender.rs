@@ -218,3 +218,14 @@ fn the_same_flap_written_by_pixars_usd_library_gives_blenders_forces() {
         );
     }
 }
+
+#[test]
+fn the_whole_bird_read_at_once_warns_of_its_closed_body() {
+    // Without --mesh-name the glTF's body box is analysed with the wing.
+    let s = analyze(&[&example("bird.glb")], &[]);
+    let w = s["warnings"].to_string();
+    assert!(
+        w.contains("12 of the faces (the face groups Body/Body) form closed pieces"),
+        "{w}"
+    );
+}

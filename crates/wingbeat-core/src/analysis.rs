@@ -154,6 +154,10 @@ pub struct Warnings {
     /// The mesh is a closed surface ([`crate::Topology::is_closed`]): a
     /// thick wing's two surfaces both count.
     pub closed_surface: bool,
+    /// `(faces, groups)`: some of the faces form closed pieces, a body say
+    /// ([`crate::Topology::closed_pieces`]), whose lift and drag are added
+    /// to the wing's; the groups are those made of such faces alone.
+    pub closed_pieces: Option<(usize, Vec<String>)>,
     /// `(share at z < 0, share at z > 0)`: the mesh seems to hold both
     /// wings. Separate pieces of it lie wholly on either side of the
     /// sagittal plane `z = 0`, with at least these shares of the area, at
@@ -201,6 +205,16 @@ impl Warnings {
                 "the mesh is a closed surface (no boundary edge): every face is a blade element, so a thick wing's upper and lower surfaces both count and its lift and drag come out about twice what they should; give the wing as a sheet (its mid-surface, or one side)"
                     .into(),
             );
+        }
+        if let Some((n, groups)) = &self.closed_pieces {
+            m.push(format!(
+                "{n} of the faces{} form closed pieces with no boundary edge, such as a body or a thick part beside the wing: every face is a blade element, so their lift and drag are added to the wing's; analyse the wing's face groups alone (--groups, or --mesh-name for glTF and USD)",
+                if groups.is_empty() {
+                    String::new()
+                } else {
+                    format!(" (the face groups {})", groups.join(", "))
+                }
+            ));
         }
         if let Some((neg, pos)) = self.both_sides {
             m.push(format!(

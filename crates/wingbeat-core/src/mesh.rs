@@ -38,6 +38,9 @@ pub struct Topology {
     groups: Vec<FaceGroup>,
     /// No edge is on the boundary (see [`Topology::is_closed`]).
     closed: bool,
+    /// Faces in connected pieces with no boundary edge (see
+    /// [`Topology::closed_pieces`]).
+    closed_piece_faces: usize,
 }
 
 impl Topology {
@@ -126,7 +129,12 @@ impl Topology {
                 face_group[f as usize] = gi as u32;
             }
         }
-        let closed = no_boundary_edge(&offsets, &indices);
+        let (edges, boundary) = boundary_edges(&offsets, &indices);
+        let closed = edges > 0 && boundary.is_empty();
+        let closed_piece_faces = in_closed_pieces(&offsets, &indices, vertex_count, &boundary)
+            .iter()
+            .filter(|&&c| c)
+            .count();
         Ok(Topology {
             vertex_count,
             offsets,
@@ -134,6 +142,7 @@ impl Topology {
             face_group,
             groups: out_groups,
             closed,
+            closed_piece_faces,
         })
     }
 
@@ -146,6 +155,32 @@ impl Topology {
     #[must_use]
     pub fn is_closed(&self) -> bool {
         self.closed
+    }
+
+    /// When some but not all of the faces form closed pieces (connected
+    /// parts with no boundary edge, such as a body beside a wing): how many
+    /// faces, and the face groups made of such faces alone. Every face is a
+    /// blade element, so a body's faces add its lift and drag to the
+    /// wing's; the analysis warns of it.
+    #[must_use]
+    pub fn closed_pieces(&self) -> Option<(usize, Vec<String>)> {
+        let n = self.closed_piece_faces;
+        if n == 0 || n == self.face_count() {
+            return None;
+        }
+        let flags = in_closed_pieces(
+            &self.offsets,
+            &self.indices,
+            self.vertex_count,
+            &boundary_edges(&self.offsets, &self.indices).1,
+        );
+        let groups = self
+            .groups
+            .iter()
+            .filter(|g| g.faces.iter().all(|&f| flags[f as usize]))
+            .map(|g| g.name.clone())
+            .collect();
+        Some((n, groups))
     }
 
     /// The boundary: the edges used by one polygon only, as (lower,
@@ -239,11 +274,46 @@ impl Topology {
     }
 }
 
-/// Whether the polygons have edges and every one is shared by at least two
-/// of them.
-fn no_boundary_edge(offsets: &[u32], indices: &[u32]) -> bool {
-    let (edges, boundary) = boundary_edges(offsets, indices);
-    edges > 0 && boundary.is_empty()
+/// For each face, whether its connected piece (faces joined by shared
+/// vertices) has none of the `boundary` edges and at least one edge.
+fn in_closed_pieces(
+    offsets: &[u32],
+    indices: &[u32],
+    vertex_count: usize,
+    boundary: &[(u32, u32)],
+) -> Vec<bool> {
+    // Union-find over the vertices, by halving.
+    let mut up: Vec<u32> = (0..vertex_count as u32).collect();
+    fn root(up: &mut [u32], mut v: u32) -> u32 {
+        while up[v as usize] != v {
+            up[v as usize] = up[up[v as usize] as usize];
+            v = up[v as usize];
+        }
+        v
+    }
+    for w in offsets.windows(2) {
+        let f = &indices[w[0] as usize..w[1] as usize];
+        let r = root(&mut up, f[0]);
+        for &v in &f[1..] {
+            let q = root(&mut up, v);
+            up[q as usize] = r;
+        }
+    }
+    let mut open = vec![false; vertex_count];
+    for &(a, _) in boundary {
+        let r = root(&mut up, a);
+        open[r as usize] = true;
+    }
+    offsets
+        .windows(2)
+        .map(|w| {
+            let f = &indices[w[0] as usize..w[1] as usize];
+            // A face whose corners all coincide has no edge, and closes
+            // nothing.
+            let has_edge = f.iter().any(|&v| v != f[0]);
+            has_edge && !open[root(&mut up, f[0]) as usize]
+        })
+        .collect()
 }
 
 /// How many edges the polygons have (edges between two corners that

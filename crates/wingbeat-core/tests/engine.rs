@@ -894,6 +894,62 @@ fn faces_without_area_or_speed_are_counted_the_same_on_every_path() {
 }
 
 #[test]
+fn a_closed_piece_beside_an_open_wing_is_named_in_a_warning() {
+    // A two-quad sheet (the wing) and, apart from it, a closed box (a
+    // body), as groups of one mesh; then the wing alone.
+    let mut quads = vec![vec![0, 1, 4, 3], vec![1, 2, 5, 4]];
+    let b = 6;
+    quads.extend([
+        vec![b, b + 1, b + 5, b + 4],
+        vec![b + 2, b + 6, b + 7, b + 3],
+        vec![b, b + 4, b + 6, b + 2],
+        vec![b + 1, b + 3, b + 7, b + 5],
+        vec![b, b + 2, b + 3, b + 1],
+        vec![b + 4, b + 5, b + 7, b + 6],
+    ]);
+    let groups = vec![
+        ("wing".to_string(), vec![0, 1]),
+        ("body".to_string(), (2..8).collect()),
+    ];
+    let topo = Topology::with_groups(14, &quads, groups).unwrap();
+    assert!(!topo.is_closed());
+    assert_eq!(topo.closed_pieces(), Some((6, vec!["body".to_string()])));
+    let mut positions: Vec<DVec3> = (0..6)
+        .map(|i| DVec3::new(0.03 * (i / 3) as f64, 0.0, 0.05 * (i % 3) as f64 + 0.02))
+        .collect();
+    positions.extend((0..8).map(|i| {
+        0.01 * DVec3::new((i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64)
+            - 0.005 * DVec3::ONE
+    }));
+    let frames: Vec<Vec<DVec3>> = vec![positions; 5];
+    let timing = Timing {
+        dt: 0.001,
+        periodic: true,
+    };
+    let mesh = AnimatedMesh::new(topo.clone(), frames, timing).unwrap();
+    let o = options(
+        Preset::Thesis,
+        ElementRule::Square,
+        DVec3::new(4.0, 0.0, 0.0),
+    );
+    let a = analyze(&mesh, &o).unwrap();
+    let messages = a.warnings.messages();
+    assert!(
+        messages
+            .iter()
+            .any(|m| m.contains("6 of the faces (the face groups body) form closed pieces")),
+        "{messages:?}"
+    );
+    // The wing alone has no closed piece; nor has a wholly closed mesh
+    // (the closed-surface warning speaks for that).
+    let wing = topo.only_groups(&["wing".to_string()]).unwrap();
+    assert_eq!(wing.closed_pieces(), None);
+    let body = topo.only_groups(&["body".to_string()]).unwrap();
+    assert!(body.is_closed());
+    assert_eq!(body.closed_pieces(), None);
+}
+
+#[test]
 fn a_closed_mesh_is_warned_of_because_both_its_surfaces_count() {
     // A flat box 6 cm x 0.5 cm x 16 cm (a "thick wing" of six quads),
     // outward normals, translating at 5 m/s with 10 degrees of incidence.

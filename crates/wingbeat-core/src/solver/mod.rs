@@ -432,6 +432,7 @@ fn build_analysis(
 ) -> Result<Analysis, CoreError> {
     let mut warnings = Warnings {
         closed_surface: topology.is_closed(),
+        closed_pieces: topology.closed_pieces(),
         both_sides,
         ..Warnings::default()
     };
