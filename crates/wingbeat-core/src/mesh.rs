@@ -38,9 +38,8 @@ pub struct Topology {
     groups: Vec<FaceGroup>,
     /// No edge is on the boundary (see [`Topology::is_closed`]).
     closed: bool,
-    /// Faces in connected pieces with no boundary edge (see
-    /// [`Topology::closed_pieces`]).
-    closed_piece_faces: usize,
+    /// See [`Topology::closed_pieces`].
+    closed_pieces: Option<(usize, Vec<String>)>,
 }
 
 impl Topology {
@@ -131,10 +130,10 @@ impl Topology {
         }
         let (edges, boundary) = boundary_edges(&offsets, &indices);
         let closed = edges > 0 && boundary.is_empty();
-        let closed_piece_faces = in_closed_pieces(&offsets, &indices, vertex_count, &boundary)
-            .iter()
-            .filter(|&&c| c)
-            .count();
+        let closed_pieces = closed_pieces(
+            &in_closed_pieces(&offsets, &indices, vertex_count, &boundary),
+            &out_groups,
+        );
         Ok(Topology {
             vertex_count,
             offsets,
@@ -142,7 +141,7 @@ impl Topology {
             face_group,
             groups: out_groups,
             closed,
-            closed_piece_faces,
+            closed_pieces,
         })
     }
 
@@ -164,23 +163,7 @@ impl Topology {
     /// wing's; the analysis warns of it.
     #[must_use]
     pub fn closed_pieces(&self) -> Option<(usize, Vec<String>)> {
-        let n = self.closed_piece_faces;
-        if n == 0 || n == self.face_count() {
-            return None;
-        }
-        let flags = in_closed_pieces(
-            &self.offsets,
-            &self.indices,
-            self.vertex_count,
-            &boundary_edges(&self.offsets, &self.indices).1,
-        );
-        let groups = self
-            .groups
-            .iter()
-            .filter(|g| g.faces.iter().all(|&f| flags[f as usize]))
-            .map(|g| g.name.clone())
-            .collect();
-        Some((n, groups))
+        self.closed_pieces.clone()
     }
 
     /// The boundary: the edges used by one polygon only, as (lower,
@@ -272,6 +255,20 @@ impl Topology {
         }
         t
     }
+}
+
+/// [`Topology::closed_pieces`] from each face's `in_closed_piece` flag.
+fn closed_pieces(in_closed_piece: &[bool], groups: &[FaceGroup]) -> Option<(usize, Vec<String>)> {
+    let n = in_closed_piece.iter().filter(|&&c| c).count();
+    if n == 0 || n == in_closed_piece.len() {
+        return None;
+    }
+    let names = groups
+        .iter()
+        .filter(|g| g.faces.iter().all(|&f| in_closed_piece[f as usize]))
+        .map(|g| g.name.clone())
+        .collect();
+    Some((n, names))
 }
 
 /// For each face, whether its connected piece (faces joined by shared
