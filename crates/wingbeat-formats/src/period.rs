@@ -66,6 +66,62 @@ pub fn between(a: &[DVec3], b: &[DVec3], s: f64) -> Vec<DVec3> {
     a.iter().zip(b).map(|(p, q)| p.lerp(*q, s)).collect()
 }
 
+/// A looping animation's ends, keyed from `start` to `end` (in the reader's
+/// time unit) a `step` apart: which [`PeriodEnd`] they follow, and the poses
+/// that frames past the last key are blended from.
+pub struct Ends {
+    /// How the last key relates to the first.
+    pub kind: PeriodEnd,
+    start: f64,
+    end: f64,
+    step: f64,
+    first: Vec<DVec3>,
+    last: Vec<DVec3>,
+}
+
+impl Ends {
+    /// The ends of an animation whose whole pose at time `t` is `pose(t)`,
+    /// looked at a `step` in from each end (at most the whole range).
+    pub fn find<E>(
+        start: f64,
+        end: f64,
+        step: f64,
+        mut pose: impl FnMut(f64) -> Result<Vec<DVec3>, E>,
+    ) -> Result<Ends, E> {
+        let h = step.min(end - start);
+        let (first, last) = (pose(start)?, pose(end)?);
+        let kind = period_end(&first, &pose(start + h)?, &pose(end - h)?, &last);
+        Ok(Ends {
+            kind,
+            start,
+            end,
+            step,
+            first,
+            last,
+        })
+    }
+
+    /// The period: the keys' span, and one step more when the last key is
+    /// the pose before the first.
+    #[must_use]
+    pub fn period(&self) -> f64 {
+        let span = self.end - self.start;
+        match self.kind {
+            PeriodEnd::LastIsFirst => span,
+            PeriodEnd::LastBeforeFirst => span + self.step,
+        }
+    }
+
+    /// The pose at `t` when it lies past the last key of a
+    /// [`PeriodEnd::LastBeforeFirst`] animation (blended back to the first
+    /// pose over the step), else `None`: the keys give it.
+    #[must_use]
+    pub fn past_last(&self, t: f64) -> Option<Vec<DVec3>> {
+        (self.kind == PeriodEnd::LastBeforeFirst && t > self.end)
+            .then(|| between(&self.last, &self.first, (t - self.end) / self.step))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -27,7 +27,7 @@ use rayon::prelude::*;
 use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
 
 use crate::error::FormatError;
-use crate::period::{between, period_end, PeriodEnd};
+use crate::period::{Ends, PeriodEnd};
 
 mod channels;
 mod checks;
@@ -403,13 +403,11 @@ fn parse_checked(
     };
     // A periodic animation's period: its keys' span, or one key interval
     // more when its last pose is not its first again.
-    let (first, last) = (pose(t0), pose(t1));
-    let end = options.periodic.then(|| {
-        let h = key_step.min(duration);
-        period_end(&first, &pose(t0 + h), &pose(t1 - h), &last)
-    });
-    let wraps = end == Some(PeriodEnd::LastBeforeFirst);
-    let span = if wraps { duration + key_step } else { duration };
+    let ends = options
+        .periodic
+        .then(|| Ends::find(t0, t1, key_step, |t| Ok::<_, FormatError>(pose(t))))
+        .transpose()?;
+    let span = ends.as_ref().map_or(duration, Ends::period);
     let intervals_f = (span * fps).round().max(1.0);
     let frames_f = intervals_f + if options.periodic { 0.0 } else { 1.0 };
     if !(3.0..=1_000_000.0).contains(&frames_f) {
@@ -437,11 +435,9 @@ fn parse_checked(
         .enumerate()
         .for_each_init(Vec::new, |posed, (k, frame)| {
             let t = t0 + k as f64 * dt;
-            if wraps && t > t1 {
-                // Between the last key and the first one period on.
-                *posed = between(&last, &first, (t - t1) / key_step);
-            } else {
-                pose_into(t, posed);
+            match ends.as_ref().and_then(|e| e.past_last(t)) {
+                Some(p) => *posed = p,
+                None => pose_into(t, posed),
             }
             for (slot, p) in frame.iter_mut().zip(posed.iter()) {
                 *slot = axes.apply(*p * scale);
@@ -466,7 +462,7 @@ fn parse_checked(
             fps_from_keys: from_keys,
             duration,
             key_step,
-            period_end: end,
+            period_end: ends.map(|e| e.kind),
             groups: group_names,
         },
     ))

@@ -31,7 +31,7 @@ use openusd::usd::{self, SchemaBase, Stage, TimeCode};
 use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
 
 use crate::error::FormatError;
-use crate::period::{between, period_end, PeriodEnd};
+use crate::period::{Ends, PeriodEnd};
 
 mod skin;
 mod transforms;
@@ -194,29 +194,17 @@ fn read_checked(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdI
     // as Blender, Houdini and Maya write them) more when the pose at its end
     // is not the pose at its start again. A range of less than two time
     // codes is taken as the period.
-    let ends = if options.periodic && end - start >= 2.0 {
-        let at = |t: f64| pose(&parts, t, path);
-        Some((at(start)?, at(end)?, at(start + 1.0)?, at(end - 1.0)?))
-    } else {
-        None
-    };
-    let period_end = options.periodic.then(|| {
-        ends.as_ref().map_or(
-            PeriodEnd::LastIsFirst,
-            |(first, last, second, before_last)| period_end(first, second, before_last, last),
-        )
-    });
-    let wrap = match (&ends, period_end) {
-        (Some((first, last, _, _)), Some(PeriodEnd::LastBeforeFirst)) => {
-            Some(Wrap { end, first, last })
-        }
-        _ => None,
-    };
-    let range_end = if wrap.is_some() { end + 1.0 } else { end };
+    let ends = (options.periodic && end - start >= 2.0)
+        .then(|| Ends::find(start, end, 1.0, |t| pose(&parts, t, path)))
+        .transpose()?;
+    let period_end = options
+        .periodic
+        .then(|| ends.as_ref().map_or(PeriodEnd::LastIsFirst, |e| e.kind));
+    let range_end = ends.as_ref().map_or(end, |e| start + e.period());
     let (times, fps, tcps) = sample_times(&stage, (start, range_end), options, path)?;
     let scale = options.scale.unwrap_or(meters);
     let axes = options.axes.unwrap_or_else(|| usd_axes(&up_axis));
-    let positions = sample(&parts, &times, wrap.as_ref(), scale, axes, path)?;
+    let positions = sample(&parts, &times, ends.as_ref(), scale, axes, path)?;
     let topology = topology(&parts, path)?;
     let topology = if options.flip_normals {
         topology.flipped()
@@ -303,15 +291,6 @@ fn sample_times(
     Ok((times, fps, tcps))
 }
 
-/// The poses at the ends of a stage whose end time code is the pose before
-/// the start comes round again ([`PeriodEnd::LastBeforeFirst`]): times
-/// after `end` lie between its pose and the start's.
-struct Wrap<'a> {
-    end: f64,
-    first: &'a [DVec3],
-    last: &'a [DVec3],
-}
-
 /// Every part's points at time code `t`, placed in the stage (in its units
 /// and axes), part after part.
 fn pose(parts: &[Part], t: f64, path: &Path) -> Result<Vec<DVec3>, FormatError> {
@@ -358,7 +337,7 @@ fn pose(parts: &[Part], t: f64, path: &Path) -> Result<Vec<DVec3>, FormatError> 
 fn sample(
     parts: &[Part],
     times: &[f64],
-    wrap: Option<&Wrap<'_>>,
+    ends: Option<&Ends>,
     scale: f64,
     axes: AxisMap,
     path: &Path,
@@ -367,9 +346,9 @@ fn sample(
     crate::memory::positions_fit(vertices, times.len()).map_err(|e| bad(path, e))?;
     let mut positions = Vec::with_capacity(times.len() * vertices);
     for &t in times {
-        let posed = match wrap {
-            Some(w) if t > w.end => between(w.last, w.first, t - w.end),
-            _ => pose(parts, t, path)?,
+        let posed = match ends.and_then(|e| e.past_last(t)) {
+            Some(p) => p,
+            None => pose(parts, t, path)?,
         };
         let scaled = posed.into_iter().map(|w| axes.apply(w * scale));
         // Scaling may overflow what was finite.
