@@ -407,7 +407,8 @@ fn analyze<'py>(
 /// Blender's scene axes, at `fps`/`dt` or its frame times' rate), a glTF
 /// animation (.gltf/.glb, in glTF's axes mapped to wingbeat's, sampled at
 /// `fps` or at its keys' rate; `animation` a name, an index or "all", by
-/// default all of them when no two animate the same thing), or a USD stage
+/// default those that move the meshes read, together when no two animate
+/// the same thing), or a USD stage
 /// (.usd/.usda/.usdc/.usdz, in its own units and up axis, sampled at `fps`
 /// or once per time code).
 /// `groups` keeps only the faces of the named face groups (OBJ `g`/`o`

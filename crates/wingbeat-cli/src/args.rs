@@ -389,9 +389,9 @@ pub enum ColorBy {
 #[derive(Debug, Args)]
 pub struct MeshArgs {
     /// glTF: the animation to evaluate, by name or index, or `all` to play
-    /// every one together (default: all of them when no two animate the
-    /// same thing, as Blender exports one per object and shape-key block,
-    /// else the first).
+    /// every one together (default: those that move the meshes read, all
+    /// together when no two animate the same thing, as Blender exports one
+    /// per object and shape-key block, else the first of them).
     #[arg(long, value_name = "NAME|INDEX")]
     pub animation: Option<String>,
     /// glTF: only the mesh (or node) of this name; USD: only the Mesh prims

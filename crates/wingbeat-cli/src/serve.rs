@@ -29,11 +29,13 @@ fn mesh_source(
     })))
 }
 
+/// A scenario file (.toml), which names its own inputs.
+fn is_scenario(p: &std::path::Path) -> bool {
+    p.extension().is_some_and(|e| e == "toml")
+}
+
 pub fn run(a: ServeArgs) -> Result<()> {
-    let scenario = a
-        .source
-        .as_ref()
-        .is_none_or(|p| p.extension().is_some_and(|e| e == "toml"));
+    let scenario = a.source.as_deref().is_none_or(is_scenario);
     if let (true, Some(flag)) = (scenario, a.input.first_given()) {
         anyhow::bail!(
             "{flag} is for a mesh file (glTF, USD, a point cache or OBJ frames); a scenario names its own inputs"
@@ -47,7 +49,7 @@ pub fn run(a: ServeArgs) -> Result<()> {
             notes = crate::run::assumptions(&s, true);
             Source::Bird(Box::new(s), Default::default())
         }
-        Some(p) if p.extension().is_some_and(|e| e == "toml") => {
+        Some(p) if is_scenario(p) => {
             match wingbeat_formats::scenario::read_any(p)? {
                 AnyScenario::Bird(s, loaded) => {
                     notes = crate::run::assumptions(&s, false);
