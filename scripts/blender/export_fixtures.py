@@ -16,6 +16,8 @@ wing at -x), metres:
   -0.16) that the wing is skinned to; the wrist row of vertices is weighted
   half to each.
 
+(The plate and its joint angles come from `scripts/flapping_wing.py`,
+shared by the Blender and the USD scripts.)
 The wingbeat is 40 frames at 480 frames/s (frames 1 to 40, one period, no
 repeated frame): the shoulder flaps about the body's long axis by
 60 deg cos(w) (positive lifts the tip) and pitches the wing nose up by
@@ -56,11 +58,8 @@ import addon_utils
 import bpy
 from mathutils import Matrix, Vector
 
-FPS = 480
-FRAMES = 40
-CHORD, ROOT, TIP = 0.06, 0.02, 0.16
-NC, NS = 4, 8
-WRIST_X = -0.09
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from flapping_wing import FPS, FRAMES, ROOT, TIP, WRIST_X, angles, plate  # noqa: E402
 
 
 def arguments():
@@ -83,21 +82,7 @@ def clear_scene():
 
 
 def wing_mesh():
-    verts = []
-    for j in range(NS + 1):
-        x = -ROOT - (TIP - ROOT) * j / NS
-        for i in range(NC + 1):
-            verts.append((x, -CHORD / 2 + CHORD * i / NC, 0.0))
-
-    def vid(i, j):
-        return j * (NC + 1) + i
-
-    faces = []
-    for j in range(NS):
-        for i in range(NC):
-            # Counter-clockwise seen from +z (the dorsal side): chord (i)
-            # runs to +y and span (j) to -x, and +y then -x turns left.
-            faces.append((vid(i, j), vid(i + 1, j), vid(i + 1, j + 1), vid(i, j + 1)))
+    verts, faces = plate()
     mesh = bpy.data.meshes.new("RightWing")
     mesh.from_pydata(verts, [], faces)
     mesh.update()
@@ -165,8 +150,7 @@ def shape_key_scene(out):
     wing.rotation_mode = "QUATERNION"
     for k in range(FRAMES):
         w = 2 * math.pi * k / FRAMES
-        phi = math.radians(60) * math.cos(w)
-        eta = math.radians(10 - 20 * math.sin(w))
+        phi, eta, _ = angles(k)
         rot = Matrix.Rotation(phi, 3, "Y") @ Matrix.Rotation(-eta, 3, "X")
         wing.rotation_quaternion = rot.to_quaternion()
         wing.keyframe_insert("rotation_quaternion", frame=k + 1)
@@ -193,10 +177,7 @@ def animate(scene, arm):
         pb.rotation_mode = "QUATERNION"
     for k in range(FRAMES):
         scene.frame_set(k + 1)
-        w = 2 * math.pi * k / FRAMES
-        phi = math.radians(60) * math.cos(w)
-        eta = math.radians(10 - 20 * math.sin(w))
-        psi = math.radians(20) * math.cos(w - 0.5)
+        phi, eta, psi = angles(k)
         # Pitch first (nose up: the leading edge, at -y, rises, which is a
         # rotation about -x), then the flap about +y (lifting the -x tip).
         shoulder = about(

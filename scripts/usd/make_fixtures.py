@@ -7,6 +7,8 @@ are not its own.
     python3 -m venv /tmp/usd && /tmp/usd/bin/pip install usd-core
     /tmp/usd/bin/python scripts/usd/make_fixtures.py examples/usd_wing
 
+(The plate and its joint angles come from `scripts/flapping_wing.py`,
+shared by the Blender and the USD scripts.)
 The wing is the one of `scripts/blender/export_fixtures.py`, laid out as
 Blender lays out a scene (z up, the bird facing -y, its right wing at -x;
 metres): a plate 6 cm in chord and 14 cm in span, 4 x 8 quads, skinned to a
@@ -48,28 +50,13 @@ import sys
 
 from pxr import Gf, Usd, UsdGeom, UsdSkel, UsdUtils, Vt
 
-FPS = 480
-FRAMES = 40
-CHORD, ROOT, TIP = 0.06, 0.02, 0.16
-NC, NS = 4, 8
-WRIST_X = -0.09
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from flapping_wing import FPS, FRAMES, ROOT, TIP, WRIST_X, angles, plate  # noqa: E402
 
 
 def wing():
-    points, faces = [], []
-    for j in range(NS + 1):
-        x = -ROOT - (TIP - ROOT) * j / NS
-        for i in range(NC + 1):
-            points.append(Gf.Vec3f(x, -CHORD / 2 + CHORD * i / NC, 0.0))
-
-    def vid(i, j):
-        return j * (NC + 1) + i
-
-    for j in range(NS):
-        for i in range(NC):
-            # Counter-clockwise seen from +z: the dorsal normal up.
-            faces.append([vid(i, j), vid(i + 1, j), vid(i + 1, j + 1), vid(i, j + 1)])
-    return points, faces
+    verts, faces = plate()
+    return [Gf.Vec3f(*v) for v in verts], faces
 
 
 def rotation(axis, angle):
@@ -79,10 +66,7 @@ def rotation(axis, angle):
 def joint_pose(k):
     """The shoulder's and wrist's local (parent-relative) rotations at
     frame k."""
-    w = 2 * math.pi * k / FRAMES
-    phi = math.radians(60) * math.cos(w)
-    eta = math.radians(10 - 20 * math.sin(w))
-    psi = math.radians(20) * math.cos(w - 0.5)
+    phi, eta, psi = angles(k)
     # Pitch first (nose up: a rotation about -x), then the flap about +y.
     shoulder = (rotation((1, 0, 0), -eta) * rotation((0, 1, 0), phi)).GetQuat()
     wrist = rotation((0, 1, 0), psi).GetQuat()
