@@ -5,12 +5,13 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use glam::DVec3;
 use wingbeat_core::{
-    analyze, Air, Analysis, CoefficientModel, DimensionlessInputs, ElementRule, FitCoefficients,
-    ForceModel, Preset, SolveOptions, Terms, Weight,
+    analyze_with, Air, Analysis, AnimatedMesh, CoefficientModel, DimensionlessInputs, ElementRule,
+    FitCoefficients, ForceModel, MeshFrames, Preset, SolveOptions, Terms, Weight,
 };
 use wingbeat_formats::results::{RunInfo, Summary};
 
 use crate::args::{AnalyzeArgs, ElementArg, FlightArgs, ModelArg, ModelArgs, OutputArgs, UnitsArg};
+use crate::input::Stream;
 use crate::table;
 
 /// Parses `X,Y,Z` (three finite numbers) for parameter `name`.
@@ -205,12 +206,30 @@ pub fn flight(f: &FlightArgs, default_velocity: Option<(DVec3, &str)>) -> Result
     })
 }
 
+/// The mesh an analysis was of: its frames, and the mesh itself when it is
+/// held in memory (not when a point cache was read frame by frame), which
+/// `--export-mesh` and `--export-glb` need.
+#[derive(Clone, Copy)]
+pub struct AnalysedMesh<'a> {
+    pub frames: MeshFrames<'a>,
+    pub held: Option<&'a AnimatedMesh>,
+}
+
+impl<'a> From<&'a AnimatedMesh> for AnalysedMesh<'a> {
+    fn from(mesh: &'a AnimatedMesh) -> Self {
+        AnalysedMesh {
+            frames: mesh.into(),
+            held: Some(mesh),
+        }
+    }
+}
+
 /// Writes the files and prints the summary as the output flags ask.
 pub fn report(
     analysis: &Analysis,
     model: &ForceModel,
     info: RunInfo,
-    mesh: &wingbeat_core::AnimatedMesh,
+    mesh: AnalysedMesh<'_>,
     mask: Option<&wingbeat_core::FaceMask>,
     out: &OutputArgs,
     progress: &crate::progress::Progress,
@@ -220,9 +239,9 @@ pub fn report(
     if !out.no_plots {
         let plots = wingbeat_report::analysis_plots(
             analysis,
-            &mesh.topology,
+            mesh.frames.topology,
             weight,
-            Some(mesh),
+            Some(mesh.frames),
             mask,
             analysis.flight_velocity,
         )
@@ -251,7 +270,7 @@ pub fn write_summary(
     analysis: &Analysis,
     model: &ForceModel,
     mut info: RunInfo,
-    mesh: &wingbeat_core::AnimatedMesh,
+    mesh: AnalysedMesh<'_>,
     out: &OutputArgs,
 ) -> Result<(Summary, Vec<std::path::PathBuf>)> {
     if info.dimensionless.frequency.is_none()
@@ -264,16 +283,23 @@ pub fn write_summary(
         dir,
         analysis,
         &summary,
-        &mesh.topology,
+        mesh.frames.topology,
         out.per_face_format(),
     )?;
+    let held = || {
+        mesh.held.context(
+            "--export-mesh and --export-glb need every frame in memory, and this point cache was read frame by frame (--stream)",
+        )
+    };
     if out.export_mesh {
+        let mesh = held()?;
         let files =
             wingbeat_formats::sequence::write_obj_sequence(mesh, &dir.join("mesh"), "wing")?;
         written.push(dir.join("mesh"));
         debug_assert_eq!(files.len(), mesh.frame_count());
     }
     if out.export_glb {
+        let mesh = held()?;
         let p = dir.join("wing.glb");
         let colouring = face_colouring(analysis, out.color_by);
         wingbeat_formats::glb::write_glb(mesh, colouring.as_ref(), &p)?;
@@ -351,9 +377,22 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     let progress = crate::progress::Progress::new(3, a.output.quiet || a.output.json);
     progress.step("reading frames");
     let periodic = !a.clip;
-    let mesh = crate::input::read_mesh(&a.mesh, &a.input, periodic, &mut flight.assumptions)?;
+    let holds = a.output.export_mesh || a.output.export_glb || a.output.wants_per_face();
+    if a.stream && holds {
+        bail!("--stream reads a point cache's frames as the solver needs them; --export-mesh, --export-glb and --per-face need every frame in memory");
+    }
+    let stream = if a.stream {
+        Stream::Always
+    } else if holds {
+        Stream::Never
+    } else {
+        Stream::Large
+    };
+    let input =
+        crate::input::read_input(&a.mesh, &a.input, periodic, stream, &mut flight.assumptions)?;
+    let frames = input.frames();
     if a.input.units == UnitsArg::M {
-        if let Some(note) = units_hint(mesh.positions(0)) {
+        if let Some(note) = units_hint(&frames.positions(0)) {
             flight.assumptions.push(note);
         }
     }
@@ -363,16 +402,33 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         per_face: a.output.wants_per_face(),
     };
     if options.per_face {
-        per_face_fits(mesh.topology.face_count(), mesh.frame_count())?;
+        per_face_fits(frames.topology.face_count(), frames.frame_count())?;
     }
-    let analysis =
-        analyze(&mesh, &options).with_context(|| format!("analysing {}", a.mesh.display()))?;
+    let solved = analyze_with(
+        frames.topology,
+        frames.source,
+        frames.timing,
+        &options,
+        None,
+    );
+    if let Some(failure) = input.failure() {
+        return Err(anyhow::anyhow!(failure));
+    }
+    let analysis = solved.with_context(|| format!("analysing {}", a.mesh.display()))?;
     let info = RunInfo {
         source: a.mesh.display().to_string(),
         weight: flight.weight,
         dimensionless: flight.dimensionless,
         assumptions: flight.assumptions,
     };
-    let printed = report(&analysis, &model, info, &mesh, None, &a.output, &progress);
+    let printed = report(
+        &analysis,
+        &model,
+        info,
+        input.analysed(),
+        None,
+        &a.output,
+        &progress,
+    );
     printed.map(|_| ())
 }

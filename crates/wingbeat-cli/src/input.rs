@@ -4,7 +4,8 @@
 use std::path::Path;
 
 use anyhow::{bail, Result};
-use wingbeat_core::Timing;
+use wingbeat_core::{AnimatedMesh, MeshFrames, Timing, Topology};
+use wingbeat_formats::cache::CacheFile;
 use wingbeat_formats::period::PeriodEnd;
 use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
 
@@ -149,23 +150,23 @@ fn read_usd(
     Ok(mesh)
 }
 
-/// Reads an MDD cache as the flags say, noting what it assumed.
-fn read_mdd(
-    path: &Path,
+/// How to read an MDD cache, from the flags.
+fn mdd_options(
     a: &MeshArgs,
     dt: Option<f64>,
     periodic: bool,
-    notes: &mut Vec<String>,
-) -> Result<wingbeat_core::AnimatedMesh> {
-    let base = base_obj(path, a.base.as_deref())?;
-    let options = wingbeat_formats::mdd::MddOptions {
+) -> Result<wingbeat_formats::mdd::MddOptions> {
+    Ok(wingbeat_formats::mdd::MddOptions {
         scale: a.units.scale(),
         flip_normals: a.flip_normals,
         axes: axes(&a.axes, wingbeat_formats::mdd::mdd_axes())?,
         dt,
         periodic,
-    };
-    let (mesh, info) = wingbeat_formats::mdd::read(path, base, &options)?;
+    })
+}
+
+/// What reading an MDD cache assumed, for the summary.
+fn mdd_note(a: &MeshArgs, dt: Option<f64>, info: &wingbeat_formats::mdd::MddInfo) -> String {
     let timing = match (dt, info.file_dt) {
         (None, Some(f)) => format!(
             "a frame interval of {f:.6} s from its frame times (Blender's exporter writes them at its own FPS setting, 25 unless set and at most 120: give --fps if the animation's rate was another)"
@@ -176,7 +177,7 @@ fn read_mdd(
         (Some(d), _) => format!("a frame interval of {d:.6} s from the flags"),
         (None, None) => unreachable!("the reader refuses uneven times without a rate"),
     };
-    notes.push(format!(
+    format!(
         "MDD cache: {} frames{}, {timing}; {}.",
         info.frames,
         if info.dropped_rest_frame {
@@ -189,8 +190,7 @@ fn read_mdd(
         } else {
             "Blender's scene axes (z up, facing -y), as its MDD exporter writes them; --up/--forward or --axes set others (--up y --forward z for Maya or Houdini)"
         },
-    ));
-    Ok(mesh)
+    )
 }
 
 /// The axis map the flags give, or `default` when they give none.
@@ -217,27 +217,36 @@ pub(crate) fn read_mesh(
     notes: &mut Vec<String>,
 ) -> Result<wingbeat_core::AnimatedMesh> {
     let mesh = read_whole(path, a, periodic, notes)?;
+    cut_to_groups(mesh, a, notes)
+}
+
+/// `mesh` cut to the face groups the flags name, if they name any.
+fn cut_to_groups(
+    mesh: AnimatedMesh,
+    a: &MeshArgs,
+    notes: &mut Vec<String>,
+) -> Result<AnimatedMesh> {
     if a.groups.is_empty() {
         return Ok(mesh);
     }
-    let all = mesh.topology.face_count();
     let part = mesh.topology.only_groups(&a.groups).map_err(flag_error)?;
-    notes.push(format!(
-        "Only the face groups {} were analysed ({} of the mesh's {all} faces; per-face output numbers the kept faces from 0, in the mesh's order).",
-        a.groups.join(", "),
-        part.face_count()
+    notes.push(groups_note(
+        a,
+        mesh.topology.face_count(),
+        part.face_count(),
     ));
     Ok(mesh.with_topology(part)?)
 }
 
-/// Every face of the mesh at `path`, read as the flags say.
-fn read_whole(
-    path: &Path,
-    a: &MeshArgs,
-    periodic: bool,
-    notes: &mut Vec<String>,
-) -> Result<wingbeat_core::AnimatedMesh> {
-    let kind = mesh_kind(path);
+fn groups_note(a: &MeshArgs, all: usize, kept: usize) -> String {
+    format!(
+        "Only the face groups {} were analysed ({kept} of the mesh's {all} faces; per-face output numbers the kept faces from 0, in the mesh's order).",
+        a.groups.join(", "),
+    )
+}
+
+/// Refuses the flags that do not apply to a mesh of this kind.
+fn check_flags(path: &Path, kind: MeshKind, a: &MeshArgs) -> Result<()> {
     if kind != MeshKind::Gltf && a.animation.is_some() {
         bail!("--animation chooses within a glTF file (.gltf or .glb)");
     }
@@ -251,12 +260,30 @@ fn read_whole(
     if kind == MeshKind::Usd && a.dt.is_some() {
         bail!("a USD stage is sampled at --fps N (default: one frame per time code), not --dt");
     }
-    let dt = match (a.fps, a.dt) {
+    Ok(())
+}
+
+/// The frame interval (s) the flags give, or `None` for a file that can
+/// give its own.
+fn frame_interval(kind: MeshKind, a: &MeshArgs) -> Result<Option<f64>> {
+    Ok(match (a.fps, a.dt) {
         (Some(fps), None) => Some(1.0 / positive(fps, "--fps", "frames per second")?),
         (None, Some(dt)) => Some(positive(dt, "--dt", "s")?),
         _ if matches!(kind, MeshKind::Gltf | MeshKind::Usd | MeshKind::Mdd) => None,
         _ => bail!("give the frame rate with --fps N or the frame interval with --dt S"),
-    };
+    })
+}
+
+/// Every face of the mesh at `path`, read as the flags say.
+fn read_whole(
+    path: &Path,
+    a: &MeshArgs,
+    periodic: bool,
+    notes: &mut Vec<String>,
+) -> Result<wingbeat_core::AnimatedMesh> {
+    let kind = mesh_kind(path);
+    check_flags(path, kind, a)?;
+    let dt = frame_interval(kind, a)?;
     Ok(match kind {
         MeshKind::Gltf => {
             let options = wingbeat_formats::gltf::GltfOptions {
@@ -302,23 +329,152 @@ fn read_whole(
             mesh
         }
         MeshKind::Usd => read_usd(path, a, periodic, notes)?,
-        MeshKind::Mdd => read_mdd(path, a, dt, periodic, notes)?,
-        _ => {
-            let load = LoadOptions {
-                scale: a.units.scale(),
-                flip_normals: a.flip_normals,
-                axes: axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
-                timing: Timing {
-                    dt: dt.expect("checked above for OBJ and PC2"),
-                    periodic,
-                },
-            };
-            if kind == MeshKind::PointCache {
-                let base = base_obj(path, a.base.as_deref())?;
-                wingbeat_formats::pc2::read(path, base, &load)?
-            } else {
-                read_obj_sequence(path, &load)?
-            }
+        MeshKind::Mdd | MeshKind::PointCache => {
+            let (topology, cache, timing) = open_cache(path, a, dt, periodic, notes)?;
+            cache.load(topology, timing)?
         }
+        MeshKind::ObjSequence => read_obj_sequence(path, &load_options(a, dt, periodic)?)?,
     })
+}
+
+/// How to read an OBJ sequence or a PC2 cache, from the flags.
+fn load_options(a: &MeshArgs, dt: Option<f64>, periodic: bool) -> Result<LoadOptions> {
+    Ok(LoadOptions {
+        scale: a.units.scale(),
+        flip_normals: a.flip_normals,
+        axes: axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
+        timing: Timing {
+            dt: dt.expect("checked for OBJ and PC2 before"),
+            periodic,
+        },
+    })
+}
+
+/// Opens the point cache at `path` (PC2 or MDD) as the flags say, noting
+/// what it assumed; its frames are not read yet.
+fn open_cache(
+    path: &Path,
+    a: &MeshArgs,
+    dt: Option<f64>,
+    periodic: bool,
+    notes: &mut Vec<String>,
+) -> Result<(Topology, CacheFile, Timing)> {
+    let base = base_obj(path, a.base.as_deref())?;
+    if mesh_kind(path) == MeshKind::Mdd {
+        let options = mdd_options(a, dt, periodic)?;
+        let (topology, cache, timing, info) = wingbeat_formats::mdd::open(path, base, &options)?;
+        notes.push(mdd_note(a, dt, &info));
+        Ok((topology, cache, timing))
+    } else {
+        let load = load_options(a, dt, periodic)?;
+        let (topology, cache) = wingbeat_formats::pc2::open(path, base, &load)?;
+        Ok((topology, cache, load.timing))
+    }
+}
+
+/// Whether to read a point cache's frames from the file as the solver needs
+/// them rather than hold them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Stream {
+    /// `--stream`.
+    Always,
+    /// When every frame would take more than [`STREAM_ABOVE`] bytes.
+    Large,
+    /// Every frame is needed in memory (exports, per-face output).
+    Never,
+}
+
+/// Positions (bytes) above which a point cache is read frame by frame
+/// unless every frame is needed in memory: 1 GB.
+const STREAM_ABOVE: u128 = 1_000_000_000;
+
+/// A point cache read frame by frame: its polygons (cut to the groups the
+/// flags name), its open file and its time base.
+pub(crate) struct Streamed {
+    topology: Topology,
+    cache: CacheFile,
+    timing: Timing,
+}
+
+/// The mesh `analyze` reads: held in memory, or streamed from a point cache.
+pub(crate) enum Input {
+    Held(AnimatedMesh),
+    Streamed(Streamed),
+}
+
+impl Input {
+    /// The frames, wherever they are.
+    pub(crate) fn frames(&self) -> MeshFrames<'_> {
+        match self {
+            Input::Held(m) => m.into(),
+            Input::Streamed(s) => MeshFrames {
+                topology: &s.topology,
+                source: &s.cache,
+                timing: s.timing,
+            },
+        }
+    }
+
+    /// The frames, and the mesh when it is held.
+    pub(crate) fn analysed(&self) -> crate::analyze::AnalysedMesh<'_> {
+        crate::analyze::AnalysedMesh {
+            frames: self.frames(),
+            held: match self {
+                Input::Held(m) => Some(m),
+                Input::Streamed(_) => None,
+            },
+        }
+    }
+
+    /// A frame of a streamed cache that could not be read.
+    pub(crate) fn failure(&self) -> Option<wingbeat_formats::FormatError> {
+        match self {
+            Input::Held(_) => None,
+            Input::Streamed(s) => s.cache.failure(),
+        }
+    }
+}
+
+/// [`read_mesh`], except that a point cache is left in its file and read
+/// frame by frame when `stream` says so.
+pub(crate) fn read_input(
+    path: &Path,
+    a: &MeshArgs,
+    periodic: bool,
+    stream: Stream,
+    notes: &mut Vec<String>,
+) -> Result<Input> {
+    if stream == Stream::Always && !mesh_kind(path).is_point_cache() {
+        bail!(
+            "--stream reads a point cache (.pc2 or .mdd) frame by frame; {} is not one",
+            path.display()
+        );
+    }
+    if stream == Stream::Never || !mesh_kind(path).is_point_cache() {
+        return Ok(Input::Held(read_mesh(path, a, periodic, notes)?));
+    }
+    check_flags(path, mesh_kind(path), a)?;
+    let dt = frame_interval(mesh_kind(path), a)?;
+    let (topology, cache, timing) = open_cache(path, a, dt, periodic, notes)?;
+    if stream == Stream::Large && cache.held_bytes() <= STREAM_ABOVE {
+        let mesh = cache.load(topology, timing)?;
+        return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
+    }
+    notes.push(format!(
+        "The point cache's frames were read from the file as the solver needed them ({:.1} GB of positions were not held in memory{}).",
+        cache.held_bytes() as f64 / 1e9,
+        if stream == Stream::Always { "; --stream" } else { "; more than 1 GB, so automatically" }
+    ));
+    let topology = if a.groups.is_empty() {
+        topology
+    } else {
+        let part = topology.only_groups(&a.groups).map_err(flag_error)?;
+        notes.push(groups_note(a, topology.face_count(), part.face_count()));
+        part
+    };
+    Ok(Input::Streamed(Streamed {
+        topology,
+        cache,
+        timing,
+    }))
 }

@@ -284,13 +284,13 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
             dimensionless: Default::default(),
             assumptions: assumptions.clone(),
         };
-        let (summary, _) = write_summary(&dir, &analysis, &model, info, &mesh, out)?;
+        let (summary, _) = write_summary(&dir, &analysis, &model, info, (&mesh).into(), out)?;
         if !out.no_plots {
             let plots = wingbeat_report::analysis_plots(
                 &analysis,
                 &mesh.topology,
                 st.weight,
-                Some(&mesh),
+                Some((&mesh).into()),
                 None,
                 st.velocity,
             )
@@ -368,13 +368,13 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
                 dimensionless: Default::default(),
                 assumptions: fassume,
             };
-            let (fsummary, _) = write_summary(&fdir, &fa, &model, finfo, &fine, out)?;
+            let (fsummary, _) = write_summary(&fdir, &fa, &model, finfo, (&fine).into(), out)?;
             if !out.no_plots {
                 let plots = wingbeat_report::analysis_plots(
                     &fa,
                     &fine.topology,
                     st.weight,
-                    Some(&fine),
+                    Some((&fine).into()),
                     Some(&mask),
                     st.velocity,
                 )

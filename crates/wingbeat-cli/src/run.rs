@@ -82,7 +82,7 @@ fn plots_of(
         &r.analysis,
         &r.mesh.topology,
         Some(weight),
-        Some(&r.mesh),
+        Some((&r.mesh).into()),
         r.counted.as_ref(),
         v,
     )
@@ -126,7 +126,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             &r.analysis,
             &model,
             info,
-            &r.mesh,
+            (&r.mesh).into(),
             r.counted.as_ref(),
             out,
             &progress,
@@ -144,7 +144,7 @@ pub fn run(a: RunArgs) -> Result<()> {
             .with_context(|| format!("case {}", case.title()))?;
         let dir = out.out.join(case.key());
         let info = case_info(&s, &source, builtin, dims, case.title());
-        let (summary, _) = write_summary(&dir, &r.analysis, &model, info, &r.mesh, out)?;
+        let (summary, _) = write_summary(&dir, &r.analysis, &model, info, (&r.mesh).into(), out)?;
         if !out.no_plots {
             let plots = plots_of(&r, weight, s.flight_velocity())?;
             write_report(

@@ -128,6 +128,14 @@ pub fn run(
         assumptions: assumptions(s, &wing, builtin),
     };
     progress.step("writing results");
-    crate::analyze::report(&analysis, &model, info, &mesh, None, out, &progress)?;
+    crate::analyze::report(
+        &analysis,
+        &model,
+        info,
+        (&mesh).into(),
+        None,
+        out,
+        &progress,
+    )?;
     Ok(())
 }

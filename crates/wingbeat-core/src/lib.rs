@@ -56,6 +56,6 @@ pub use coefficients::{CoefficientModel, CoefficientTable, FitCoefficients};
 pub use dimensionless::{Dimensionless, DimensionlessInputs};
 pub use error::CoreError;
 pub use glam::DVec3;
-pub use mesh::{AnimatedMesh, FaceGroup, FrameSource, Timing, Topology};
+pub use mesh::{AnimatedMesh, FaceGroup, FrameSource, MeshFrames, Timing, Topology};
 pub use model::{AddedMassForm, Air, ElementRule, ForceModel, Preset, Terms};
 pub use solver::{analyze, analyze_with, FaceMask, SolveOptions};

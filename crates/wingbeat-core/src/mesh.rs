@@ -396,6 +396,44 @@ pub trait FrameSource: Sync {
     }
 }
 
+/// An animated mesh's polygons, time base and frames, wherever the frames
+/// are: held by an [`AnimatedMesh`] (`(&mesh).into()`), or posed or read
+/// from a file on demand by another [`FrameSource`].
+#[derive(Clone, Copy)]
+pub struct MeshFrames<'a> {
+    /// The polygons and groups.
+    pub topology: &'a Topology,
+    /// The frames' vertex positions (m, analysis frame).
+    pub source: &'a dyn FrameSource,
+    /// The time base.
+    pub timing: Timing,
+}
+
+impl MeshFrames<'_> {
+    /// Number of frames.
+    #[must_use]
+    pub fn frame_count(&self) -> usize {
+        self.source.frame_count()
+    }
+
+    /// Vertex positions (m) of frame `k`, borrowed from a mesh that holds
+    /// them.
+    #[must_use]
+    pub fn positions(&self, k: usize) -> Cow<'_, [DVec3]> {
+        self.source.frame(k)
+    }
+}
+
+impl<'a> From<&'a AnimatedMesh> for MeshFrames<'a> {
+    fn from(mesh: &'a AnimatedMesh) -> Self {
+        MeshFrames {
+            topology: &mesh.topology,
+            source: mesh,
+            timing: mesh.timing,
+        }
+    }
+}
+
 /// A mesh with fixed topology and one position array per frame, all in
 /// memory.
 #[derive(Debug, Clone)]

@@ -12,6 +12,7 @@
 // `!(x > limit)` is deliberate: it is true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod cache;
 pub mod coefficients;
 pub mod columns;
 mod error;

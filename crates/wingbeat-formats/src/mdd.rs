@@ -14,8 +14,9 @@
 
 use std::path::Path;
 
-use wingbeat_core::{AnimatedMesh, AxisMap, Timing};
+use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
 
+use crate::cache::CacheFile;
 use crate::error::FormatError;
 
 /// How to read an MDD cache.
@@ -65,16 +66,25 @@ struct Header {
     start: usize,
 }
 
-fn header(bytes: &[u8], path: &Path) -> Result<Header, FormatError> {
+/// The header of an MDD file `len` bytes long, checked against that length;
+/// `read(at, n)` gives `n` bytes from byte `at`.
+fn header(
+    len: u64,
+    mut read: impl FnMut(u64, usize) -> Result<Vec<u8>, FormatError>,
+    path: &Path,
+) -> Result<Header, FormatError> {
     let bad = |m: String| FormatError::content(path, m);
-    if bytes.len() < 8 {
+    if len < 8 {
         return Err(bad(format!(
-            "is {} bytes, shorter than an MDD header (8 bytes)",
-            bytes.len()
+            "is {len} bytes, shorter than an MDD header (8 bytes)"
         )));
     }
-    let word = |o: usize| [bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]];
-    let (frames, points) = (i32::from_be_bytes(word(0)), i32::from_be_bytes(word(4)));
+    let counts = read(0, 8)?;
+    let word = |b: &[u8], o: usize| [b[o], b[o + 1], b[o + 2], b[o + 3]];
+    let (frames, points) = (
+        i32::from_be_bytes(word(&counts, 0)),
+        i32::from_be_bytes(word(&counts, 4)),
+    );
     if frames <= 0 || points <= 0 {
         return Err(bad(format!(
             "header gives {frames} frames and {points} points (an MDD file starts with two big-endian counts)"
@@ -85,15 +95,15 @@ fn header(bytes: &[u8], path: &Path) -> Result<Header, FormatError> {
         .checked_mul(frames)
         .and_then(|n| n.checked_mul(12))
         .and_then(|n| n.checked_add(8 + 4 * frames));
-    if need != Some(bytes.len()) {
+    if need.map(|n| n as u64) != Some(len) {
         return Err(bad(format!(
-            "is {} bytes, but {frames} frames of {points} points need {}",
-            bytes.len(),
+            "is {len} bytes, but {frames} frames of {points} points need {}",
             need.map_or("more than can be addressed".to_string(), |n| n.to_string())
         )));
     }
+    let stamps = read(8, 4 * frames)?;
     let times = (0..frames)
-        .map(|k| f64::from(f32::from_be_bytes(word(8 + 4 * k))))
+        .map(|k| f64::from(f32::from_be_bytes(word(&stamps, 4 * k))))
         .collect();
     Ok(Header {
         frames,
@@ -117,24 +127,42 @@ fn even_step(times: &[f64]) -> Option<f64> {
     (dt > 0.0 && even).then_some(dt)
 }
 
-/// Reads an MDD cache with the topology of `base` (an OBJ).
+/// Reads an MDD cache with the topology of `base` (an OBJ), every frame
+/// into memory.
 pub fn read(
     mdd: &Path,
     base: &Path,
     options: &MddOptions,
 ) -> Result<(AnimatedMesh, MddInfo), FormatError> {
-    let bytes = std::fs::read(mdd).map_err(|e| FormatError::io(mdd, e))?;
+    let (topology, cache, timing, info) = open(mdd, base, options)?;
+    Ok((cache.load(topology, timing)?, info))
+}
+
+/// Opens an MDD cache: its header checked against the file's length, its
+/// timing (the options' interval, or the one its frame times give), and the
+/// topology of `base` (an OBJ), without reading its frames beyond the first
+/// two (compared for Blender's Rest Frame); [`CacheFile`] reads them on
+/// demand or loads them.
+pub fn open(
+    mdd: &Path,
+    base: &Path,
+    options: &MddOptions,
+) -> Result<(Topology, CacheFile, Timing, MddInfo), FormatError> {
+    let io = |e| FormatError::io(mdd, e);
+    let mut file = std::fs::File::open(mdd).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    let mut read = |at: u64, n: usize| crate::cache::read_at(&mut file, at, n).map_err(io);
     let Header {
         frames,
         points,
         times,
         start,
-    } = header(&bytes, mdd)?;
+    } = header(len, &mut read, mdd)?;
     // Blender's Rest Frame: the first frame's points written twice.
-    let set = |k: usize| &bytes[start + 12 * points * k..start + 12 * points * (k + 1)];
-    let rest_frame = frames >= 2 && set(0) == set(1);
+    let set = 12 * points;
+    let rest_frame = frames >= 2 && read(start as u64, set)? == read((start + set) as u64, set)?;
     let (frames, times, start) = if rest_frame {
-        (frames - 1, &times[1..], start + 12 * points)
+        (frames - 1, &times[1..], start + set)
     } else {
         (frames, &times[..], start)
     };
@@ -167,19 +195,24 @@ pub fn read(
         }
     };
     let topology = crate::pc2::base_topology(mdd, base, points, options.flip_normals)?;
-    crate::memory::positions_fit(points, frames).map_err(|e| FormatError::content(mdd, e))?;
-    let (s, axes) = (options.scale, options.axes);
-    let positions = crate::pc2::decode(&bytes[start..], points, mdd, f32::from_be_bytes, |p| {
-        axes.apply(p * s)
-    })?;
     let timing = Timing {
         dt,
         periodic: options.periodic,
     };
-    let mesh = AnimatedMesh::from_flat(topology, positions, frames, timing)
-        .map_err(|e| FormatError::core(mdd, e))?;
+    let cache = CacheFile::new(
+        mdd,
+        file,
+        start as u64,
+        points,
+        frames,
+        f32::from_be_bytes,
+        options.scale,
+        options.axes,
+    );
     Ok((
-        mesh,
+        topology,
+        cache,
+        timing,
         MddInfo {
             frames,
             dropped_rest_frame: rest_frame,

@@ -10,6 +10,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 use wingbeat_core::{AnimatedMesh, Topology};
 
+use crate::cache::CacheFile;
 use crate::error::FormatError;
 use crate::sequence::LoadOptions;
 
@@ -17,21 +18,20 @@ const HEADER: usize = 32;
 
 /// The positions in a point cache: `frames` x `points`, in the file's units.
 pub fn parse(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<DVec3>), FormatError> {
-    let (samples, points) = header(bytes, path)?;
+    let (samples, points) = header(&bytes[..bytes.len().min(HEADER)], bytes.len() as u64, path)?;
     let data = decode(&bytes[HEADER..], points, path, f32::from_le_bytes, |p| p)?;
     Ok((samples, points, data))
 }
 
-/// The number of samples and of points, from a cache's header, checked
-/// against the file's length.
-fn header(bytes: &[u8], path: &Path) -> Result<(usize, usize), FormatError> {
-    if bytes.len() < HEADER {
+/// The number of samples and of points, from a cache's first bytes `head`
+/// (its first [`HEADER`], or all of a shorter file), checked against the
+/// file's length `len`.
+fn header(head: &[u8], len: u64, path: &Path) -> Result<(usize, usize), FormatError> {
+    let bytes = head;
+    if len < HEADER as u64 || bytes.len() < HEADER {
         return Err(FormatError::content(
             path,
-            format!(
-                "is {} bytes, shorter than a PC2 header ({HEADER} bytes)",
-                bytes.len()
-            ),
+            format!("is {len} bytes, shorter than a PC2 header ({HEADER} bytes)"),
         ));
     }
     if &bytes[..12] != b"POINTCACHE2\0" {
@@ -61,14 +61,11 @@ fn header(bytes: &[u8], path: &Path) -> Result<(usize, usize), FormatError> {
         .checked_mul(points)
         .and_then(|n| n.checked_mul(12))
         .and_then(|n| n.checked_add(HEADER));
-    if want != Some(bytes.len()) {
+    if want.map(|w| w as u64) != Some(len) {
         let need = want.map_or("more than can be addressed".to_string(), |w| w.to_string());
         return Err(FormatError::content(
             path,
-            format!(
-                "is {} bytes, but {samples} samples of {points} points need {need}",
-                bytes.len()
-            ),
+            format!("is {len} bytes, but {samples} samples of {points} points need {need}"),
         ));
     }
     Ok((samples, points))
@@ -149,18 +146,38 @@ pub(crate) fn base_topology(
     Ok(if flip { topology.flipped() } else { topology })
 }
 
-/// Reads a point cache with the topology of `base` (an OBJ).
+/// Reads a point cache with the topology of `base` (an OBJ), every frame
+/// into memory.
 pub fn read(pc2: &Path, base: &Path, options: &LoadOptions) -> Result<AnimatedMesh, FormatError> {
-    let bytes = std::fs::read(pc2).map_err(|e| FormatError::io(pc2, e))?;
-    let (frames, points) = header(&bytes, pc2)?;
+    let (topology, cache) = open(pc2, base, options)?;
+    cache.load(topology, options.timing)
+}
+
+/// Opens a point cache: its header checked against the file's length, and
+/// the topology of `base` (an OBJ, rewound with `flip_normals`), without
+/// reading its frames; [`CacheFile`] reads them on demand or loads them.
+pub fn open(
+    pc2: &Path,
+    base: &Path,
+    options: &LoadOptions,
+) -> Result<(Topology, CacheFile), FormatError> {
+    let io = |e| FormatError::io(pc2, e);
+    let mut file = std::fs::File::open(pc2).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    let head = crate::cache::read_at(&mut file, 0, len.min(HEADER as u64) as usize).map_err(io)?;
+    let (frames, points) = header(&head, len, pc2)?;
     let topology = base_topology(pc2, base, points, options.flip_normals)?;
-    crate::memory::positions_fit(points, frames).map_err(|e| FormatError::content(pc2, e))?;
-    let (s, axes) = (options.scale, options.axes);
-    let positions = decode(&bytes[HEADER..], points, pc2, f32::from_le_bytes, |p| {
-        axes.apply(p * s)
-    })?;
-    AnimatedMesh::from_flat(topology, positions, frames, options.timing)
-        .map_err(|e| FormatError::core(pc2, e))
+    let cache = CacheFile::new(
+        pc2,
+        file,
+        HEADER as u64,
+        points,
+        frames,
+        f32::from_le_bytes,
+        options.scale,
+        options.axes,
+    );
+    Ok((topology, cache))
 }
 
 /// PC2 bytes for `frames` of positions (for writing caches and for tests).

@@ -14,7 +14,7 @@ pub mod render;
 pub mod snapshots;
 
 use glam::DVec3;
-use wingbeat_core::{Analysis, AnimatedMesh, FaceMask, Topology, Weight};
+use wingbeat_core::{Analysis, FaceMask, MeshFrames, Topology, Weight};
 use wingbeat_formats::study::StudyRecord;
 
 pub use figure::Figure;
@@ -60,7 +60,7 @@ pub fn analysis_plots(
     a: &Analysis,
     topology: &Topology,
     weight: Option<Weight>,
-    mesh: Option<&AnimatedMesh>,
+    mesh: Option<MeshFrames<'_>>,
     mask: Option<&FaceMask>,
     flight_velocity: DVec3,
 ) -> Result<Vec<Plot>, String> {
@@ -69,7 +69,7 @@ pub fn analysis_plots(
         .map(draw)
         .collect::<Result<_, _>>()?;
     if let Some(m) = mesh {
-        let (svg, png) = snapshots::snapshots(m, flight_velocity, 8)?;
+        let (svg, png) = snapshots::snapshots(&m, flight_velocity, 8)?;
         plots.push(Plot {
             key: "snapshots".into(),
             caption: "Eight frames of the wing, spread along the flight path by V t (top, side, front and perspective views).".into(),
@@ -79,7 +79,7 @@ pub fn analysis_plots(
         });
         if let Some(mask) = mask {
             let k = mid_downstroke(a);
-            let (svg, png) = snapshots::occlusion(m, mask, k)?;
+            let (svg, png) = snapshots::occlusion(&m, mask, k)?;
             plots.push(Plot {
                 key: "occlusion".into(),
                 caption: "Faces counted in the force computation (blue) and faces covered by a neighbouring feather within the occlusion distance (red), at mid-downstroke.".into(),

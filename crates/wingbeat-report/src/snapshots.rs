@@ -8,7 +8,7 @@
 use glam::{DQuat, DVec3};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use wingbeat_core::{AnimatedMesh, FaceMask};
+use wingbeat_core::{FaceMask, MeshFrames};
 
 use crate::render::{png_bytes, register_font, PALETTE};
 
@@ -62,7 +62,7 @@ const SIZE: (u32, u32) = (1100, 820);
 /// Polygons on the page, their outline colour, and optionally which are counted (filled blue) or not (red).
 type Layer = (Vec<Vec<(f64, f64)>>, RGBColor, Option<Vec<bool>>);
 
-fn polygons(mesh: &AnimatedMesh, k: usize, shift: DVec3, view: View) -> Vec<Vec<(f64, f64)>> {
+fn polygons(mesh: &MeshFrames<'_>, k: usize, shift: DVec3, view: View) -> Vec<Vec<(f64, f64)>> {
     let p = mesh.positions(k);
     mesh.topology
         .faces()
@@ -119,7 +119,7 @@ fn outline(topology: &wingbeat_core::Topology) -> Vec<Vec<u32>> {
 
 /// The `chains` of vertices at frame `k` as lines on the page.
 fn lines(
-    mesh: &AnimatedMesh,
+    mesh: &MeshFrames<'_>,
     k: usize,
     shift: DVec3,
     view: View,
@@ -215,7 +215,7 @@ fn panel<DB: DrawingBackend>(
 /// every face.
 fn draw_snapshots<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
-    mesh: &AnimatedMesh,
+    mesh: &MeshFrames<'_>,
     v: DVec3,
     count: usize,
     edges: &[Vec<u32>],
@@ -263,7 +263,7 @@ fn draw_snapshots<DB: DrawingBackend>(
 
 fn draw_occlusion<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
-    mesh: &AnimatedMesh,
+    mesh: &MeshFrames<'_>,
     mask: &FaceMask,
     k: usize,
 ) -> Result<(), String> {
@@ -297,14 +297,14 @@ fn draw_occlusion<DB: DrawingBackend>(
 
 /// SVG and PNG of the snapshots.
 pub fn snapshots(
-    mesh: &AnimatedMesh,
+    mesh: &MeshFrames<'_>,
     flight_velocity: DVec3,
     count: usize,
 ) -> Result<(String, Vec<u8>), String> {
     register_font();
     // Found once for both drawings.
     let edges = if mesh.topology.face_count() > DENSE {
-        outline(&mesh.topology)
+        outline(mesh.topology)
     } else {
         Vec::new()
     };
@@ -329,7 +329,7 @@ pub fn snapshots(
 
 /// SVG and PNG of one frame's occlusion.
 pub fn occlusion(
-    mesh: &AnimatedMesh,
+    mesh: &MeshFrames<'_>,
     mask: &FaceMask,
     frame: usize,
 ) -> Result<(String, Vec<u8>), String> {

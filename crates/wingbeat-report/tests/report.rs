@@ -115,7 +115,7 @@ fn pngs_decode_and_are_not_blank() {
         &a,
         &mesh.topology,
         Some(WEIGHT),
-        Some(&mesh),
+        Some((&mesh).into()),
         None,
         a.flight_velocity,
     )
@@ -141,7 +141,7 @@ fn report_is_self_contained_html_with_every_plot() {
         &a,
         &mesh.topology,
         Some(WEIGHT),
-        Some(&mesh),
+        Some((&mesh).into()),
         None,
         a.flight_velocity,
     )
@@ -208,7 +208,7 @@ fn plots_of_a_wing_a_thousand_times_too_large_draw() {
         &a,
         &big.topology,
         Some(WEIGHT),
-        Some(&big),
+        Some((&big).into()),
         None,
         DVec3::new(4360.0, 0.0, 0.0),
     )
@@ -236,7 +236,7 @@ fn plots_of_a_wing_held_in_single_precision_draw() {
         &a,
         &single.topology,
         Some(WEIGHT),
-        Some(&single),
+        Some((&single).into()),
         None,
         DVec3::new(4.36, 0.0, 0.0),
     )
@@ -253,13 +253,29 @@ fn a_dense_mesh_is_drawn_by_its_outline_and_a_large_drawing_goes_in_as_an_image(
         .to_mesh()
         .unwrap();
     let a = analyze(&mesh, &SolveOptions::default()).unwrap();
-    let plots = analysis_plots(&a, &mesh.topology, None, Some(&mesh), None, DVec3::ZERO).unwrap();
+    let plots = analysis_plots(
+        &a,
+        &mesh.topology,
+        None,
+        Some((&mesh).into()),
+        None,
+        DVec3::ZERO,
+    )
+    .unwrap();
     let snap = plots.iter().find(|p| p.key == "snapshots").unwrap();
     assert!(snap.svg.contains("outlines (4100 faces)"));
     assert!(snap.svg.len() < 100_000, "{} bytes", snap.svg.len());
     // The small wing's snapshots draw its faces.
     let (small, b) = analysis();
-    let plots = analysis_plots(&b, &small.topology, None, Some(&small), None, DVec3::ZERO).unwrap();
+    let plots = analysis_plots(
+        &b,
+        &small.topology,
+        None,
+        Some((&small).into()),
+        None,
+        DVec3::ZERO,
+    )
+    .unwrap();
     let snap_small = plots.iter().find(|p| p.key == "snapshots").unwrap();
     assert!(!snap_small.svg.contains("outlines"));
     // A drawing of more than 2 MB goes into the page as its PNG.

@@ -1,0 +1,164 @@
+//! A point cache's frames in its file (`.pc2` or `.mdd`, opened by
+//! [`crate::pc2::open`] or [`crate::mdd::open`]): either loaded whole into an
+//! [`AnimatedMesh`] ([`CacheFile::load`]), or read one frame at a time as the
+//! solver asks for them ([`CacheFile`] is a [`FrameSource`]), so that a
+//! cache larger than memory can be analysed. 200,000 points x 1,000 frames
+//! are 2.4 GB of `f32` in the file and would be 4.8 GB as positions in
+//! memory; read frame by frame, the solver holds one block of frames.
+
+use std::borrow::Cow;
+use std::fs::File;
+use std::io::{Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use glam::DVec3;
+use wingbeat_core::{AnimatedMesh, AxisMap, FrameSource, Timing, Topology};
+
+use crate::error::FormatError;
+
+/// An open point cache: where its frames are in the file and how its points
+/// become positions (m, wingbeat's axes).
+#[derive(Debug)]
+pub struct CacheFile {
+    path: PathBuf,
+    file: Mutex<File>,
+    /// The byte where the first frame read starts.
+    start: u64,
+    points: usize,
+    frames: usize,
+    /// One coordinate from its four bytes (the file's byte order).
+    float: fn([u8; 4]) -> f32,
+    /// Metres per file unit.
+    scale: f64,
+    axes: AxisMap,
+    /// The first frame that could not be read, and why.
+    failure: Mutex<Option<String>>,
+}
+
+/// `n` bytes of `file` from byte `at`.
+pub(crate) fn read_at(file: &mut File, at: u64, n: usize) -> std::io::Result<Vec<u8>> {
+    let mut b = vec![0u8; n];
+    file.seek(SeekFrom::Start(at))?;
+    file.read_exact(&mut b)?;
+    Ok(b)
+}
+
+impl CacheFile {
+    /// A cache whose `frames` frames of `points` points (`f32` x, y, z each,
+    /// read by `float`) start at byte `start` of `file`; positions are
+    /// `axes.apply(p * scale)`.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn new(
+        path: &Path,
+        file: File,
+        start: u64,
+        points: usize,
+        frames: usize,
+        float: fn([u8; 4]) -> f32,
+        scale: f64,
+        axes: AxisMap,
+    ) -> Self {
+        CacheFile {
+            path: path.to_path_buf(),
+            file: Mutex::new(file),
+            start,
+            points,
+            frames,
+            float,
+            scale,
+            axes,
+            failure: Mutex::new(None),
+        }
+    }
+
+    /// Points per frame.
+    #[must_use]
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// The cache's file.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Bytes that every frame's positions would take in memory (24 per
+    /// point and frame).
+    #[must_use]
+    pub fn held_bytes(&self) -> u128 {
+        self.points as u128 * self.frames as u128 * 24
+    }
+
+    /// Every frame in memory, with `topology` and `timing`. Refused before
+    /// reading when the positions would not fit in the memory available;
+    /// a non-finite coordinate is an error naming its sample and point.
+    pub fn load(&self, topology: Topology, timing: Timing) -> Result<AnimatedMesh, FormatError> {
+        crate::memory::positions_fit(self.points, self.frames)
+            .map_err(|e| FormatError::content(&self.path, e))?;
+        let bytes = read_at(&mut self.lock(), self.start, 12 * self.points * self.frames)
+            .map_err(|e| FormatError::io(&self.path, e))?;
+        let (s, axes) = (self.scale, self.axes);
+        let positions = crate::pc2::decode(&bytes, self.points, &self.path, self.float, |p| {
+            axes.apply(p * s)
+        })?;
+        drop(bytes);
+        AnimatedMesh::from_flat(topology, positions, self.frames, timing)
+            .map_err(|e| FormatError::core(&self.path, e))
+    }
+
+    /// The first frame that [`FrameSource::frame`] could not read (its
+    /// positions were given as NaN, which the solver refuses): check this
+    /// before reporting the solver's error.
+    pub fn failure(&self) -> Option<FormatError> {
+        let f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
+        f.as_ref()
+            .map(|m| FormatError::content(&self.path, m.clone()))
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, File> {
+        self.file.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Frame `k`'s positions into `out`, or NaN with the failure kept.
+    fn read_frame(&self, k: usize, out: &mut Vec<DVec3>) {
+        out.clear();
+        let frame_bytes = 12 * self.points;
+        let at = self.start + (frame_bytes as u64) * k as u64;
+        let read = read_at(&mut self.lock(), at, frame_bytes);
+        match read {
+            Ok(bytes) => {
+                let (s, axes, float) = (self.scale, self.axes, self.float);
+                out.extend(bytes.chunks_exact(12).map(|b| {
+                    let f = |i: usize| f64::from(float([b[i], b[i + 1], b[i + 2], b[i + 3]]));
+                    axes.apply(DVec3::new(f(0), f(4), f(8)) * s)
+                }));
+            }
+            Err(e) => {
+                let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
+                if f.is_none() {
+                    *f = Some(format!("reading frame {k} (byte {at}): {e}"));
+                }
+                out.resize(self.points, DVec3::NAN);
+            }
+        }
+    }
+}
+
+impl FrameSource for CacheFile {
+    fn frame_count(&self) -> usize {
+        self.frames
+    }
+
+    fn frame(&self, k: usize) -> Cow<'_, [DVec3]> {
+        let mut out = Vec::with_capacity(self.points);
+        self.read_frame(k, &mut out);
+        Cow::Owned(out)
+    }
+
+    fn frame_into(&self, k: usize, out: &mut Vec<DVec3>) -> bool {
+        self.read_frame(k, out);
+        true
+    }
+}
