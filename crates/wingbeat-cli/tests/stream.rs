@@ -180,6 +180,25 @@ fn stream_refuses_outputs_that_hold_every_frame_and_meshes_that_are_not_caches()
         "--no-plots",
     ]);
     assert!(r.status.success(), "{}", stderr(&r));
+    // A coordinate that is not a number, found by the solver as it reads.
+    let mut bytes = std::fs::read(&pc2).unwrap();
+    let at = 32 + 12 * (7 * mesh.topology.vertex_count() + 5);
+    bytes[at..at + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+    let nan = tmp.path().join("nan.pc2");
+    std::fs::write(&nan, bytes).unwrap();
+    let n = nan.to_str().unwrap();
+    for (flag, says) in [
+        ("--stream", "frame 7, vertex 5"),
+        ("--quiet", "sample 7, point 5"),
+    ] {
+        let r = wingbeat(&["analyze", n, "--base", b, "--fps", "500", "--out", o, flag]);
+        assert_eq!(r.status.code(), Some(2), "{}", stderr(&r));
+        let e = stderr(&r);
+        assert!(
+            e.contains("nan.pc2") && e.contains(says) && e.contains("not finite"),
+            "{e}"
+        );
+    }
     let r = wingbeat(&[
         "analyze",
         frames.to_str().unwrap(),
