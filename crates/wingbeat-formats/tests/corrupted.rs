@@ -235,6 +235,48 @@ fn corrupted_point_caches() {
             Err(e) => names_file(&e),
         }
     }
+    // The same variants as files, opened and analysed frame by frame.
+    let dir = tempfile::tempdir().unwrap();
+    let base = dir.path().join("base.obj");
+    std::fs::write(&base, "v 0 0 0\nv 1 0 0\nv 1 0 1\nf 1 2 3\n").unwrap();
+    let path = dir.path().join("corrupt.input");
+    let load = wingbeat_formats::sequence::LoadOptions {
+        scale: 1.0,
+        flip_normals: false,
+        axes: wingbeat_core::AxisMap::IDENTITY,
+        timing: wingbeat_core::Timing {
+            dt: 0.01,
+            periodic: true,
+        },
+    };
+    for b in byte_variants(&good) {
+        std::fs::write(&path, &b).unwrap();
+        match pc2::open(&path, &base, &load) {
+            Ok((topology, cache)) => streamed_is_finite_or_refused(&topology, &cache, load.timing),
+            Err(e) => names_file(&e),
+        }
+    }
+}
+
+/// A cache analysed frame by frame gives finite results or an error, and
+/// never a panic.
+fn streamed_is_finite_or_refused(
+    topology: &wingbeat_core::Topology,
+    cache: &wingbeat_formats::cache::CacheFile,
+    timing: wingbeat_core::Timing,
+) {
+    let o = wingbeat_core::SolveOptions {
+        flight_velocity: wingbeat_core::DVec3::new(1.0, 0.0, 0.0),
+        ..Default::default()
+    };
+    match wingbeat_core::analyze_with(topology, cache, timing, &o, None) {
+        Ok(a) => {
+            assert!(cache.failure().is_none());
+            assert!(a.total_impulse().is_finite());
+            assert!(a.frames.iter().all(|f| f.forces.total().is_finite()));
+        }
+        Err(e) => assert!(!e.to_string().is_empty()),
+    }
 }
 
 #[test]
@@ -291,6 +333,12 @@ fn corrupted_mdd_caches() {
     names_file(&mdd::read(&path, &base, &options).unwrap_err());
     for b in byte_variants(&good) {
         std::fs::write(&path, &b).unwrap();
+        match mdd::open(&path, &base, &options) {
+            Ok((topology, cache, timing, _)) => {
+                streamed_is_finite_or_refused(&topology, &cache, timing)
+            }
+            Err(e) => names_file(&e),
+        }
         match mdd::read(&path, &base, &options) {
             Ok((mesh, _)) => {
                 assert!(mesh.timing.dt > 0.0 && mesh.timing.dt.is_finite());
