@@ -8,7 +8,7 @@
 //! - 20,000 faces x 400 frames as an OBJ sequence (742 MB of text);
 //! - 200,000 faces x 100 frames as a PC2 point cache with its base OBJ
 //!   (the same wing in 240 MB of 32-bit floats; as OBJ text it would be
-//!   about 1.9 GB).
+//!   about 1.9 GB), held in memory, and read frame by frame (`--stream`).
 
 use std::path::Path;
 use std::process::Command;
@@ -62,6 +62,11 @@ fn whole_run(c: &mut Criterion) {
     let (pc2, base) = (pc2.to_str().unwrap(), base.to_str().unwrap());
     g.bench_function("pc2_200k_faces_x_100_frames", |b| {
         b.iter(|| analyze(&[pc2, "--base", base, "--dt", &dt], &out))
+    });
+    // The same cache read from the file frame by frame as the solver asks
+    // (automatic above 1 GB of positions; this one is 0.48 GB).
+    g.bench_function("pc2_200k_faces_x_100_frames_streamed", |b| {
+        b.iter(|| analyze(&[pc2, "--base", base, "--dt", &dt, "--stream"], &out))
     });
     g.finish();
 }
