@@ -388,6 +388,18 @@ pub(crate) enum Stream {
 /// unless every frame is needed in memory: 1 GB.
 const STREAM_ABOVE: u128 = 1_000_000_000;
 
+impl Stream {
+    /// Whether a point cache whose frames would take `held_bytes` in memory
+    /// (as f64 positions) is read from its file frame by frame.
+    fn reads_file(self, held_bytes: u128) -> bool {
+        match self {
+            Stream::Always => true,
+            Stream::Large => held_bytes > STREAM_ABOVE,
+            Stream::Never => false,
+        }
+    }
+}
+
 /// A point cache read frame by frame: its polygons (cut to the groups the
 /// flags name), its open file and its time base.
 pub(crate) struct Streamed {
@@ -456,7 +468,7 @@ pub(crate) fn read_input(
     check_flags(path, mesh_kind(path), a)?;
     let dt = frame_interval(mesh_kind(path), a)?;
     let (topology, cache, timing) = open_cache(path, a, dt, periodic, notes)?;
-    if stream == Stream::Large && cache.held_bytes() <= STREAM_ABOVE {
+    if !stream.reads_file(cache.held_bytes()) {
         let mesh = cache.load(topology, timing)?;
         return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
     }
@@ -477,4 +489,21 @@ pub(crate) fn read_input(
         cache,
         timing,
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_cache_streams_above_a_gigabyte_unless_told() {
+        // 200,000 vertices x 1,000 frames x 24 bytes: 4.8 GB.
+        let big = 200_000u128 * 1_000 * 24;
+        assert!(Stream::Large.reads_file(big));
+        assert!(Stream::Large.reads_file(STREAM_ABOVE + 1));
+        assert!(!Stream::Large.reads_file(STREAM_ABOVE));
+        assert!(!Stream::Large.reads_file(240_000_000));
+        assert!(Stream::Always.reads_file(24));
+        assert!(!Stream::Never.reads_file(big));
+    }
 }

@@ -40,6 +40,9 @@ fn every_frame_read_on_demand_is_the_loaded_frame_bit_for_bit() {
     let (topology, cache) = wingbeat_formats::pc2::open(&pc2, &base, &o).unwrap();
     let held = cache.load(topology.clone(), o.timing).unwrap();
     assert_eq!(cache.frame_count(), 12);
+    // What holding it would take: 24 bytes a point and frame.
+    let points = held.topology.vertex_count() as u128;
+    assert_eq!(cache.held_bytes(), points * 12 * 24);
     for k in [0, 5, 11, 3] {
         assert_eq!(&*cache.frame(k), held.positions(k), "frame {k}");
         let mut buf = vec![wingbeat_core::DVec3::ONE; 2];
