@@ -99,9 +99,8 @@ impl CacheFile {
             .map_err(|e| FormatError::content(&self.path, e))?;
         let bytes = read_at(&mut self.lock(), self.start, 12 * self.points * self.frames)
             .map_err(|e| FormatError::io(&self.path, e))?;
-        let (s, axes) = (self.scale, self.axes);
         let positions = crate::pc2::decode(&bytes, self.points, &self.path, self.float, |p| {
-            axes.apply(p * s)
+            self.place(p)
         })?;
         drop(bytes);
         AnimatedMesh::from_flat(topology, positions, self.frames, timing)
@@ -117,6 +116,12 @@ impl CacheFile {
             .map(|m| FormatError::content(&self.path, m.clone()))
     }
 
+    /// A point in the file's units and axes as a position (m, wingbeat's
+    /// axes).
+    fn place(&self, p: DVec3) -> DVec3 {
+        self.axes.apply(p * self.scale)
+    }
+
     fn lock(&self) -> std::sync::MutexGuard<'_, File> {
         self.file.lock().unwrap_or_else(|e| e.into_inner())
     }
@@ -128,13 +133,11 @@ impl CacheFile {
         let at = self.start + (frame_bytes as u64) * k as u64;
         let read = read_at(&mut self.lock(), at, frame_bytes);
         match read {
-            Ok(bytes) => {
-                let (s, axes, float) = (self.scale, self.axes, self.float);
-                out.extend(bytes.chunks_exact(12).map(|b| {
-                    let f = |i: usize| f64::from(float([b[i], b[i + 1], b[i + 2], b[i + 3]]));
-                    axes.apply(DVec3::new(f(0), f(4), f(8)) * s)
-                }));
-            }
+            Ok(bytes) => out.extend(
+                bytes
+                    .chunks_exact(12)
+                    .map(|b| self.place(crate::pc2::point(b, self.float))),
+            ),
             Err(e) => {
                 let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
                 if f.is_none() {

@@ -23,11 +23,10 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<DVec3>), Fo
     Ok((samples, points, data))
 }
 
-/// The number of samples and of points, from a cache's first bytes `head`
-/// (its first [`HEADER`], or all of a shorter file), checked against the
+/// The number of samples and of points, from a cache's first bytes
+/// `bytes` (its first [`HEADER`], or all of a shorter file), checked against the
 /// file's length `len`.
-fn header(head: &[u8], len: u64, path: &Path) -> Result<(usize, usize), FormatError> {
-    let bytes = head;
+fn header(bytes: &[u8], len: u64, path: &Path) -> Result<(usize, usize), FormatError> {
     if len < HEADER as u64 || bytes.len() < HEADER {
         return Err(FormatError::content(
             path,
@@ -71,6 +70,13 @@ fn header(head: &[u8], len: u64, path: &Path) -> Result<(usize, usize), FormatEr
     Ok((samples, points))
 }
 
+/// One point from its 12 bytes (`f32` x, y, z, read by `float`).
+#[inline]
+pub(crate) fn point(b: &[u8], float: fn([u8; 4]) -> f32) -> DVec3 {
+    let f = |i: usize| f64::from(float([b[i], b[i + 1], b[i + 2], b[i + 3]]));
+    DVec3::new(f(0), f(4), f(8))
+}
+
 /// The points of a cache's data (`f32` x, y, z each, read by `float` from
 /// their bytes in the file's order), mapped by `map`, in parallel; the first
 /// non-finite point (in the file's order) is an error.
@@ -90,12 +96,7 @@ pub(crate) fn decode(
         .map(|(c, chunk)| {
             let bytes = &data[12 * CHUNK * c..];
             for (j, slot) in chunk.iter_mut().enumerate() {
-                let o = 12 * j;
-                let f = |k: usize| {
-                    let b = &bytes[o + 4 * k..o + 4 * k + 4];
-                    f64::from(float([b[0], b[1], b[2], b[3]]))
-                };
-                let p = DVec3::new(f(0), f(1), f(2));
+                let p = point(&bytes[12 * j..12 * j + 12], float);
                 if !p.is_finite() {
                     return Some((CHUNK * c + j, p));
                 }
