@@ -226,23 +226,30 @@ fn cut_to_groups(
     a: &MeshArgs,
     notes: &mut Vec<String>,
 ) -> Result<AnimatedMesh> {
-    if a.groups.is_empty() {
-        return Ok(mesh);
-    }
-    let part = mesh.topology.only_groups(&a.groups).map_err(flag_error)?;
-    notes.push(groups_note(
-        a,
-        mesh.topology.face_count(),
-        part.face_count(),
-    ));
-    Ok(mesh.with_topology(part)?)
+    Ok(match kept_groups(&mesh.topology, a, notes)? {
+        Some(part) => mesh.with_topology(part)?,
+        None => mesh,
+    })
 }
 
-fn groups_note(a: &MeshArgs, all: usize, kept: usize) -> String {
-    format!(
-        "Only the face groups {} were analysed ({kept} of the mesh's {all} faces; per-face output numbers the kept faces from 0, in the mesh's order).",
+/// The polygons of the face groups the flags name, noted, or `None` when
+/// they name none.
+fn kept_groups(
+    topology: &Topology,
+    a: &MeshArgs,
+    notes: &mut Vec<String>,
+) -> Result<Option<Topology>> {
+    if a.groups.is_empty() {
+        return Ok(None);
+    }
+    let part = topology.only_groups(&a.groups).map_err(flag_error)?;
+    notes.push(format!(
+        "Only the face groups {} were analysed ({} of the mesh's {} faces; per-face output numbers the kept faces from 0, in the mesh's order).",
         a.groups.join(", "),
-    )
+        part.face_count(),
+        topology.face_count(),
+    ));
+    Ok(Some(part))
 }
 
 /// Refuses the flags that do not apply to a mesh of this kind.
@@ -274,6 +281,14 @@ fn frame_interval(kind: MeshKind, a: &MeshArgs) -> Result<Option<f64>> {
     })
 }
 
+/// The kind of the mesh at `path`, once the flags are checked to apply to
+/// it, and the frame interval (s) they give.
+fn kind_and_interval(path: &Path, a: &MeshArgs) -> Result<(MeshKind, Option<f64>)> {
+    let kind = mesh_kind(path);
+    check_flags(path, kind, a)?;
+    Ok((kind, frame_interval(kind, a)?))
+}
+
 /// Every face of the mesh at `path`, read as the flags say.
 fn read_whole(
     path: &Path,
@@ -281,9 +296,7 @@ fn read_whole(
     periodic: bool,
     notes: &mut Vec<String>,
 ) -> Result<wingbeat_core::AnimatedMesh> {
-    let kind = mesh_kind(path);
-    check_flags(path, kind, a)?;
-    let dt = frame_interval(kind, a)?;
+    let (kind, dt) = kind_and_interval(path, a)?;
     Ok(match kind {
         MeshKind::Gltf => {
             let options = wingbeat_formats::gltf::GltfOptions {
@@ -456,17 +469,17 @@ pub(crate) fn read_input(
     stream: Stream,
     notes: &mut Vec<String>,
 ) -> Result<Input> {
-    if stream == Stream::Always && !mesh_kind(path).is_point_cache() {
+    let cache = mesh_kind(path).is_point_cache();
+    if stream == Stream::Always && !cache {
         bail!(
             "--stream reads a point cache (.pc2 or .mdd) frame by frame; {} is not one",
             path.display()
         );
     }
-    if stream == Stream::Never || !mesh_kind(path).is_point_cache() {
+    if stream == Stream::Never || !cache {
         return Ok(Input::Held(read_mesh(path, a, periodic, notes)?));
     }
-    check_flags(path, mesh_kind(path), a)?;
-    let dt = frame_interval(mesh_kind(path), a)?;
+    let (_, dt) = kind_and_interval(path, a)?;
     let (topology, cache, timing) = open_cache(path, a, dt, periodic, notes)?;
     if !stream.reads_file(cache.held_bytes()) {
         let mesh = cache.load(topology, timing)?;
@@ -477,13 +490,7 @@ pub(crate) fn read_input(
         cache.held_bytes() as f64 / 1e9,
         if stream == Stream::Always { "; --stream" } else { "; more than 1 GB, so automatically" }
     ));
-    let topology = if a.groups.is_empty() {
-        topology
-    } else {
-        let part = topology.only_groups(&a.groups).map_err(flag_error)?;
-        notes.push(groups_note(a, topology.face_count(), part.face_count()));
-        part
-    };
+    let topology = kept_groups(&topology, a, notes)?.unwrap_or(topology);
     Ok(Input::Streamed(Streamed {
         topology,
         cache,
