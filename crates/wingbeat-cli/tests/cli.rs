@@ -1,21 +1,12 @@
 //! The `wingbeat` binary end to end, on fixtures the tests write.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use wingbeat_core::synthetic::FlappingWing;
 use wingbeat_core::{analyze, DVec3, SolveOptions};
 
-fn wingbeat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
-        .args(args)
-        .output()
-        .expect("run wingbeat")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{stderr, wingbeat};
 
 /// Writes the blackbird-like flapping plate as an OBJ sequence.
 fn fixture(dir: &Path) -> (PathBuf, wingbeat_core::AnimatedMesh) {

@@ -1,14 +1,9 @@
 //! `wingbeat markers` end to end: the real pigeon trial, and bad input.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn wingbeat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
-        .args(args)
-        .output()
-        .expect("run wingbeat")
-}
+mod common;
+use common::wingbeat;
 
 fn pigeon() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

@@ -1,22 +1,12 @@
 //! `wingbeat run` and `wingbeat scenario` end to end.
 
-use std::process::{Command, Output};
-
 use wingbeat_bird::study::{self, Loaded};
 use wingbeat_bird::{Case, Scenario};
 use wingbeat_core::Timing;
 use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
 
-fn wingbeat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
-        .args(args)
-        .output()
-        .expect("run wingbeat")
-}
-
-fn json(path: &std::path::Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
+mod common;
+use common::{json, wingbeat};
 
 #[test]
 fn run_without_a_file_is_the_blackbird_study_and_equals_the_library() {

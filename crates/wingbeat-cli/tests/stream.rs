@@ -2,20 +2,11 @@
 //! the files it gives held in memory, byte for byte.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use wingbeat_core::synthetic::FlappingWing;
 
-fn wingbeat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
-        .args(args)
-        .output()
-        .expect("run wingbeat")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{stderr, wingbeat};
 
 /// A base OBJ of `mesh`'s first frame whose faces are in two groups, `front`
 /// (the first half) and `back`.

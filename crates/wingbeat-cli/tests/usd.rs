@@ -4,14 +4,9 @@
 //! frames.
 
 use std::fmt::Write;
-use std::process::{Command, Output};
 
-fn wingbeat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
-        .args(args)
-        .output()
-        .expect("run wingbeat")
-}
+mod common;
+use common::wingbeat;
 
 const EXAMPLE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/flapping_wing");
 

@@ -3,21 +3,12 @@
 //! and the errors of bad files.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use wingbeat_bird::angle_wing::{WingLoaded, WingScenario};
 use wingbeat_core::SolveOptions;
 
-fn wingbeat(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wingbeat"))
-        .args(args)
-        .output()
-        .expect("run wingbeat")
-}
-
-fn json(path: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
-}
+mod common;
+use common::{json, wingbeat};
 
 fn library_impulse(s: &WingScenario, loaded: &WingLoaded) -> f64 {
     let wing = s.wing(loaded).unwrap();
