@@ -239,9 +239,8 @@ pub fn report(
     if !out.no_plots {
         let plots = wingbeat_report::analysis_plots(
             analysis,
-            mesh.frames.topology,
+            mesh.frames,
             weight,
-            Some(mesh.frames),
             mask,
             analysis.flight_velocity,
         )

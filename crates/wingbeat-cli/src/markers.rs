@@ -288,9 +288,8 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
         if !out.no_plots {
             let plots = wingbeat_report::analysis_plots(
                 &analysis,
-                &mesh.topology,
+                (&mesh).into(),
                 st.weight,
-                Some((&mesh).into()),
                 None,
                 st.velocity,
             )
@@ -372,9 +371,8 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
             if !out.no_plots {
                 let plots = wingbeat_report::analysis_plots(
                     &fa,
-                    &fine.topology,
+                    (&fine).into(),
                     st.weight,
-                    Some((&fine).into()),
                     Some(&mask),
                     st.velocity,
                 )

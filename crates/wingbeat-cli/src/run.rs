@@ -80,9 +80,8 @@ fn plots_of(
 ) -> Result<Vec<wingbeat_report::Plot>> {
     wingbeat_report::analysis_plots(
         &r.analysis,
-        &r.mesh.topology,
+        (&r.mesh).into(),
         Some(weight),
-        Some((&r.mesh).into()),
         r.counted.as_ref(),
         v,
     )

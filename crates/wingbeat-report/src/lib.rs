@@ -14,7 +14,7 @@ pub mod render;
 pub mod snapshots;
 
 use glam::DVec3;
-use wingbeat_core::{Analysis, FaceMask, MeshFrames, Topology, Weight};
+use wingbeat_core::{Analysis, FaceMask, MeshFrames, Weight};
 use wingbeat_formats::study::StudyRecord;
 
 pub use figure::Figure;
@@ -54,40 +54,37 @@ pub fn mid_downstroke(a: &Analysis) -> usize {
         .map_or(0, |(k, _)| k)
 }
 
-/// The plots of one analysis; with the mesh, also the wing drawings, and
-/// with the occlusion mask, the occlusion picture at mid-downstroke.
+/// The plots of one analysis of `mesh`, with the wing drawings, and with
+/// the occlusion mask, the occlusion picture at mid-downstroke.
 pub fn analysis_plots(
     a: &Analysis,
-    topology: &Topology,
+    mesh: MeshFrames<'_>,
     weight: Option<Weight>,
-    mesh: Option<MeshFrames<'_>>,
     mask: Option<&FaceMask>,
     flight_velocity: DVec3,
 ) -> Result<Vec<Plot>, String> {
-    let mut plots: Vec<Plot> = figures::analysis_figures(a, topology, weight)
+    let mut plots: Vec<Plot> = figures::analysis_figures(a, mesh.topology, weight)
         .into_iter()
         .map(draw)
         .collect::<Result<_, _>>()?;
-    if let Some(m) = mesh {
-        let (svg, png) = snapshots::snapshots(&m, flight_velocity, 8)?;
+    let (svg, png) = snapshots::snapshots(&mesh, flight_velocity, 8)?;
+    plots.push(Plot {
+        key: "snapshots".into(),
+        caption: "Eight frames of the wing, spread along the flight path by V t (top, side, front and perspective views).".into(),
+        svg,
+        png,
+        figure: None,
+    });
+    if let Some(mask) = mask {
+        let k = mid_downstroke(a);
+        let (svg, png) = snapshots::occlusion(&mesh, mask, k)?;
         plots.push(Plot {
-            key: "snapshots".into(),
-            caption: "Eight frames of the wing, spread along the flight path by V t (top, side, front and perspective views).".into(),
+            key: "occlusion".into(),
+            caption: "Faces counted in the force computation (blue) and faces covered by a neighbouring feather within the occlusion distance (red), at mid-downstroke.".into(),
             svg,
             png,
             figure: None,
         });
-        if let Some(mask) = mask {
-            let k = mid_downstroke(a);
-            let (svg, png) = snapshots::occlusion(&m, mask, k)?;
-            plots.push(Plot {
-                key: "occlusion".into(),
-                caption: "Faces counted in the force computation (blue) and faces covered by a neighbouring feather within the occlusion distance (red), at mid-downstroke.".into(),
-                svg,
-                png,
-                figure: None,
-            });
-        }
     }
     Ok(plots)
 }

@@ -111,15 +111,7 @@ fn shares_are_bars_that_sum_to_one_hundred() {
 #[test]
 fn pngs_decode_and_are_not_blank() {
     let (mesh, a) = analysis();
-    let plots = analysis_plots(
-        &a,
-        &mesh.topology,
-        Some(WEIGHT),
-        Some((&mesh).into()),
-        None,
-        a.flight_velocity,
-    )
-    .unwrap();
+    let plots = analysis_plots(&a, (&mesh).into(), Some(WEIGHT), None, a.flight_velocity).unwrap();
     assert!(plots.len() >= 10);
     for p in &plots {
         let img = image::load_from_memory(&p.png).unwrap().to_rgb8();
@@ -137,15 +129,7 @@ fn pngs_decode_and_are_not_blank() {
 #[test]
 fn report_is_self_contained_html_with_every_plot() {
     let (mesh, a) = analysis();
-    let plots = analysis_plots(
-        &a,
-        &mesh.topology,
-        Some(WEIGHT),
-        Some((&mesh).into()),
-        None,
-        a.flight_velocity,
-    )
-    .unwrap();
+    let plots = analysis_plots(&a, (&mesh).into(), Some(WEIGHT), None, a.flight_velocity).unwrap();
     let summary = wingbeat_formats::results::Summary::new(
         &a,
         &wingbeat_core::ForceModel::default(),
@@ -206,9 +190,8 @@ fn plots_of_a_wing_a_thousand_times_too_large_draw() {
     }
     let plots = analysis_plots(
         &a,
-        &big.topology,
+        (&big).into(),
         Some(WEIGHT),
-        Some((&big).into()),
         None,
         DVec3::new(4360.0, 0.0, 0.0),
     )
@@ -234,9 +217,8 @@ fn plots_of_a_wing_held_in_single_precision_draw() {
     .unwrap();
     let plots = analysis_plots(
         &a,
-        &single.topology,
+        (&single).into(),
         Some(WEIGHT),
-        Some((&single).into()),
         None,
         DVec3::new(4.36, 0.0, 0.0),
     )
@@ -253,29 +235,13 @@ fn a_dense_mesh_is_drawn_by_its_outline_and_a_large_drawing_goes_in_as_an_image(
         .to_mesh()
         .unwrap();
     let a = analyze(&mesh, &SolveOptions::default()).unwrap();
-    let plots = analysis_plots(
-        &a,
-        &mesh.topology,
-        None,
-        Some((&mesh).into()),
-        None,
-        DVec3::ZERO,
-    )
-    .unwrap();
+    let plots = analysis_plots(&a, (&mesh).into(), None, None, DVec3::ZERO).unwrap();
     let snap = plots.iter().find(|p| p.key == "snapshots").unwrap();
     assert!(snap.svg.contains("outlines (4100 faces)"));
     assert!(snap.svg.len() < 100_000, "{} bytes", snap.svg.len());
     // The small wing's snapshots draw its faces.
     let (small, b) = analysis();
-    let plots = analysis_plots(
-        &b,
-        &small.topology,
-        None,
-        Some((&small).into()),
-        None,
-        DVec3::ZERO,
-    )
-    .unwrap();
+    let plots = analysis_plots(&b, (&small).into(), None, None, DVec3::ZERO).unwrap();
     let snap_small = plots.iter().find(|p| p.key == "snapshots").unwrap();
     assert!(!snap_small.svg.contains("outlines"));
     // A drawing of more than 2 MB goes into the page as its PNG.
