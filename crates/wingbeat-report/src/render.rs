@@ -9,6 +9,17 @@ use plotters::prelude::*;
 
 use crate::figure::{Figure, Kind, Stroke};
 
+/// An axis label as the plotting crate prints it, except that a tick a
+/// rounding error from zero reads `0.0`, not `-0.0`.
+fn tick(v: &f64) -> String {
+    use plotters::coord::ranged1d::ValueFormatter;
+    let s = plotters::coord::types::RangedCoordf64::format(v);
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
+    }
+}
+
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
@@ -61,6 +72,8 @@ fn draw<DB: DrawingBackend>(fig: &Figure, root: DrawingArea<DB, Shift>) -> DrawR
                 .configure_mesh()
                 .x_desc(&fig.x_label)
                 .y_desc(&fig.y_label)
+                .x_label_formatter(&tick)
+                .y_label_formatter(&tick)
                 .label_style(("sans-serif", 15))
                 .axis_desc_style(("sans-serif", 17))
                 .light_line_style(RGBColor(240, 240, 240))
@@ -127,6 +140,7 @@ fn draw<DB: DrawingBackend>(fig: &Figure, root: DrawingArea<DB, Shift>) -> DrawR
                 .configure_mesh()
                 .x_desc(&fig.x_label)
                 .y_desc(&fig.y_label)
+                .y_label_formatter(&tick)
                 .x_labels(categories.len())
                 .x_label_formatter(&move |x| {
                     let i = x.round();
@@ -202,4 +216,16 @@ pub fn png(fig: &Figure) -> Result<Vec<u8>, String> {
         draw(fig, root)?;
     }
     png_bytes(buf, SIZE)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_tick_a_rounding_error_below_zero_reads_zero() {
+        assert_eq!(super::tick(&-1e-17), "0.0");
+        assert_eq!(super::tick(&-0.0), "0.0");
+        assert_eq!(super::tick(&-0.1), "-0.1");
+        assert_eq!(super::tick(&0.25), "0.25");
+        assert_eq!(super::tick(&-20.0), "-20.0");
+    }
 }
