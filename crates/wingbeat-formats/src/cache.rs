@@ -7,8 +7,8 @@
 //! memory; read frame by frame, the solver holds one block of frames.
 
 use std::borrow::Cow;
+use std::cell::RefCell;
 use std::fs::File;
-use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -22,7 +22,9 @@ use crate::error::FormatError;
 #[derive(Debug)]
 pub struct CacheFile {
     path: PathBuf,
-    file: Mutex<File>,
+    /// Read only at given offsets ([`read_exact_at`]), so that threads
+    /// share it without a lock.
+    file: File,
     /// The byte where the first frame read starts.
     start: u64,
     points: usize,
@@ -37,11 +39,39 @@ pub struct CacheFile {
 }
 
 /// `n` bytes of `file` from byte `at`.
-pub(crate) fn read_at(file: &mut File, at: u64, n: usize) -> std::io::Result<Vec<u8>> {
+pub(crate) fn read_at(file: &File, at: u64, n: usize) -> std::io::Result<Vec<u8>> {
     let mut b = vec![0u8; n];
-    file.seek(SeekFrom::Start(at))?;
-    file.read_exact(&mut b)?;
+    read_exact_at(file, &mut b, at)?;
     Ok(b)
+}
+
+/// Fills `buf` from byte `at` of `file`. The read names its offset instead
+/// of moving the file's shared cursor, so several threads can read one
+/// file at once.
+fn read_exact_at(file: &File, buf: &mut [u8], at: u64) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileExt;
+        file.read_exact_at(buf, at)
+    }
+    #[cfg(windows)]
+    {
+        use std::os::windows::fs::FileExt;
+        let mut done = 0;
+        while done < buf.len() {
+            match file.seek_read(&mut buf[done..], at + done as u64)? {
+                0 => return Err(std::io::ErrorKind::UnexpectedEof.into()),
+                n => done += n,
+            }
+        }
+        Ok(())
+    }
+}
+
+thread_local! {
+    /// The bytes of the last frame this thread read, kept so that the next
+    /// frame's read does not allocate.
+    static FRAME_BYTES: RefCell<Vec<u8>> = const { RefCell::new(Vec::new()) };
 }
 
 impl CacheFile {
@@ -61,7 +91,7 @@ impl CacheFile {
     ) -> Self {
         CacheFile {
             path: path.to_path_buf(),
-            file: Mutex::new(file),
+            file,
             start,
             points,
             frames,
@@ -97,7 +127,7 @@ impl CacheFile {
     pub fn load(&self, topology: Topology, timing: Timing) -> Result<AnimatedMesh, FormatError> {
         crate::memory::positions_fit(self.points, self.frames)
             .map_err(|e| FormatError::content(&self.path, e))?;
-        let bytes = read_at(&mut self.lock(), self.start, 12 * self.points * self.frames)
+        let bytes = read_at(&self.file, self.start, 12 * self.points * self.frames)
             .map_err(|e| FormatError::io(&self.path, e))?;
         let positions = crate::pc2::decode(&bytes, self.points, &self.path, self.float, |p| {
             self.place(p)
@@ -122,22 +152,23 @@ impl CacheFile {
         self.axes.apply(p * self.scale)
     }
 
-    fn lock(&self) -> std::sync::MutexGuard<'_, File> {
-        self.file.lock().unwrap_or_else(|e| e.into_inner())
-    }
-
     /// Frame `k`'s positions into `out`, or NaN with the failure kept.
     fn read_frame(&self, k: usize, out: &mut Vec<DVec3>) {
         out.clear();
         let frame_bytes = 12 * self.points;
         let at = self.start + (frame_bytes as u64) * k as u64;
-        let read = read_at(&mut self.lock(), at, frame_bytes);
-        match read {
-            Ok(bytes) => out.extend(
+        let read = FRAME_BYTES.with_borrow_mut(|bytes| {
+            bytes.resize(frame_bytes, 0);
+            read_exact_at(&self.file, bytes, at)?;
+            out.extend(
                 bytes
                     .chunks_exact(12)
                     .map(|b| self.place(crate::pc2::point(b, self.float))),
-            ),
+            );
+            Ok::<(), std::io::Error>(())
+        });
+        match read {
+            Ok(()) => {}
             Err(e) => {
                 let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
                 if f.is_none() {

@@ -149,9 +149,9 @@ pub fn open(
     options: &MddOptions,
 ) -> Result<(Topology, CacheFile, Timing, MddInfo), FormatError> {
     let io = |e| FormatError::io(mdd, e);
-    let mut file = std::fs::File::open(mdd).map_err(io)?;
+    let file = std::fs::File::open(mdd).map_err(io)?;
     let len = file.metadata().map_err(io)?.len();
-    let mut read = |at: u64, n: usize| crate::cache::read_at(&mut file, at, n).map_err(io);
+    let mut read = |at: u64, n: usize| crate::cache::read_at(&file, at, n).map_err(io);
     let Header {
         frames,
         points,

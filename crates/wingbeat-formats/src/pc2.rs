@@ -163,9 +163,9 @@ pub fn open(
     options: &LoadOptions,
 ) -> Result<(Topology, CacheFile), FormatError> {
     let io = |e| FormatError::io(pc2, e);
-    let mut file = std::fs::File::open(pc2).map_err(io)?;
+    let file = std::fs::File::open(pc2).map_err(io)?;
     let len = file.metadata().map_err(io)?.len();
-    let head = crate::cache::read_at(&mut file, 0, len.min(HEADER as u64) as usize).map_err(io)?;
+    let head = crate::cache::read_at(&file, 0, len.min(HEADER as u64) as usize).map_err(io)?;
     let (frames, points) = header(&head, len, pc2)?;
     let topology = base_topology(pc2, base, points, options.flip_normals)?;
     let cache = CacheFile::new(
