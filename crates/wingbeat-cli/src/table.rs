@@ -42,7 +42,7 @@ pub fn render(s: &Summary, written: &[PathBuf]) -> String {
         let i = r.impulse_one_wing_n_s;
         let share = r
             .vertical_share
-            .map_or("-".to_string(), |x| format!("{:.1} %", x * 100.0));
+            .map_or("-".to_string(), wingbeat_formats::study::percent);
         let _ = writeln!(
             o,
             "{name:<12}{}{}{}   {share:>10}",

@@ -41,7 +41,7 @@ impl CaseRecord {
     pub fn cells(&self) -> [String; 11] {
         let sh = self.vertical_shares.map_or(
             ["—".to_string(), "—".into(), "—".into(), "—".into()],
-            |s| s.map(|x| format!("{:.0} %", x * 100.0)),
+            |s| s.map(percent),
         );
         let [l, d, a, r] = sh;
         [
@@ -57,6 +57,18 @@ impl CaseRecord {
             a,
             r,
         ]
+    }
+}
+
+/// A share (a fraction: 0.25 is a quarter) as a percentage to one decimal,
+/// as the tables print it. A share that rounds to zero reads `0.0 %`, not
+/// `-0.0 %`.
+#[must_use]
+pub fn percent(share: f64) -> String {
+    let p = format!("{:.1}", share * 100.0);
+    match p.strip_prefix('-') {
+        Some(rest) if rest == "0.0" => format!("{rest} %"),
+        _ => format!("{p} %"),
     }
 }
 
@@ -242,5 +254,19 @@ pub fn cases(s: &Scenario) -> Vec<Case> {
         Case::ALL.to_vec()
     } else {
         Vec::new()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percent;
+
+    #[test]
+    fn a_share_that_rounds_to_zero_reads_zero() {
+        assert_eq!(percent(-0.0003), "0.0 %");
+        assert_eq!(percent(-0.0), "0.0 %");
+        assert_eq!(percent(-0.003), "-0.3 %");
+        assert_eq!(percent(0.8249), "82.5 %");
+        assert_eq!(percent(-0.2), "-20.0 %");
     }
 }

@@ -84,7 +84,7 @@ fn summary_table(o: &mut String, s: &Summary) {
     ] {
         let share = r
             .vertical_share
-            .map_or("—".to_string(), |x| format!("{:.1} %", x * 100.0));
+            .map_or("—".to_string(), wingbeat_formats::study::percent);
         let _ = writeln!(
             o,
             "<tr><td>{name}</td><td>{}</td><td>{share}</td></tr>",
@@ -96,7 +96,7 @@ fn summary_table(o: &mut String, s: &Summary) {
 
 fn study_table(o: &mut String, r: &StudyRecord) {
     let _ = writeln!(o, "<h2>The study, beside the thesis</h2>");
-    let _ = writeln!(o, "<table><thead><tr><th>case</th><th>I<sub>y</sub> one wing (N s)</th><th>thesis</th><th>mean F<sub>y</sub> one wing (N)</th><th>thesis</th><th>lift ratio</th><th>thesis</th><th>lift</th><th>drag</th><th>added mass</th><th>rotational</th></tr></thead><tbody>");
+    let _ = writeln!(o, "<table class=\"numbers\"><thead><tr><th>case</th><th>I<sub>y</sub> one wing (N s)</th><th>thesis</th><th>mean F<sub>y</sub> one wing (N)</th><th>thesis</th><th>lift ratio</th><th>thesis</th><th>lift</th><th>drag</th><th>added mass</th><th>rotational</th></tr></thead><tbody>");
     for c in &r.cases {
         let mut cells = c.cells().map(|x| esc(&x));
         cells[5] = format!("<b>{}</b>", cells[5]);
@@ -120,7 +120,7 @@ pub fn report(
     let mut o = String::new();
     let _ = writeln!(
         o,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\nbody {{ font-family: 'DejaVu Sans', Helvetica, Arial, sans-serif; max-width: 1120px; margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }}\ntable {{ border-collapse: collapse; margin: 0.8em 0 1.4em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }}\nthead th {{ background: #f1f1f1; }}\nfigure {{ margin: 1.5em 0; }}\nfigure svg, figure img {{ max-width: 100%; height: auto; border: 1px solid #eee; }}\nfigcaption {{ color: #555; font-size: 0.92em; }}\n.note {{ background: #fff7e0; border-left: 4px solid #e6a700; padding: 0.6em 1em; }}\n</style>\n</head>\n<body>",
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\nbody {{ font-family: 'DejaVu Sans', Helvetica, Arial, sans-serif; max-width: 1120px; margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }}\ntable {{ border-collapse: collapse; margin: 0.8em 0 1.4em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }}\nthead th {{ background: #f1f1f1; }}\n.numbers td + td {{ white-space: nowrap; }}\nfigure {{ margin: 1.5em 0; }}\nfigure svg, figure img {{ max-width: 100%; height: auto; border: 1px solid #eee; }}\nfigcaption {{ color: #555; font-size: 0.92em; }}\n.note {{ background: #fff7e0; border-left: 4px solid #e6a700; padding: 0.6em 1em; }}\n</style>\n</head>\n<body>",
         esc(title)
     );
     let _ = writeln!(o, "<h1>{}</h1>", esc(title));
