@@ -6,6 +6,7 @@ use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::figure::{Figure, Kind, Stroke};
 
@@ -17,6 +18,28 @@ fn tick(v: &f64) -> String {
     match s.strip_prefix('-') {
         Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
         _ => s,
+    }
+}
+
+/// A bar's value as printed at its end: three significant figures at most,
+/// without trailing zeros (the thesis's 0.76 is not printed as 0.760), and
+/// `0` for a value that rounds to zero (never `-0.00`).
+fn bar_value(v: f64) -> String {
+    let digits = if v == 0.0 || !v.is_finite() {
+        0
+    } else {
+        (2 - v.abs().log10().floor() as i64).clamp(0, 6) as usize
+    };
+    let s = format!("{v:.digits$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s.chars().all(|c| matches!(c, '-' | '0' | '.')) {
+        "0".to_string()
+    } else {
+        s
     }
 }
 
@@ -171,6 +194,22 @@ fn draw<DB: DrawingBackend>(fig: &Figure, root: DrawingArea<DB, Shift>) -> DrawR
                     .legend(move |(x, y)| {
                         Rectangle::new([(x, y - 6), (x + 18, y + 6)], color.filled())
                     });
+                // Each bar's value at its end: above a bar that rises, below
+                // one that falls.
+                let values = s.points.iter().map(|&(i, v)| {
+                    let centre = i - 0.35 + (j as f64 + 0.46) * width;
+                    let (vpos, dy) = if v < 0.0 {
+                        (VPos::Top, 3)
+                    } else {
+                        (VPos::Bottom, -3)
+                    };
+                    let style = ("sans-serif", 13)
+                        .into_font()
+                        .color(&RGBColor(60, 60, 60))
+                        .pos(Pos::new(HPos::Center, vpos));
+                    EmptyElement::at((centre, v)) + Text::new(bar_value(v), (0, dy), style)
+                });
+                chart.draw_series(values).map_err(err)?;
             }
             chart
         }
@@ -227,5 +266,20 @@ mod tests {
         assert_eq!(super::tick(&-0.1), "-0.1");
         assert_eq!(super::tick(&0.25), "0.25");
         assert_eq!(super::tick(&-20.0), "-20.0");
+    }
+
+    #[test]
+    fn a_bar_value_has_three_significant_figures() {
+        assert_eq!(super::bar_value(69.27), "69.3");
+        assert_eq!(super::bar_value(0.5834), "0.583");
+        assert_eq!(super::bar_value(-2.5), "-2.5");
+        assert_eq!(super::bar_value(0.76), "0.76");
+        assert_eq!(super::bar_value(1.0), "1");
+        assert_eq!(super::bar_value(250.0), "250");
+        assert_eq!(super::bar_value(-0.1017), "-0.102");
+        assert_eq!(super::bar_value(1234.5), "1234");
+        assert_eq!(super::bar_value(-1e-17), "0");
+        assert_eq!(super::bar_value(-0.0), "0");
+        assert_eq!(super::bar_value(0.0), "0");
     }
 }
