@@ -69,7 +69,8 @@ fn lines(
 }
 
 /// Groups to plot: every group, or (past twelve) groups merged by the
-/// letters their names start with (`S9`..`S1` -> `S`, `P1`..`P9` -> `P`).
+/// letters their names start with (`S9`..`S1` -> `S* (9 groups)`,
+/// `P1`..`P9` -> `P* (9 groups)`; a stem of one group keeps its name).
 #[must_use]
 pub fn plotted_groups(topology: &Topology) -> Vec<(String, Vec<usize>)> {
     let groups = topology.groups();
@@ -96,6 +97,12 @@ pub fn plotted_groups(topology: &Topology) -> Vec<(String, Vec<usize>)> {
             Some((_, v)) => v.push(i),
             None => merged.push((stem, vec![i])),
         }
+    }
+    for (name, members) in &mut merged {
+        *name = match members.as_slice() {
+            [one] => groups[*one].name.clone(),
+            many => format!("{name}* ({} groups)", many.len()),
+        };
     }
     merged
 }
@@ -311,4 +318,27 @@ pub fn study(cases: &[(&str, &Analysis)], record: &StudyRecord) -> Vec<Figure> {
             caption: "A lift ratio of 1 means the two wings carry the bird's weight. The thesis's bird and motion capture are not available; ours is a reconstruction.".into(),
         },
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use wingbeat_core::Topology;
+
+    #[test]
+    fn past_twelve_groups_are_merged_by_stem_and_say_so() {
+        let mut names: Vec<String> = vec!["arm".into()];
+        names.extend((1..=9).rev().map(|i| format!("S{i}")));
+        names.extend((1..=9).map(|i| format!("P{i}")));
+        let faces: Vec<Vec<u32>> = (0..names.len() as u32).map(|i| vec![0, 1, 2 + i]).collect();
+        let groups: Vec<(String, Vec<u32>)> = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), vec![i as u32]))
+            .collect();
+        let topology = Topology::with_groups(names.len() + 2, &faces, groups).unwrap();
+        let plotted = super::plotted_groups(&topology);
+        let labels: Vec<&str> = plotted.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(labels, ["arm", "S* (9 groups)", "P* (9 groups)"]);
+        assert_eq!(plotted[1].1, (1..=9).collect::<Vec<_>>());
+    }
 }
