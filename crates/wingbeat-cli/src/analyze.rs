@@ -287,7 +287,7 @@ pub fn write_summary(
     )?;
     let held = || {
         mesh.held.context(
-            "--export-mesh and --export-glb need every frame in memory, and this point cache was read frame by frame (--stream)",
+            "--export-mesh and --export-glb need every frame in memory, and this mesh was read frame by frame (--stream)",
         )
     };
     if out.export_mesh {
@@ -378,7 +378,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     let periodic = !a.clip;
     let holds = a.output.export_mesh || a.output.export_glb || a.output.wants_per_face();
     if a.stream && holds {
-        bail!("--stream reads a point cache's frames as the solver needs them; --export-mesh, --export-glb and --per-face need every frame in memory");
+        bail!("--stream reads the frames as the solver needs them; --export-mesh, --export-glb and --per-face need every frame in memory");
     }
     let stream = if a.stream {
         Stream::Always

@@ -460,9 +460,9 @@ pub struct AnalyzeArgs {
     /// The frames are an open clip (one-sided differences at its ends).
     #[arg(long)]
     pub clip: bool,
-    /// Read a point cache's (.pc2, .mdd) frames from the file as the solver
-    /// needs them, a block at a time, instead of holding them all in memory
-    /// (24 bytes a vertex and frame). Automatic when they would take more
+    /// Read a point cache's (.pc2, .mdd) or an OBJ sequence's frames from
+    /// their files as the solver needs them, a block at a time, instead of
+    /// holding them all in memory (24 bytes a vertex and frame). Automatic when they would take more
     /// than 1 GB, unless --export-mesh, --export-glb or --per-face, which
     /// need every frame held, are given.
     #[arg(long)]

@@ -7,7 +7,7 @@ use anyhow::{bail, Result};
 use wingbeat_core::{AnimatedMesh, MeshFrames, Timing, Topology};
 use wingbeat_formats::cache::CacheFile;
 use wingbeat_formats::period::PeriodEnd;
-use wingbeat_formats::sequence::{read_obj_sequence, LoadOptions};
+use wingbeat_formats::sequence::{open_obj_sequence, read_obj_sequence, LoadOptions, ObjFrames};
 
 use crate::analyze::{flag_error, positive};
 use crate::args::{MeshArgs, UnitsArg};
@@ -39,6 +39,12 @@ impl MeshKind {
     /// A point cache (.pc2 or .mdd), whose polygons come from `--base`.
     pub(crate) fn is_point_cache(self) -> bool {
         matches!(self, MeshKind::PointCache | MeshKind::Mdd)
+    }
+
+    /// A kind whose frames can be read from its files as the solver needs
+    /// them (`--stream`): a point cache or an OBJ sequence.
+    fn streams(self) -> bool {
+        self.is_point_cache() || self == MeshKind::ObjSequence
     }
 }
 
@@ -385,25 +391,26 @@ fn open_cache(
     }
 }
 
-/// Whether to read a point cache's frames from the file as the solver needs
-/// them rather than hold them.
+/// Whether to read a point cache's or an OBJ sequence's frames from their
+/// files as the solver needs them rather than hold them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Stream {
     /// `--stream`.
     Always,
-    /// When every frame would take more than [`STREAM_ABOVE`] bytes.
+    /// When every frame's positions would take more than [`STREAM_ABOVE`]
+    /// bytes.
     Large,
     /// Every frame is needed in memory (exports, per-face output).
     Never,
 }
 
-/// Positions (bytes) above which a point cache is read frame by frame
-/// unless every frame is needed in memory: 1 GB.
+/// Positions (bytes) above which a point cache or an OBJ sequence is read
+/// frame by frame unless every frame is needed in memory: 1 GB.
 const STREAM_ABOVE: u128 = 1_000_000_000;
 
 impl Stream {
-    /// Whether a point cache whose frames would take `held_bytes` in memory
-    /// (as f64 positions) is read from its file frame by frame.
+    /// Whether a mesh whose frames would take `held_bytes` in memory (as
+    /// f64 positions) is read from its files frame by frame.
     fn reads_file(self, held_bytes: u128) -> bool {
         match self {
             Stream::Always => true,
@@ -413,18 +420,41 @@ impl Stream {
     }
 }
 
-/// A point cache read frame by frame: its polygons (cut to the groups the
-/// flags name), its open file and its time base.
+/// A mesh read frame by frame: its polygons (cut to the groups the flags
+/// name), its open files and its time base.
 pub(crate) struct Streamed {
     topology: Topology,
-    cache: CacheFile,
+    files: StreamedFiles,
     timing: Timing,
 }
 
-/// The mesh `analyze` reads: held in memory, or streamed from a point cache.
+/// Where a streamed mesh's frames are read from.
+enum StreamedFiles {
+    Cache(CacheFile),
+    Obj(ObjFrames),
+}
+
+impl StreamedFiles {
+    fn source(&self) -> &dyn wingbeat_core::FrameSource {
+        match self {
+            StreamedFiles::Cache(c) => c,
+            StreamedFiles::Obj(o) => o,
+        }
+    }
+
+    /// Bytes that every frame's positions would take held in memory.
+    fn held_bytes(&self) -> u128 {
+        match self {
+            StreamedFiles::Cache(c) => c.held_bytes(),
+            StreamedFiles::Obj(o) => o.held_bytes(),
+        }
+    }
+}
+
+/// The mesh `analyze` reads: held in memory, or streamed from its files.
 pub(crate) enum Input {
     Held(AnimatedMesh),
-    Streamed(Streamed),
+    Streamed(Box<Streamed>),
 }
 
 impl Input {
@@ -434,7 +464,7 @@ impl Input {
             Input::Held(m) => m.into(),
             Input::Streamed(s) => MeshFrames {
                 topology: &s.topology,
-                source: &s.cache,
+                source: s.files.source(),
                 timing: s.timing,
             },
         }
@@ -451,17 +481,21 @@ impl Input {
         }
     }
 
-    /// A frame of a streamed cache that could not be read.
+    /// The first frame of a streamed mesh that could not be read (taken,
+    /// for an OBJ sequence).
     pub(crate) fn failure(&self) -> Option<wingbeat_formats::FormatError> {
         match self {
             Input::Held(_) => None,
-            Input::Streamed(s) => s.cache.failure(),
+            Input::Streamed(s) => match &s.files {
+                StreamedFiles::Cache(c) => c.failure(),
+                StreamedFiles::Obj(o) => o.take_failure(),
+            },
         }
     }
 }
 
-/// [`read_mesh`], except that a point cache is left in its file and read
-/// frame by frame when `stream` says so.
+/// [`read_mesh`], except that a point cache or an OBJ sequence is left in
+/// its files and read frame by frame when `stream` says so.
 pub(crate) fn read_input(
     path: &Path,
     a: &MeshArgs,
@@ -469,33 +503,50 @@ pub(crate) fn read_input(
     stream: Stream,
     notes: &mut Vec<String>,
 ) -> Result<Input> {
-    let cache = mesh_kind(path).is_point_cache();
-    if stream == Stream::Always && !cache {
+    let kind = mesh_kind(path);
+    if stream == Stream::Always && !kind.streams() {
         bail!(
-            "--stream reads a point cache (.pc2 or .mdd) frame by frame; {} is not one",
+            "--stream reads a point cache (.pc2 or .mdd) or an OBJ sequence frame by frame; {} is neither",
             path.display()
         );
     }
-    if stream == Stream::Never || !cache {
+    if stream == Stream::Never || !kind.streams() {
         return Ok(Input::Held(read_mesh(path, a, periodic, notes)?));
     }
     let (_, dt) = kind_and_interval(path, a)?;
-    let (topology, cache, timing) = open_cache(path, a, dt, periodic, notes)?;
-    if !stream.reads_file(cache.held_bytes()) {
-        let mesh = cache.load(topology, timing)?;
-        return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
-    }
+    let (topology, files, timing, what) = if kind.is_point_cache() {
+        let (topology, cache, timing) = open_cache(path, a, dt, periodic, notes)?;
+        if !stream.reads_file(cache.held_bytes()) {
+            let mesh = cache.load(topology, timing)?;
+            return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
+        }
+        let what = "The point cache's frames were read from the file";
+        (topology, StreamedFiles::Cache(cache), timing, what)
+    } else {
+        let options = load_options(a, dt, periodic)?;
+        let (topology, frames) = open_obj_sequence(path, &options)?;
+        if !stream.reads_file(frames.held_bytes()) {
+            let mesh = frames.load(topology, options.timing)?;
+            return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
+        }
+        let what = "The OBJ sequence's frames were read from their files";
+        (topology, StreamedFiles::Obj(frames), options.timing, what)
+    };
     notes.push(format!(
-        "The point cache's frames were read from the file as the solver needed them ({:.1} GB of positions were not held in memory{}).",
-        cache.held_bytes() as f64 / 1e9,
-        if stream == Stream::Always { "; --stream" } else { "; more than 1 GB, so automatically" }
+        "{what} as the solver needed them ({:.1} GB of positions were not held in memory{}).",
+        files.held_bytes() as f64 / 1e9,
+        if stream == Stream::Always {
+            "; --stream"
+        } else {
+            "; more than 1 GB, so automatically"
+        }
     ));
     let topology = kept_groups(&topology, a, notes)?.unwrap_or(topology);
-    Ok(Input::Streamed(Streamed {
+    Ok(Input::Streamed(Box::new(Streamed {
         topology,
-        cache,
+        files,
         timing,
-    }))
+    })))
 }
 
 #[cfg(test)]

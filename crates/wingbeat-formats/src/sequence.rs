@@ -1,13 +1,17 @@
 //! A wing animation stored as one OBJ file per frame: a directory of `.obj`
 //! files, or a glob pattern, in natural order (`wing_2.obj` before
-//! `wing_10.obj`).
+//! `wing_10.obj`). Read whole ([`read_obj_sequence`]), or left in its
+//! files and read a frame at a time as the solver asks for them
+//! ([`open_obj_sequence`]).
 
+use std::borrow::Cow;
 use std::cmp::Ordering;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use glam::DVec3;
 use rayon::prelude::*;
-use wingbeat_core::{AnimatedMesh, Timing, Topology};
+use wingbeat_core::{AnimatedMesh, AxisMap, FrameSource, Timing, Topology};
 
 use crate::error::FormatError;
 use crate::obj;
@@ -103,6 +107,17 @@ pub fn frame_files(input: &Path) -> Result<Vec<PathBuf>, FormatError> {
 /// topology; every other file must have the same vertex count and the same
 /// polygons, or the error names it.
 pub fn read_obj_sequence(input: &Path, options: &LoadOptions) -> Result<AnimatedMesh, FormatError> {
+    let (topology, frames) = open_obj_sequence(input, options)?;
+    frames.load(topology, options.timing)
+}
+
+/// Opens an OBJ sequence: reads its first file, which fixes the polygons
+/// and groups (reversed with `flip_normals`), and finds the others, whose
+/// frames [`ObjFrames`] reads when asked.
+pub fn open_obj_sequence(
+    input: &Path,
+    options: &LoadOptions,
+) -> Result<(Topology, ObjFrames), FormatError> {
     let files = frame_files(input)?;
     if files.len() < 3 {
         return Err(FormatError::content(
@@ -119,30 +134,7 @@ pub fn read_obj_sequence(input: &Path, options: &LoadOptions) -> Result<Animated
             format!("unit scale must be positive, got {:?}", options.scale),
         ));
     }
-    // The first file fixes the polygons; the others are read for their
-    // vertices, in parallel, each checked against the first as it is read.
     let first = obj::read(&files[0])?;
-    let (s, axes) = (options.scale, options.axes);
-    let place =
-        |v: Vec<DVec3>| -> Vec<DVec3> { v.into_iter().map(|p| axes.apply(p * s)).collect() };
-    let rest: Vec<Result<Option<Vec<DVec3>>, FormatError>> = files[1..]
-        .par_iter()
-        .map(|f| Ok(obj::read_matching(f, &first)?.map(place)))
-        .collect();
-    let mut positions = Vec::with_capacity(files.len());
-    positions.push(place(first.vertices.clone()));
-    // In file order, so that the first bad file is the one reported.
-    for (r, path) in rest.into_iter().zip(&files[1..]) {
-        let vertices = match r? {
-            Some(v) => v,
-            // Polygons unlike the first frame's: read again, whole, to say how.
-            None => place(like_first(obj::read(path)?, path, &first, &files[0])?),
-        };
-        if vertices.len() != first.vertices.len() {
-            return Err(unlike_vertices(path, vertices.len(), &first, &files[0]));
-        }
-        positions.push(vertices);
-    }
     let topology = Topology::with_groups(first.vertices.len(), &first.faces, first.groups.clone())
         .map_err(|e| FormatError::core(&files[0], e))?;
     let topology = if options.flip_normals {
@@ -150,7 +142,122 @@ pub fn read_obj_sequence(input: &Path, options: &LoadOptions) -> Result<Animated
     } else {
         topology
     };
-    AnimatedMesh::new(topology, positions, options.timing).map_err(|e| FormatError::core(input, e))
+    let frames = ObjFrames {
+        input: input.to_path_buf(),
+        files,
+        first,
+        scale: options.scale,
+        axes: options.axes,
+        failure: Mutex::new(None),
+    };
+    Ok((topology, frames))
+}
+
+/// An open OBJ sequence: its files in frame order, the first file's
+/// content, and how its vertices become positions (m, wingbeat's axes).
+/// Loaded whole ([`ObjFrames::load`]), or read one file at a time as the
+/// solver asks for a frame (it is a [`FrameSource`]), so that a sequence
+/// whose positions would not fit in memory can be analysed.
+#[derive(Debug)]
+pub struct ObjFrames {
+    /// The directory or pattern the files were found by.
+    input: PathBuf,
+    files: Vec<PathBuf>,
+    first: obj::ObjFrame,
+    /// Metres per file unit.
+    scale: f64,
+    axes: AxisMap,
+    /// The lowest-numbered frame that [`FrameSource::frame`] could not
+    /// read, and why.
+    failure: Mutex<Option<(usize, FormatError)>>,
+}
+
+impl ObjFrames {
+    /// Frames (files).
+    #[must_use]
+    pub fn frames(&self) -> usize {
+        self.files.len()
+    }
+
+    /// Bytes that every frame's positions would take in memory (24 per
+    /// vertex and frame).
+    #[must_use]
+    pub fn held_bytes(&self) -> u128 {
+        self.first.vertices.len() as u128 * self.files.len() as u128 * 24
+    }
+
+    /// Every frame in memory, with `topology` and `timing`. The files after
+    /// the first are read in parallel; of several bad ones, the first in
+    /// frame order is reported. Refused before reading when the positions
+    /// would not fit in the memory available.
+    pub fn load(&self, topology: Topology, timing: Timing) -> Result<AnimatedMesh, FormatError> {
+        crate::memory::positions_fit(self.first.vertices.len(), self.files.len())
+            .map_err(|e| FormatError::content(&self.input, e))?;
+        let positions: Vec<Result<Vec<DVec3>, FormatError>> = (0..self.files.len())
+            .into_par_iter()
+            .map(|k| self.positions(k))
+            .collect();
+        let positions = positions.into_iter().collect::<Result<Vec<_>, _>>()?;
+        AnimatedMesh::new(topology, positions, timing)
+            .map_err(|e| FormatError::core(&self.input, e))
+    }
+
+    /// The first frame that [`FrameSource::frame`] could not read (its
+    /// positions were given as NaN, which the solver refuses), taken: check
+    /// this before reporting the solver's error.
+    pub fn take_failure(&self) -> Option<FormatError> {
+        let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
+        f.take().map(|(_, e)| e)
+    }
+
+    /// Frame `k`'s positions (m, wingbeat's axes), checked against the
+    /// first frame's vertex count and polygons.
+    fn positions(&self, k: usize) -> Result<Vec<DVec3>, FormatError> {
+        let (first, first_path) = (&self.first, &self.files[0]);
+        let vertices = if k == 0 {
+            first.vertices.clone()
+        } else {
+            let path = &self.files[k];
+            match obj::read_matching(path, first)? {
+                Some(v) => v,
+                // Polygons unlike the first frame's: read again, whole, to say how.
+                None => like_first(obj::read(path)?, path, first, first_path)?,
+            }
+        };
+        if vertices.len() != first.vertices.len() {
+            let path = &self.files[k];
+            return Err(unlike_vertices(path, vertices.len(), first, first_path));
+        }
+        let (s, axes) = (self.scale, self.axes);
+        Ok(vertices.into_iter().map(|p| axes.apply(p * s)).collect())
+    }
+}
+
+impl FrameSource for ObjFrames {
+    fn frame_count(&self) -> usize {
+        self.files.len()
+    }
+
+    fn frame(&self, k: usize) -> Cow<'_, [DVec3]> {
+        let mut out = Vec::new();
+        self.frame_into(k, &mut out);
+        Cow::Owned(out)
+    }
+
+    fn frame_into(&self, k: usize, out: &mut Vec<DVec3>) -> bool {
+        match self.positions(k) {
+            Ok(p) => *out = p,
+            Err(e) => {
+                let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
+                if f.as_ref().is_none_or(|(at, _)| k < *at) {
+                    *f = Some((k, e));
+                }
+                out.clear();
+                out.resize(self.first.vertices.len(), DVec3::NAN);
+            }
+        }
+        true
+    }
 }
 
 /// The vertices of frame `f` (read from `path`) if it has the first

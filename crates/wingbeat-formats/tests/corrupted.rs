@@ -135,6 +135,53 @@ fn corrupted_later_obj_frames() {
     }
 }
 
+/// A damaged frame in the middle of a sequence read frame by frame as the
+/// solver asks: finite results where reading it whole succeeds, and where
+/// reading it whole fails, the same error, kept for the caller; never a
+/// panic.
+#[test]
+fn corrupted_frames_of_a_streamed_obj_sequence() {
+    let good = "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0.5 1\ng panel_a\nf 1 2 3 4\n";
+    let moved = |dy: f64| {
+        format!(
+            "v 0 {dy} 0\nv 1 {dy} 0\nv 1 {dy} 1\nv 0 {} 1\ng panel_a\nf 1 2 3 4\n",
+            0.5 + dy
+        )
+    };
+    let dir = tempfile::tempdir().unwrap();
+    for k in [0, 1, 3] {
+        std::fs::write(
+            dir.path().join(format!("wing_{k}.obj")),
+            moved(0.01 * k as f64),
+        )
+        .unwrap();
+    }
+    let load = metres_at_100_fps();
+    let o = forward_flight();
+    for t in text_variants(good) {
+        std::fs::write(dir.path().join("wing_2.obj"), &t).unwrap();
+        let held = wingbeat_formats::sequence::read_obj_sequence(dir.path(), &load);
+        let (topology, frames) = wingbeat_formats::sequence::open_obj_sequence(dir.path(), &load)
+            .expect("the first frame is whole");
+        let streamed = wingbeat_core::analyze_with(&topology, &frames, load.timing, &o, None);
+        match (held, streamed) {
+            (Ok(mesh), Ok(a)) => {
+                assert!(frames.take_failure().is_none(), "{t:?}");
+                assert!(a.total_impulse().is_finite(), "{t:?}");
+                let b = wingbeat_core::analyze_with(&mesh.topology, &mesh, mesh.timing, &o, None);
+                assert_eq!(a.total_impulse(), b.unwrap().total_impulse(), "{t:?}");
+            }
+            (Err(h), Err(_)) => {
+                let f = frames.take_failure().expect("the bad frame is kept");
+                assert_eq!(f.to_string(), h.to_string(), "{t:?}");
+                assert!(f.to_string().contains("wing_2.obj"), "{f}");
+            }
+            (Ok(_), Err(e)) => panic!("{t:?}: held read, streamed refused ({e})"),
+            (Err(h), Ok(_)) => panic!("{t:?}: held refused ({h}), streamed analysed"),
+        }
+    }
+}
+
 #[test]
 fn corrupted_coefficient_tables() {
     let good = "alpha_deg,cl,cd\n0,0,0.05\n15,0.8,0.2\n45,1.6,1.5\n90,0,3\n";
@@ -240,7 +287,19 @@ fn corrupted_point_caches() {
     let base = dir.path().join("base.obj");
     std::fs::write(&base, "v 0 0 0\nv 1 0 0\nv 1 0 1\nf 1 2 3\n").unwrap();
     let path = dir.path().join("corrupt.input");
-    let load = wingbeat_formats::sequence::LoadOptions {
+    let load = metres_at_100_fps();
+    for b in byte_variants(&good) {
+        std::fs::write(&path, &b).unwrap();
+        match pc2::open(&path, &base, &load) {
+            Ok((topology, cache)) => streamed_is_finite_or_refused(&topology, &cache, load.timing),
+            Err(e) => names_file(&e),
+        }
+    }
+}
+
+/// Files in metres and wingbeat's axes, a periodic clip at 100 frames/s.
+fn metres_at_100_fps() -> wingbeat_formats::sequence::LoadOptions {
+    wingbeat_formats::sequence::LoadOptions {
         scale: 1.0,
         flip_normals: false,
         axes: wingbeat_core::AxisMap::IDENTITY,
@@ -248,13 +307,14 @@ fn corrupted_point_caches() {
             dt: 0.01,
             periodic: true,
         },
-    };
-    for b in byte_variants(&good) {
-        std::fs::write(&path, &b).unwrap();
-        match pc2::open(&path, &base, &load) {
-            Ok((topology, cache)) => streamed_is_finite_or_refused(&topology, &cache, load.timing),
-            Err(e) => names_file(&e),
-        }
+    }
+}
+
+/// The solver's defaults in flight at 1 m/s along x.
+fn forward_flight() -> wingbeat_core::SolveOptions {
+    wingbeat_core::SolveOptions {
+        flight_velocity: wingbeat_core::DVec3::new(1.0, 0.0, 0.0),
+        ..Default::default()
     }
 }
 
@@ -265,10 +325,7 @@ fn streamed_is_finite_or_refused(
     cache: &wingbeat_formats::cache::CacheFile,
     timing: wingbeat_core::Timing,
 ) {
-    let o = wingbeat_core::SolveOptions {
-        flight_velocity: wingbeat_core::DVec3::new(1.0, 0.0, 0.0),
-        ..Default::default()
-    };
+    let o = forward_flight();
     match wingbeat_core::analyze_with(topology, cache, timing, &o, None) {
         Ok(a) => {
             assert!(cache.failure().is_none());
