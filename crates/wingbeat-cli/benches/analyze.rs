@@ -5,7 +5,8 @@
 //!
 //!     cargo bench -p wingbeat-cli --bench analyze
 //!
-//! - 20,000 faces x 400 frames as an OBJ sequence (742 MB of text);
+//! - 20,000 faces x 400 frames as an OBJ sequence (742 MB of text), held
+//!   in memory, and read frame by frame (`--stream`);
 //! - 200,000 faces x 100 frames as a PC2 point cache with its base OBJ
 //!   (the same wing in 240 MB of 32-bit floats; as OBJ text it would be
 //!   about 1.9 GB), held in memory, and read frame by frame (`--stream`).
@@ -44,6 +45,9 @@ fn whole_run(c: &mut Criterion) {
     let dir = obj.to_str().unwrap().to_string();
     g.bench_function("obj_20k_faces_x_400_frames", |b| {
         b.iter(|| analyze(&[&dir, "--dt", &dt], &out))
+    });
+    g.bench_function("obj_20k_faces_x_400_frames_streamed", |b| {
+        b.iter(|| analyze(&[&dir, "--dt", &dt, "--stream"], &out))
     });
     std::fs::remove_dir_all(&obj).unwrap();
 
