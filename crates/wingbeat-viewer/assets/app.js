@@ -178,6 +178,28 @@ function showFrame() {
 // --- the time-series plot ------------------------------------------------------
 const TERMS = [['lift_y', 'lift', '#0072b2'], ['drag_y', 'drag', '#d55e00'], ['added_mass_y', 'added mass', '#009e73'], ['rotational_y', 'rotational', '#cc79a7'], ['total_y', 'total', '#000000']];
 
+// Round axis ticks: about `n` steps of 1, 2 or 5 times a power of ten
+// across [lo, hi], each label with the decimals its step needs.
+function axisTicks(lo, hi, n) {
+  const raw = (hi - lo) / n;
+  const p = Math.pow(10, Math.floor(Math.log10(raw)));
+  const m = raw / p;
+  const step = (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * p;
+  const decimals = Math.max(0, -Math.floor(Math.log10(step) + 1e-9));
+  const out = [];
+  for (let k = Math.ceil(lo / step - 1e-9); k * step <= hi + 1e-9 * step; k++) {
+    const v = k * step;
+    out.push({ v, label: (k === 0 ? 0 : v).toFixed(decimals) });
+  }
+  return out;
+}
+
+// A share (a fraction) as a percentage to one decimal, never "-0.0%".
+function percent(x) {
+  const s = (100 * x).toFixed(1);
+  return `${s === '-0.0' ? '0.0' : s}%`;
+}
+
 function drawPlot() {
   const cv = $('plot');
   const box = $('plotbox');
@@ -185,7 +207,7 @@ function drawPlot() {
   cv.height = box.clientHeight;
   const ctx = cv.getContext('2d');
   const s = data.series;
-  const W = cv.width, H = cv.height, L = 60, R = 150, T = 16, B = 30;
+  const W = cv.width, H = cv.height, L = 60, R = 150, T = 16, B = 40;
   const all = TERMS.flatMap(([k]) => s[k]).concat(s.weight_per_wing_n != null ? [s.weight_per_wing_n] : []).concat([0]);
   let lo = Math.min(...all), hi = Math.max(...all);
   const pad = 0.08 * (hi - lo || 1); lo -= pad; hi += pad;
@@ -198,8 +220,17 @@ function drawPlot() {
   ctx.strokeStyle = '#999'; ctx.lineWidth = 1;
   ctx.beginPath(); ctx.moveTo(L, Y(0)); ctx.lineTo(W - R, Y(0)); ctx.stroke();
   ctx.fillStyle = '#333'; ctx.font = '12px sans-serif';
-  const tick = (y) => (Math.abs(hi - lo) >= 0.5 ? y.toFixed(2) : y.toPrecision(2));
-  for (let i = 0; i <= 4; i++) { const y = lo + (hi - lo) * i / 4; ctx.fillText(tick(y), 8, Y(y) + 4); }
+  ctx.textAlign = 'right';
+  axisTicks(lo, hi, 5).forEach(({ v, label }) => {
+    ctx.fillText(label, L - 8, Y(v) + 4);
+    ctx.beginPath(); ctx.moveTo(L - 4, Y(v)); ctx.lineTo(L, Y(v)); ctx.stroke();
+  });
+  ctx.textAlign = 'center';
+  axisTicks(t0, t1, 8).forEach(({ v, label }) => {
+    ctx.fillText(label, X(v), H - B + 16);
+    ctx.beginPath(); ctx.moveTo(X(v), H - B); ctx.lineTo(X(v), H - B + 4); ctx.stroke();
+  });
+  ctx.textAlign = 'left';
   ctx.fillText('vertical force, one wing (N)', L, 12);
   ctx.fillText('time (ms)', (W - R) / 2, H - 6);
   TERMS.forEach(([k, name, color], i) => {
@@ -227,7 +258,7 @@ function showSummary() {
   $('lift-ratio').textContent = s.lift_ratio == null ? '–' : s.lift_ratio.toFixed(4);
   $('impulse').textContent = `${s.impulse_one_wing_n_s[1].toExponential(3)} N s`;
   $('meanforce').textContent = `${s.mean_force_one_wing_n[1].toFixed(3)} N`;
-  $('shares').textContent = s.vertical_shares ? s.vertical_shares.map((x) => `${(100 * x).toFixed(0)}%`).join(' / ') : '–';
+  $('shares').textContent = s.vertical_shares ? s.vertical_shares.map(percent).join(' / ') : '–';
   $('power').textContent = `${s.mean_power_w.toFixed(3)} W`;
 }
 

@@ -62,10 +62,15 @@ try {
   const api = await page.evaluate(async () => {
     const body = { thesis_a: 1.64, thesis_b: 1.5, preset: 'thesis', element: 'square', speed_m_s: Number(document.getElementById('speed').value), twist_deg: 15, bend_deg: 0, occlusion: true };
     const r = await fetch('/api/compute', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(body) });
-    return (await r.json()).summary.lift_ratio;
+    return (await r.json()).summary;
   });
   check('moving the twist slider changes the lift ratio', after !== before, `(${before} -> ${after})`);
-  check('the displayed lift ratio is the API\'s', after === api.toFixed(4), `(page ${after}, API ${api})`);
+  check('the displayed lift ratio is the API\'s', after === api.lift_ratio.toFixed(4), `(page ${after}, API ${api.lift_ratio})`);
+  // The four shares to one decimal, as the tables print them; a share that
+  // rounds to zero reads 0.0%, never -0.0%.
+  const shares = await page.textContent('#shares');
+  const expected = api.vertical_shares.map((x) => { const t = (100 * x).toFixed(1); return `${t === '-0.0' ? '0.0' : t}%`; }).join(' / ');
+  check('the displayed shares are the API\'s', shares === expected && !shares.includes('-0.0'), `(page ${shares}, API ${expected})`);
 
   const cursor = async (v) => page.evaluate((val) => {
     const s = document.getElementById('scrub'); s.value = String(val); s.dispatchEvent(new Event('input'));
