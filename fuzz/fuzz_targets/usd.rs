@@ -1,5 +1,8 @@
 //! A USD stage (the bytes written to a file, as the reader takes a path):
 //! an animated mesh of finite positions, or an error naming the file.
+//! openusd 0.6 ends the process on some damaged crate files (an allocation
+//! sized by an unchecked count): this target finds those at once; the
+//! command line reads stages in a process of its own for that reason.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;

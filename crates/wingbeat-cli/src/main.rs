@@ -10,6 +10,7 @@ mod run;
 mod run_wing;
 mod serve;
 mod table;
+mod usd_process;
 
 use std::process::ExitCode;
 
@@ -19,6 +20,10 @@ use clap::Parser;
 const EXIT_BAD_INPUT: u8 = 2;
 
 fn main() -> ExitCode {
+    let mut argv = std::env::args_os().skip(1);
+    if argv.next().is_some_and(|a| a == usd_process::CHILD_ARG) {
+        return usd_process::child(argv.next());
+    }
     let cli = args::Cli::parse();
     let result = match cli.command {
         args::Command::Analyze(a) => analyze::run(a),

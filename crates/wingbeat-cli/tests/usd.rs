@@ -262,3 +262,39 @@ fn a_skinned_wing_analyses_like_the_same_motion_as_a_transform() {
     );
     assert!(!b["assumptions"].to_string().contains("skinning"));
 }
+
+/// A crate file whose count the USD reader trusts (two of its bytes moved
+/// four places along, as a fuzzer found) makes that reader ask for
+/// petabytes and end its process: wingbeat reads stages in a process of
+/// its own, so it reports the file instead, with its exit code for bad
+/// input, and the undamaged file still analyses.
+#[test]
+fn a_crate_file_that_ends_the_usd_reader_is_reported_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/usd_wing/xforms.usdc"
+    );
+    let mut bytes = std::fs::read(good).unwrap();
+    assert_eq!(&bytes[2877..2883], &[0, 0, 0, 240, 10, 1]);
+    bytes[2877..2883].copy_from_slice(&[10, 1, 0, 240, 0, 0]);
+    let bad = tmp.path().join("damaged.usdc");
+    std::fs::write(&bad, &bytes).unwrap();
+    let out = tmp.path().join("out");
+    let r = wingbeat(&[
+        "analyze",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        e.contains("damaged.usdc: not a USD stage that could be read")
+            && e.contains("ended the process reading it"),
+        "{e}"
+    );
+    assert!(!out.join("summary.json").exists());
+    let s = summary(&["analyze", good], &tmp.path().join("good"));
+    assert!(s["impulse_one_wing_n_s"][1].as_f64().unwrap().is_finite());
+}

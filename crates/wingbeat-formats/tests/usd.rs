@@ -456,3 +456,75 @@ fn polygons_sampled_over_time_are_read_when_they_stay_the_same() {
         assert_eq!(mesh.positions(k), want.positions(k));
     }
 }
+
+/// The example stages handed between processes come back to the bit: the
+/// polygons, groups, time base, every position and what was read.
+#[test]
+fn a_read_stage_survives_the_wire_to_the_bit() {
+    use wingbeat_formats::usd::wire;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/usd_wing");
+    let mut some = UsdOptions {
+        mesh_name: Some("Wing".into()),
+        fps: Some(240.0),
+        periodic: true,
+        scale: Some(0.01),
+        flip_normals: true,
+        axes: Some(AxisMap::from_up_forward("z", "-y").unwrap()),
+    };
+    for o in [options(), some.clone()] {
+        assert_eq!(wire::decode_options(&wire::encode_options(&o)), Some(o));
+    }
+    some.mesh_name = None;
+    for name in [
+        "skinned.usda",
+        "xforms.usdc",
+        "shapes.usdc",
+        "baked.usdc",
+        "skinned.usdz",
+    ] {
+        for o in [options(), some.clone()] {
+            let (mesh, info) = read(&dir.join(name), &o).unwrap();
+            let bytes = wire::encode_result(&mesh, &info);
+            let (m, i) = wire::decode_result(&bytes).expect(name);
+            assert_eq!(i, info, "{name}");
+            assert_eq!(m.timing, mesh.timing, "{name}");
+            assert_eq!(m.topology.vertex_count(), mesh.topology.vertex_count());
+            assert!(m.topology.faces().eq(mesh.topology.faces()), "{name}");
+            assert_eq!(m.topology.groups(), mesh.topology.groups(), "{name}");
+            assert_eq!(m.frame_count(), mesh.frame_count(), "{name}");
+            for k in 0..mesh.frame_count() {
+                let bits = |p: &[DVec3]| -> Vec<[u64; 3]> {
+                    p.iter()
+                        .map(|v| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()])
+                        .collect()
+                };
+                assert_eq!(bits(m.positions(k)), bits(mesh.positions(k)), "{name} {k}");
+            }
+        }
+    }
+}
+
+/// Bytes that are not a whole answer are refused, never a panic: every
+/// truncation, and each byte of the counts made huge.
+#[test]
+fn a_damaged_answer_is_refused() {
+    use wingbeat_formats::usd::wire;
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/usd_wing");
+    let (mesh, info) = read(&dir.join("xforms.usdc"), &options()).unwrap();
+    let bytes = wire::encode_result(&mesh, &info);
+    for n in 0..bytes.len() {
+        assert!(wire::decode_result(&bytes[..n]).is_none(), "{n} bytes");
+    }
+    for i in 0..bytes.len().min(512) {
+        let mut b = bytes.clone();
+        b[i] = 0xff;
+        let _ = wire::decode_result(&b);
+    }
+    let mut longer = bytes.clone();
+    longer.push(0);
+    assert!(wire::decode_result(&longer).is_none());
+    let o = wire::encode_options(&options());
+    for n in 0..o.len() {
+        assert!(wire::decode_options(&o[..n]).is_none(), "{n} bytes");
+    }
+}

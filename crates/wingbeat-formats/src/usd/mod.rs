@@ -35,6 +35,7 @@ use crate::period::{Ends, PeriodEnd};
 
 mod skin;
 mod transforms;
+pub mod wire;
 
 use skin::{Binding, Skin};
 use transforms::{transform_chain, world_transform, Transformed};

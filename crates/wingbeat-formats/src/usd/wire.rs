@@ -1,0 +1,268 @@
+//! A USD read handed between processes: the options to a reading process,
+//! and the mesh and what was read back from it, as bytes.
+//!
+//! The `openusd` crate (0.6) sizes some buffers from counts in a crate file
+//! without checking them; an allocation that fails ends the process, which
+//! no guard in it can catch. So the command line reads a stage in a process
+//! of its own (`wingbeat` run again) and gets the result as these bytes: a
+//! damaged file then ends that process only. Everything is little-endian;
+//! positions are the `f64`s themselves, so the mesh comes back to the bit.
+
+use glam::DVec3;
+use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
+
+use super::{UsdInfo, UsdOptions};
+use crate::period::PeriodEnd;
+
+/// Appends values to a byte buffer.
+#[derive(Default)]
+struct Writer(Vec<u8>);
+
+impl Writer {
+    fn u64(&mut self, v: u64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn len(&mut self, n: usize) {
+        self.u64(n as u64);
+    }
+    fn f64(&mut self, v: f64) {
+        self.0.extend_from_slice(&v.to_le_bytes());
+    }
+    fn bool(&mut self, v: bool) {
+        self.0.push(u8::from(v));
+    }
+    fn str(&mut self, s: &str) {
+        self.len(s.len());
+        self.0.extend_from_slice(s.as_bytes());
+    }
+    fn strs(&mut self, v: &[String]) {
+        self.len(v.len());
+        v.iter().for_each(|s| self.str(s));
+    }
+    fn opt_f64(&mut self, v: Option<f64>) {
+        self.bool(v.is_some());
+        self.f64(v.unwrap_or(0.0));
+    }
+}
+
+/// Takes values from a byte buffer; `None` when it runs out or a value is
+/// not one that [`Writer`] writes.
+struct Reader<'a>(&'a [u8]);
+
+impl Reader<'_> {
+    fn bytes(&mut self, n: usize) -> Option<&[u8]> {
+        if n > self.0.len() {
+            return None;
+        }
+        let (a, b) = self.0.split_at(n);
+        self.0 = b;
+        Some(a)
+    }
+    fn u64(&mut self) -> Option<u64> {
+        Some(u64::from_le_bytes(self.bytes(8)?.try_into().ok()?))
+    }
+    /// A count of items of at least `size` bytes each, no more than the
+    /// bytes left could hold.
+    fn len(&mut self, size: usize) -> Option<usize> {
+        let n = usize::try_from(self.u64()?).ok()?;
+        (n.checked_mul(size.max(1))? <= self.0.len()).then_some(n)
+    }
+    fn f64(&mut self) -> Option<f64> {
+        Some(f64::from_le_bytes(self.bytes(8)?.try_into().ok()?))
+    }
+    fn bool(&mut self) -> Option<bool> {
+        match self.bytes(1)?[0] {
+            0 => Some(false),
+            1 => Some(true),
+            _ => None,
+        }
+    }
+    fn str(&mut self) -> Option<String> {
+        let n = self.len(1)?;
+        String::from_utf8(self.bytes(n)?.to_vec()).ok()
+    }
+    fn strs(&mut self) -> Option<Vec<String>> {
+        let n = self.len(8)?;
+        (0..n).map(|_| self.str()).collect()
+    }
+    fn opt_f64(&mut self) -> Option<Option<f64>> {
+        let some = self.bool()?;
+        let v = self.f64()?;
+        Some(some.then_some(v))
+    }
+    fn u32s(&mut self) -> Option<Vec<u32>> {
+        let n = self.len(4)?;
+        let b = self.bytes(4 * n)?;
+        Some(
+            b.chunks_exact(4)
+                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .collect(),
+        )
+    }
+    fn done(&self) -> Option<()> {
+        self.0.is_empty().then_some(())
+    }
+}
+
+fn u32s(w: &mut Writer, v: &[u32]) {
+    w.len(v.len());
+    for x in v {
+        w.0.extend_from_slice(&x.to_le_bytes());
+    }
+}
+
+/// `options` as bytes.
+#[must_use]
+pub fn encode_options(options: &UsdOptions) -> Vec<u8> {
+    let mut w = Writer::default();
+    w.bool(options.mesh_name.is_some());
+    w.str(options.mesh_name.as_deref().unwrap_or(""));
+    w.opt_f64(options.fps);
+    w.bool(options.periodic);
+    w.opt_f64(options.scale);
+    w.bool(options.flip_normals);
+    w.bool(options.axes.is_some());
+    for (axis, sign) in options.axes.unwrap_or(AxisMap::IDENTITY).from {
+        w.len(axis);
+        w.0.push(sign as u8);
+    }
+    w.0
+}
+
+/// The options [`encode_options`] wrote, or `None` for other bytes.
+#[must_use]
+pub fn decode_options(bytes: &[u8]) -> Option<UsdOptions> {
+    let mut r = Reader(bytes);
+    let named = r.bool()?;
+    let name = r.str()?;
+    let fps = r.opt_f64()?;
+    let periodic = r.bool()?;
+    let scale = r.opt_f64()?;
+    let flip_normals = r.bool()?;
+    let has_axes = r.bool()?;
+    let mut from = [(0usize, 1i8); 3];
+    for f in &mut from {
+        let axis = usize::try_from(r.u64()?).ok().filter(|&a| a < 3)?;
+        let sign = r.bytes(1)?[0] as i8;
+        *f = (axis, sign);
+    }
+    r.done()?;
+    Some(UsdOptions {
+        mesh_name: named.then_some(name),
+        fps,
+        periodic,
+        scale,
+        flip_normals,
+        axes: has_axes.then_some(AxisMap { from }),
+    })
+}
+
+/// A read stage's mesh and what was read, as bytes.
+#[must_use]
+pub fn encode_result(mesh: &AnimatedMesh, info: &UsdInfo) -> Vec<u8> {
+    let mut w = Writer::default();
+    let t = &mesh.topology;
+    w.len(t.vertex_count());
+    w.len(t.face_count());
+    for face in t.faces() {
+        u32s(&mut w, face);
+    }
+    w.len(t.groups().len());
+    for g in t.groups() {
+        w.str(&g.name);
+        u32s(&mut w, &g.faces);
+    }
+    w.f64(mesh.timing.dt);
+    w.bool(mesh.timing.periodic);
+    w.len(mesh.frame_count());
+    for k in 0..mesh.frame_count() {
+        for p in mesh.positions(k) {
+            w.f64(p.x);
+            w.f64(p.y);
+            w.f64(p.z);
+        }
+    }
+    w.strs(&info.meshes);
+    for v in [
+        info.start,
+        info.end,
+        info.time_codes_per_second,
+        info.fps,
+        info.meters_per_unit,
+    ] {
+        w.f64(v);
+    }
+    w.bool(info.fps_from_stage);
+    w.bool(info.meters_from_stage);
+    w.str(&info.up_axis);
+    w.0.push(match info.period_end {
+        None => 0,
+        Some(PeriodEnd::LastIsFirst) => 1,
+        Some(PeriodEnd::LastBeforeFirst) => 2,
+    });
+    w.strs(&info.unskinned_outside_root);
+    w.strs(&info.skinned);
+    w.0
+}
+
+/// The mesh and what was read that [`encode_result`] wrote, or `None` for
+/// other bytes.
+#[must_use]
+pub fn decode_result(bytes: &[u8]) -> Option<(AnimatedMesh, UsdInfo)> {
+    let mut r = Reader(bytes);
+    let vertices = r.len(0)?;
+    let nf = r.len(8)?;
+    let faces: Vec<Vec<u32>> = (0..nf).map(|_| r.u32s()).collect::<Option<_>>()?;
+    let ng = r.len(8)?;
+    let groups: Vec<(String, Vec<u32>)> = (0..ng)
+        .map(|_| Some((r.str()?, r.u32s()?)))
+        .collect::<Option<_>>()?;
+    let timing = Timing {
+        dt: r.f64()?,
+        periodic: r.bool()?,
+    };
+    let frames = r.len(0)?;
+    let per_frame = vertices.checked_mul(24)?;
+    let mut positions = Vec::with_capacity(frames.min(r.0.len() / per_frame.max(1)));
+    for _ in 0..frames {
+        let b = r.bytes(per_frame)?;
+        let f = |c: &[u8]| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]));
+        positions.push(
+            b.chunks_exact(24)
+                .map(|c| DVec3::new(f(&c[..8]), f(&c[8..16]), f(&c[16..])))
+                .collect(),
+        );
+    }
+    let meshes = r.strs()?;
+    let [start, end, time_codes_per_second, fps, meters_per_unit] =
+        [r.f64()?, r.f64()?, r.f64()?, r.f64()?, r.f64()?];
+    let fps_from_stage = r.bool()?;
+    let meters_from_stage = r.bool()?;
+    let up_axis = r.str()?;
+    let period_end = match r.bytes(1)?[0] {
+        0 => None,
+        1 => Some(PeriodEnd::LastIsFirst),
+        2 => Some(PeriodEnd::LastBeforeFirst),
+        _ => return None,
+    };
+    let unskinned_outside_root = r.strs()?;
+    let skinned = r.strs()?;
+    r.done()?;
+    let topology = Topology::with_groups(vertices, &faces, groups).ok()?;
+    let mesh = AnimatedMesh::new(topology, positions, timing).ok()?;
+    let info = UsdInfo {
+        meshes,
+        start,
+        end,
+        time_codes_per_second,
+        fps,
+        fps_from_stage,
+        meters_per_unit,
+        meters_from_stage,
+        up_axis,
+        period_end,
+        unskinned_outside_root,
+        skinned,
+    };
+    Some((mesh, info))
+}
