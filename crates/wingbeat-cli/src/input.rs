@@ -106,7 +106,7 @@ fn read_usd(
         ..usd_options(a.fps, a.units, &a.axes)?
     };
     let given_axes = options.axes.is_some();
-    let (mesh, info) = crate::usd_process::read(path, &options)?;
+    let (mesh, info) = crate::reader_process::read_usd(path, &options)?;
     notes.push(format!(
         "USD stage: meshes {}{}{}; time codes {}..{}{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
         info.meshes.join(", "),

@@ -6,11 +6,11 @@ mod input;
 mod markers;
 mod markers_config;
 mod progress;
+mod reader_process;
 mod run;
 mod run_wing;
 mod serve;
 mod table;
-mod usd_process;
 
 use std::process::ExitCode;
 
@@ -21,8 +21,8 @@ const EXIT_BAD_INPUT: u8 = 2;
 
 fn main() -> ExitCode {
     let mut argv = std::env::args_os().skip(1);
-    if argv.next().is_some_and(|a| a == usd_process::CHILD_ARG) {
-        return usd_process::child(argv.next());
+    if argv.next().is_some_and(|a| a == reader_process::CHILD_ARG) {
+        return reader_process::child(argv);
     }
     let cli = args::Cli::parse();
     let result = match cli.command {

@@ -5,6 +5,9 @@ use std::path::PathBuf;
 mod common;
 use common::wingbeat;
 
+#[path = "../../wingbeat-formats/tests/common/c3d.rs"]
+mod c3d;
+
 fn pigeon() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../../../shared/data/pigeon/pigeon_M15Deg_43424-43636.csv")
@@ -347,4 +350,50 @@ fn a_config_file_runs_the_same_as_the_flags() {
             want,
         );
     }
+}
+
+/// C3D files are read in a process of their own: a whole file's markers
+/// come back by name (the run goes on to look for a wingbeat in them, and
+/// names the tip marker it read), a header that claims more points than the
+/// file holds (which would make the C3D reader ask for gigabytes and end
+/// its process) is refused by name, and so is a file that is not C3D.
+#[test]
+fn c3d_files_are_read_by_name_and_damaged_ones_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = tmp.path().join("still.c3d");
+    c3d::write_c3d(&good, &["shoulder", "elbow", "wrist"], 20, |k, m| {
+        ([m as f32 * 0.1, 0.01 * k as f32, 0.0], 0.5)
+    });
+    let out = tmp.path().join("out");
+    let run = |file: &std::path::Path| {
+        let o = wingbeat(&[
+            "markers",
+            file.to_str().unwrap(),
+            "--panels",
+            "shoulder,elbow,wrist",
+            "--tip",
+            "wrist",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2));
+        String::from_utf8_lossy(&o.stderr).to_string()
+    };
+    let e = run(&good);
+    assert!(
+        e.contains("still.c3d")
+            && e.contains("no whole wingbeat found from the tip marker `wrist`"),
+        "{e}"
+    );
+    let mut bytes = std::fs::read(&good).unwrap();
+    bytes[2..4].copy_from_slice(&[0xff, 0xff]);
+    bytes[8..10].copy_from_slice(&[0xff, 0xff]);
+    let bad = tmp.path().join("damaged.c3d");
+    std::fs::write(&bad, &bytes).unwrap();
+    let e = run(&bad);
+    assert!(e.contains("damaged.c3d: the C3D header claims"), "{e}");
+    let text = tmp.path().join("text.c3d");
+    std::fs::write(&text, "not a C3D file at all").unwrap();
+    let e = run(&text);
+    assert!(e.contains("text.c3d"), "{e}");
 }

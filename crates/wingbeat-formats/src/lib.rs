@@ -31,5 +31,6 @@ pub mod scenario;
 pub mod sequence;
 pub mod study;
 pub mod usd;
+pub mod wire;
 
 pub use error::FormatError;

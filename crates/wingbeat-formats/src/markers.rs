@@ -260,9 +260,48 @@ pub fn parse_dltdv(
     MarkerSet::new(names, 1.0 / fps, data).map_err(|e| FormatError::content(path, e.to_string()))
 }
 
+/// Refuses a C3D file whose header claims more frames of points than the
+/// file could hold. c3dio sizes its grid of points from the header's point
+/// count and frame range (words 2, 4 and 5) before it reads any data, and an
+/// allocation that fails ends the process, where no guard can catch it.
+/// Every point of every frame takes at least 8 bytes of data (four 16-bit
+/// integers), so a header that needs more than the file's length is
+/// damaged. The header's byte order is the processor's, named later in the
+/// file; the smaller of the two readings is checked, so that no whole file
+/// is refused for it.
+fn check_c3d_size(path: &Path, len: u64) -> Result<(), FormatError> {
+    use std::io::Read;
+    let mut head = [0u8; 10];
+    let file = std::fs::File::open(path).map_err(|e| FormatError::io(path, e))?;
+    if file.take(10).read_exact(&mut head).is_err() {
+        return Ok(()); // Too short to hold a header: c3dio says so.
+    }
+    let need = |word: fn([u8; 2]) -> u16| {
+        let points = u64::from(word([head[2], head[3]]));
+        let (first, last) = (word([head[6], head[7]]), word([head[8], head[9]]));
+        // The frame count as c3dio computes it (16-bit, wrapping).
+        let frames = u64::from(last.wrapping_sub(first).wrapping_add(1));
+        (points * frames * 8, points, frames)
+    };
+    let (le, be) = (need(u16::from_le_bytes), need(u16::from_be_bytes));
+    let (bytes, points, frames) = if le.0 <= be.0 { le } else { be };
+    if bytes > len {
+        return Err(FormatError::content(
+            path,
+            format!(
+                "the C3D header claims {frames} frames of {points} points, which need at least {bytes} bytes of data, and the file has {len}: it is damaged"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Reads a C3D file's points (a negative residual marks an untracked sample).
 pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
-    std::fs::metadata(path).map_err(|e| FormatError::io(path, e))?;
+    let len = std::fs::metadata(path)
+        .map_err(|e| FormatError::io(path, e))?
+        .len();
+    check_c3d_size(path, len)?;
     // c3dio indexes some of a file's fields without checking them. (Its
     // `from_bytes` refuses files that `load_path` reads.)
     let c3d = crate::guard::guarded(

@@ -436,3 +436,31 @@ fn corrupted_c3d_files() {
     // that they are errors here is what the guard is for.
     assert!(reader_failed > 0, "no variant reached a panic in c3dio");
 }
+
+/// A header whose point count and frame range claim more data than the
+/// file holds (as a fuzzer found) would make c3dio ask for tens of
+/// gigabytes, which ends the process: it is refused first, by name, in
+/// either byte order, and a header that fits still reads.
+#[test]
+fn a_c3d_header_claiming_more_than_the_file_holds_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("good.c3d");
+    common::write_c3d(&path, &["wrist", "tip"], 4, |k, _| {
+        ([k as f32, 1.0, 2.0], 0.5)
+    });
+    let good = std::fs::read(&path).unwrap();
+    assert_eq!(markers::read_c3d(&path).unwrap().data.len(), 8);
+    let bad = tmp.path().join("corrupt.input");
+    for (points, last) in [([0xff, 0xff], [0xff, 0xff]), ([0x00, 0x7f], [0x00, 0x7f])] {
+        let mut b = good.clone();
+        b[2..4].copy_from_slice(&points);
+        b[8..10].copy_from_slice(&last);
+        std::fs::write(&bad, &b).unwrap();
+        let e = markers::read_c3d(&bad).unwrap_err().to_string();
+        names_file(&e);
+        assert!(
+            e.contains("the C3D header claims") && e.contains("damaged"),
+            "{e}"
+        );
+    }
+}

@@ -1,5 +1,5 @@
-//! A USD read handed between processes: the options to a reading process,
-//! and the mesh and what was read back from it, as bytes.
+//! A USD read handed between processes ([`crate::wire`]): the options to a
+//! reading process, and the mesh and what was read back from it.
 //!
 //! The `openusd` crate (0.6) sizes some buffers from counts in a crate file
 //! without checking them; an allocation that fails ends the process, which
@@ -13,103 +13,7 @@ use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
 
 use super::{UsdInfo, UsdOptions};
 use crate::period::PeriodEnd;
-
-/// Appends values to a byte buffer.
-#[derive(Default)]
-struct Writer(Vec<u8>);
-
-impl Writer {
-    fn u64(&mut self, v: u64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn len(&mut self, n: usize) {
-        self.u64(n as u64);
-    }
-    fn f64(&mut self, v: f64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
-    }
-    fn bool(&mut self, v: bool) {
-        self.0.push(u8::from(v));
-    }
-    fn str(&mut self, s: &str) {
-        self.len(s.len());
-        self.0.extend_from_slice(s.as_bytes());
-    }
-    fn strs(&mut self, v: &[String]) {
-        self.len(v.len());
-        v.iter().for_each(|s| self.str(s));
-    }
-    fn opt_f64(&mut self, v: Option<f64>) {
-        self.bool(v.is_some());
-        self.f64(v.unwrap_or(0.0));
-    }
-}
-
-/// Takes values from a byte buffer; `None` when it runs out or a value is
-/// not one that [`Writer`] writes.
-struct Reader<'a>(&'a [u8]);
-
-impl Reader<'_> {
-    fn bytes(&mut self, n: usize) -> Option<&[u8]> {
-        if n > self.0.len() {
-            return None;
-        }
-        let (a, b) = self.0.split_at(n);
-        self.0 = b;
-        Some(a)
-    }
-    fn u64(&mut self) -> Option<u64> {
-        Some(u64::from_le_bytes(self.bytes(8)?.try_into().ok()?))
-    }
-    /// A count of items of at least `size` bytes each, no more than the
-    /// bytes left could hold.
-    fn len(&mut self, size: usize) -> Option<usize> {
-        let n = usize::try_from(self.u64()?).ok()?;
-        (n.checked_mul(size.max(1))? <= self.0.len()).then_some(n)
-    }
-    fn f64(&mut self) -> Option<f64> {
-        Some(f64::from_le_bytes(self.bytes(8)?.try_into().ok()?))
-    }
-    fn bool(&mut self) -> Option<bool> {
-        match self.bytes(1)?[0] {
-            0 => Some(false),
-            1 => Some(true),
-            _ => None,
-        }
-    }
-    fn str(&mut self) -> Option<String> {
-        let n = self.len(1)?;
-        String::from_utf8(self.bytes(n)?.to_vec()).ok()
-    }
-    fn strs(&mut self) -> Option<Vec<String>> {
-        let n = self.len(8)?;
-        (0..n).map(|_| self.str()).collect()
-    }
-    fn opt_f64(&mut self) -> Option<Option<f64>> {
-        let some = self.bool()?;
-        let v = self.f64()?;
-        Some(some.then_some(v))
-    }
-    fn u32s(&mut self) -> Option<Vec<u32>> {
-        let n = self.len(4)?;
-        let b = self.bytes(4 * n)?;
-        Some(
-            b.chunks_exact(4)
-                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                .collect(),
-        )
-    }
-    fn done(&self) -> Option<()> {
-        self.0.is_empty().then_some(())
-    }
-}
-
-fn u32s(w: &mut Writer, v: &[u32]) {
-    w.len(v.len());
-    for x in v {
-        w.0.extend_from_slice(&x.to_le_bytes());
-    }
-}
+use crate::wire::{u32s, Reader, Writer};
 
 /// `options` as bytes.
 #[must_use]
@@ -124,15 +28,15 @@ pub fn encode_options(options: &UsdOptions) -> Vec<u8> {
     w.bool(options.axes.is_some());
     for (axis, sign) in options.axes.unwrap_or(AxisMap::IDENTITY).from {
         w.len(axis);
-        w.0.push(sign as u8);
+        w.byte(sign as u8);
     }
-    w.0
+    w.into_bytes()
 }
 
 /// The options [`encode_options`] wrote, or `None` for other bytes.
 #[must_use]
 pub fn decode_options(bytes: &[u8]) -> Option<UsdOptions> {
-    let mut r = Reader(bytes);
+    let mut r = Reader::new(bytes);
     let named = r.bool()?;
     let name = r.str()?;
     let fps = r.opt_f64()?;
@@ -195,21 +99,21 @@ pub fn encode_result(mesh: &AnimatedMesh, info: &UsdInfo) -> Vec<u8> {
     w.bool(info.fps_from_stage);
     w.bool(info.meters_from_stage);
     w.str(&info.up_axis);
-    w.0.push(match info.period_end {
+    w.byte(match info.period_end {
         None => 0,
         Some(PeriodEnd::LastIsFirst) => 1,
         Some(PeriodEnd::LastBeforeFirst) => 2,
     });
     w.strs(&info.unskinned_outside_root);
     w.strs(&info.skinned);
-    w.0
+    w.into_bytes()
 }
 
 /// The mesh and what was read that [`encode_result`] wrote, or `None` for
 /// other bytes.
 #[must_use]
 pub fn decode_result(bytes: &[u8]) -> Option<(AnimatedMesh, UsdInfo)> {
-    let mut r = Reader(bytes);
+    let mut r = Reader::new(bytes);
     let vertices = r.len(0)?;
     let nf = r.len(8)?;
     let faces: Vec<Vec<u32>> = (0..nf).map(|_| r.u32s()).collect::<Option<_>>()?;
@@ -223,7 +127,7 @@ pub fn decode_result(bytes: &[u8]) -> Option<(AnimatedMesh, UsdInfo)> {
     };
     let frames = r.len(0)?;
     let per_frame = vertices.checked_mul(24)?;
-    let mut positions = Vec::with_capacity(frames.min(r.0.len() / per_frame.max(1)));
+    let mut positions = Vec::with_capacity(frames.min(r.left() / per_frame.max(1)));
     for _ in 0..frames {
         let b = r.bytes(per_frame)?;
         let f = |c: &[u8]| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]));
