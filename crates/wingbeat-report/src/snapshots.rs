@@ -62,9 +62,17 @@ const SIZE: (u32, u32) = (1100, 820);
 /// Polygons on the page, their outline colour, and optionally which are counted (filled blue) or not (red).
 type Layer = (Vec<Vec<(f64, f64)>>, RGBColor, Option<Vec<bool>>);
 
-fn polygons(mesh: &MeshFrames<'_>, k: usize, shift: DVec3, view: View) -> Vec<Vec<(f64, f64)>> {
-    let p = mesh.positions(k);
-    mesh.topology
+/// A panel's title and what it draws.
+type Panel = (String, Vec<Layer>);
+
+/// Every face at positions `p` (one frame's), moved by `shift`, on the page.
+fn polygons(
+    topology: &wingbeat_core::Topology,
+    p: &[DVec3],
+    shift: DVec3,
+    view: View,
+) -> Vec<Vec<(f64, f64)>> {
+    topology
         .faces()
         .map(|f| {
             let mut v: Vec<(f64, f64)> = f
@@ -117,15 +125,9 @@ fn outline(topology: &wingbeat_core::Topology) -> Vec<Vec<u32>> {
     chains
 }
 
-/// The `chains` of vertices at frame `k` as lines on the page.
-fn lines(
-    mesh: &MeshFrames<'_>,
-    k: usize,
-    shift: DVec3,
-    view: View,
-    chains: &[Vec<u32>],
-) -> Vec<Vec<(f64, f64)>> {
-    let p = mesh.positions(k);
+/// The `chains` of vertices at positions `p` (one frame's), moved by
+/// `shift`, as lines on the page.
+fn lines(p: &[DVec3], shift: DVec3, view: View, chains: &[Vec<u32>]) -> Vec<Vec<(f64, f64)>> {
     chains
         .iter()
         .map(|c| straight(c.iter().map(|&v| view.project(p[v as usize] + shift))))
@@ -211,144 +213,135 @@ fn panel<DB: DrawingBackend>(
     Ok(())
 }
 
-/// `edges`: the outline's chains to draw for a dense mesh, or empty to draw
-/// every face.
-fn draw_snapshots<DB: DrawingBackend>(
+/// A page titled `title` (in `size` points) of `panels` in a grid of
+/// `rows` x `cols`.
+fn draw_panels<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
-    mesh: &MeshFrames<'_>,
-    v: DVec3,
-    count: usize,
-    edges: &[Vec<u32>],
+    title: &str,
+    size: u32,
+    (rows, cols): (usize, usize),
+    panels: &[Panel],
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
     let root = root
-        .titled(
-            "The wing through the wingbeat (cf. thesis Figs. 6.1, 6.16, 6.17)",
-            ("sans-serif", 22),
-        )
+        .titled(title, ("sans-serif", size))
         .map_err(|e| format!("{e:?}"))?;
-    let n = mesh.frame_count();
-    let frames: Vec<usize> = (0..count).map(|i| i * n / count).collect();
-    let what = if edges.is_empty() {
-        String::new()
-    } else {
-        format!(", outlines ({} faces)", mesh.topology.face_count())
-    };
-    for (area, view) in root.split_evenly((2, 2)).iter().zip(View::ALL) {
-        let layers: Vec<_> = frames
-            .iter()
-            .enumerate()
-            .map(|(j, &k)| {
-                let shift = if view.spread() {
-                    v * (k as f64 * mesh.timing.dt)
-                } else {
-                    DVec3::ZERO
-                };
-                let lines = if edges.is_empty() {
-                    polygons(mesh, k, shift, view)
-                } else {
-                    lines(mesh, k, shift, view, edges)
-                };
-                (lines, PALETTE[j % PALETTE.len()], None)
-            })
-            .collect();
-        panel(
-            area,
-            &format!("{} view, {} frames{what}", view.name(), frames.len()),
-            &layers,
-        )?;
+    for (area, (name, layers)) in root.split_evenly((rows, cols)).iter().zip(panels) {
+        panel(area, name, layers)?;
     }
     Ok(())
 }
 
-fn draw_occlusion<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    mesh: &MeshFrames<'_>,
-    mask: &FaceMask,
-    k: usize,
-) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
-    let counted: Vec<bool> = (0..mesh.topology.face_count())
-        .map(|f| mask.get(k, f))
-        .collect();
-    let title = format!(
-        "Counted (blue) and occluded (red) faces at frame {k}, {:.1} ms (cf. thesis Fig. 6.15)",
-        k as f64 * mesh.timing.dt * 1e3
-    );
-    let root = root
-        .titled(&title, ("sans-serif", 20))
-        .map_err(|e| format!("{e:?}"))?;
-    let halves = root.split_evenly((1, 2));
-    for (area, view) in halves.iter().zip([View::Top, View::Perspective]) {
-        // Draw the faces from the bottom layer up, so that the top ones show.
-        let mut order: Vec<usize> = (0..counted.len()).collect();
-        order.sort_by_key(|&f| counted[f]);
-        let polys = polygons(mesh, k, DVec3::ZERO, view);
-        let sorted: Vec<_> = order.iter().map(|&f| polys[f].clone()).collect();
-        let fill: Vec<bool> = order.iter().map(|&f| counted[f]).collect();
-        panel(
-            area,
-            &format!("{} view", view.name()),
-            &[(sorted, RGBColor(60, 60, 60), Some(fill))],
-        )?;
-    }
-    Ok(())
+/// The page drawn as SVG and as PNG.
+fn svg_and_png(
+    title: &str,
+    size: u32,
+    grid: (usize, usize),
+    panels: &[Panel],
+) -> Result<(String, Vec<u8>), String> {
+    register_font();
+    let mut svg = String::new();
+    draw_panels(
+        SVGBackend::with_string(&mut svg, SIZE).into_drawing_area(),
+        title,
+        size,
+        grid,
+        panels,
+    )?;
+    let mut buf = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    draw_panels(
+        BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area(),
+        title,
+        size,
+        grid,
+        panels,
+    )?;
+    Ok((svg, png_bytes(buf, SIZE)?))
 }
 
-/// SVG and PNG of the snapshots.
+/// SVG and PNG of the snapshots: `count` frames spread through the
+/// wingbeat, each read once (a mesh read from its files frame by frame is
+/// read no more than that) and drawn in four views.
 pub fn snapshots(
     mesh: &MeshFrames<'_>,
     flight_velocity: DVec3,
     count: usize,
 ) -> Result<(String, Vec<u8>), String> {
-    register_font();
-    // Found once for both drawings.
+    // The outline of a dense mesh, drawn instead of its faces.
     let edges = if mesh.topology.face_count() > DENSE {
         outline(mesh.topology)
     } else {
         Vec::new()
     };
-    let mut svg = String::new();
-    draw_snapshots(
-        SVGBackend::with_string(&mut svg, SIZE).into_drawing_area(),
-        mesh,
-        flight_velocity,
-        count,
-        &edges,
-    )?;
-    let mut buf = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    draw_snapshots(
-        BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area(),
-        mesh,
-        flight_velocity,
-        count,
-        &edges,
-    )?;
-    Ok((svg, png_bytes(buf, SIZE)?))
+    let n = mesh.frame_count();
+    let frames: Vec<usize> = (0..count).map(|i| i * n / count).collect();
+    let positions: Vec<_> = frames.iter().map(|&k| mesh.positions(k)).collect();
+    let what = if edges.is_empty() {
+        String::new()
+    } else {
+        format!(", outlines ({} faces)", mesh.topology.face_count())
+    };
+    let panels: Vec<Panel> = View::ALL
+        .into_iter()
+        .map(|view| {
+            let layers = frames
+                .iter()
+                .zip(&positions)
+                .enumerate()
+                .map(|(j, (&k, p))| {
+                    let shift = if view.spread() {
+                        flight_velocity * (k as f64 * mesh.timing.dt)
+                    } else {
+                        DVec3::ZERO
+                    };
+                    let lines = if edges.is_empty() {
+                        polygons(mesh.topology, p, shift, view)
+                    } else {
+                        lines(p, shift, view, &edges)
+                    };
+                    (lines, PALETTE[j % PALETTE.len()], None)
+                })
+                .collect();
+            let name = format!("{} view, {} frames{what}", view.name(), frames.len());
+            (name, layers)
+        })
+        .collect();
+    svg_and_png(
+        "The wing through the wingbeat (cf. thesis Figs. 6.1, 6.16, 6.17)",
+        22,
+        (2, 2),
+        &panels,
+    )
 }
 
-/// SVG and PNG of one frame's occlusion.
+/// SVG and PNG of one frame's occlusion, in two views.
 pub fn occlusion(
     mesh: &MeshFrames<'_>,
     mask: &FaceMask,
     frame: usize,
 ) -> Result<(String, Vec<u8>), String> {
-    register_font();
-    let mut svg = String::new();
-    draw_occlusion(
-        SVGBackend::with_string(&mut svg, SIZE).into_drawing_area(),
-        mesh,
-        mask,
-        frame,
-    )?;
-    let mut buf = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
-    draw_occlusion(
-        BitMapBackend::with_buffer(&mut buf, SIZE).into_drawing_area(),
-        mesh,
-        mask,
-        frame,
-    )?;
-    Ok((svg, png_bytes(buf, SIZE)?))
+    let counted: Vec<bool> = (0..mesh.topology.face_count())
+        .map(|f| mask.get(frame, f))
+        .collect();
+    // Drawn from the bottom layer up, so that the top faces show.
+    let mut order: Vec<usize> = (0..counted.len()).collect();
+    order.sort_by_key(|&f| counted[f]);
+    let fill: Vec<bool> = order.iter().map(|&f| counted[f]).collect();
+    let p = mesh.positions(frame);
+    let panels: Vec<Panel> = [View::Top, View::Perspective]
+        .into_iter()
+        .map(|view| {
+            let polys = polygons(mesh.topology, &p, DVec3::ZERO, view);
+            let sorted: Vec<_> = order.iter().map(|&f| polys[f].clone()).collect();
+            let layer = (sorted, RGBColor(60, 60, 60), Some(fill.clone()));
+            (format!("{} view", view.name()), vec![layer])
+        })
+        .collect();
+    let title = format!(
+        "Counted (blue) and occluded (red) faces at frame {frame}, {:.1} ms (cf. thesis Fig. 6.15)",
+        frame as f64 * mesh.timing.dt * 1e3
+    );
+    svg_and_png(&title, 20, (1, 2), &panels)
 }
 
 #[cfg(test)]
