@@ -410,7 +410,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         &options,
         None,
     );
-    if let Some(failure) = input.failure() {
+    if let Some(failure) = input.take_failure() {
         return Err(anyhow::anyhow!(failure));
     }
     let analysis = solved.with_context(|| format!("analysing {}", a.mesh.display()))?;

@@ -449,6 +449,22 @@ impl StreamedFiles {
             StreamedFiles::Obj(o) => o.held_bytes(),
         }
     }
+
+    /// Every frame in memory after all.
+    fn load(&self, topology: Topology, timing: Timing) -> Result<AnimatedMesh> {
+        Ok(match self {
+            StreamedFiles::Cache(c) => c.load(topology, timing)?,
+            StreamedFiles::Obj(o) => o.load(topology, timing)?,
+        })
+    }
+
+    /// The lowest-numbered frame that could not be read, taken.
+    fn take_failure(&self) -> Option<wingbeat_formats::FormatError> {
+        match self {
+            StreamedFiles::Cache(c) => c.take_failure(),
+            StreamedFiles::Obj(o) => o.take_failure(),
+        }
+    }
 }
 
 /// The mesh `analyze` reads: held in memory, or streamed from its files.
@@ -481,15 +497,12 @@ impl Input {
         }
     }
 
-    /// The first frame of a streamed mesh that could not be read (taken,
-    /// for an OBJ sequence).
-    pub(crate) fn failure(&self) -> Option<wingbeat_formats::FormatError> {
+    /// The lowest-numbered frame of a streamed mesh that could not be
+    /// read, taken.
+    pub(crate) fn take_failure(&self) -> Option<wingbeat_formats::FormatError> {
         match self {
             Input::Held(_) => None,
-            Input::Streamed(s) => match &s.files {
-                StreamedFiles::Cache(c) => c.failure(),
-                StreamedFiles::Obj(o) => o.take_failure(),
-            },
+            Input::Streamed(s) => s.files.take_failure(),
         }
     }
 }
@@ -516,22 +529,18 @@ pub(crate) fn read_input(
     let (_, dt) = kind_and_interval(path, a)?;
     let (topology, files, timing, what) = if kind.is_point_cache() {
         let (topology, cache, timing) = open_cache(path, a, dt, periodic, notes)?;
-        if !stream.reads_file(cache.held_bytes()) {
-            let mesh = cache.load(topology, timing)?;
-            return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
-        }
         let what = "The point cache's frames were read from the file";
         (topology, StreamedFiles::Cache(cache), timing, what)
     } else {
         let options = load_options(a, dt, periodic)?;
         let (topology, frames) = open_obj_sequence(path, &options)?;
-        if !stream.reads_file(frames.held_bytes()) {
-            let mesh = frames.load(topology, options.timing)?;
-            return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
-        }
         let what = "The OBJ sequence's frames were read from their files";
         (topology, StreamedFiles::Obj(frames), options.timing, what)
     };
+    if !stream.reads_file(files.held_bytes()) {
+        let mesh = files.load(topology, timing)?;
+        return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
+    }
     notes.push(format!(
         "{what} as the solver needed them ({:.1} GB of positions were not held in memory{}).",
         files.held_bytes() as f64 / 1e9,

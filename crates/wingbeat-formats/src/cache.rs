@@ -34,8 +34,33 @@ pub struct CacheFile {
     /// Metres per file unit.
     scale: f64,
     axes: AxisMap,
-    /// The first frame that could not be read, and why.
-    failure: Mutex<Option<String>>,
+    /// The frame that could not be read, and why.
+    failure: FrameFailure,
+}
+
+/// The lowest-numbered frame that a reader of frames on demand (a
+/// [`FrameSource`]) could not read, and why. A frame it cannot read is
+/// given to the solver as NaN, which the solver refuses; the caller then
+/// reports this instead. Frames are read in parallel, so the lowest number
+/// is kept, not the first seen: the error is the one reading the frames in
+/// order would meet.
+#[derive(Debug, Default)]
+pub(crate) struct FrameFailure(Mutex<Option<(usize, FormatError)>>);
+
+impl FrameFailure {
+    /// Keeps `error`, met reading frame `k`, unless a lower frame failed.
+    pub(crate) fn keep(&self, k: usize, error: FormatError) {
+        let mut f = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if f.as_ref().is_none_or(|(at, _)| k < *at) {
+            *f = Some((k, error));
+        }
+    }
+
+    /// The failure kept, taken.
+    pub(crate) fn take(&self) -> Option<FormatError> {
+        let mut f = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        f.take().map(|(_, e)| e)
+    }
 }
 
 /// `n` bytes of `file` from byte `at`.
@@ -98,20 +123,8 @@ impl CacheFile {
             float,
             scale,
             axes,
-            failure: Mutex::new(None),
+            failure: FrameFailure::default(),
         }
-    }
-
-    /// Points per frame.
-    #[must_use]
-    pub fn points(&self) -> usize {
-        self.points
-    }
-
-    /// The cache's file.
-    #[must_use]
-    pub fn path(&self) -> &Path {
-        &self.path
     }
 
     /// Bytes that every frame's positions would take in memory (24 per
@@ -137,13 +150,11 @@ impl CacheFile {
             .map_err(|e| FormatError::core(&self.path, e))
     }
 
-    /// The first frame that [`FrameSource::frame`] could not read (its
-    /// positions were given as NaN, which the solver refuses): check this
-    /// before reporting the solver's error.
-    pub fn failure(&self) -> Option<FormatError> {
-        let f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
-        f.as_ref()
-            .map(|m| FormatError::content(&self.path, m.clone()))
+    /// The lowest-numbered frame that [`FrameSource::frame`] could not
+    /// read (its positions were given as NaN, which the solver refuses),
+    /// taken: check this before reporting the solver's error.
+    pub fn take_failure(&self) -> Option<FormatError> {
+        self.failure.take()
     }
 
     /// A point in the file's units and axes as a position (m, wingbeat's
@@ -167,15 +178,11 @@ impl CacheFile {
             );
             Ok::<(), std::io::Error>(())
         });
-        match read {
-            Ok(()) => {}
-            Err(e) => {
-                let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
-                if f.is_none() {
-                    *f = Some(format!("reading frame {k} (byte {at}): {e}"));
-                }
-                out.resize(self.points, DVec3::NAN);
-            }
+        if let Err(e) = read {
+            let message = format!("reading frame {k} (byte {at}): {e}");
+            self.failure
+                .keep(k, FormatError::content(&self.path, message));
+            out.resize(self.points, DVec3::NAN);
         }
     }
 }

@@ -7,12 +7,12 @@
 use std::borrow::Cow;
 use std::cmp::Ordering;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 use glam::DVec3;
 use rayon::prelude::*;
 use wingbeat_core::{AnimatedMesh, AxisMap, FrameSource, Timing, Topology};
 
+use crate::cache::FrameFailure;
 use crate::error::FormatError;
 use crate::obj;
 
@@ -148,7 +148,7 @@ pub fn open_obj_sequence(
         first,
         scale: options.scale,
         axes: options.axes,
-        failure: Mutex::new(None),
+        failure: FrameFailure::default(),
     };
     Ok((topology, frames))
 }
@@ -167,18 +167,11 @@ pub struct ObjFrames {
     /// Metres per file unit.
     scale: f64,
     axes: AxisMap,
-    /// The lowest-numbered frame that [`FrameSource::frame`] could not
-    /// read, and why.
-    failure: Mutex<Option<(usize, FormatError)>>,
+    /// The frame that could not be read, and why.
+    failure: FrameFailure,
 }
 
 impl ObjFrames {
-    /// Frames (files).
-    #[must_use]
-    pub fn frames(&self) -> usize {
-        self.files.len()
-    }
-
     /// Bytes that every frame's positions would take in memory (24 per
     /// vertex and frame).
     #[must_use]
@@ -202,12 +195,11 @@ impl ObjFrames {
             .map_err(|e| FormatError::core(&self.input, e))
     }
 
-    /// The first frame that [`FrameSource::frame`] could not read (its
-    /// positions were given as NaN, which the solver refuses), taken: check
-    /// this before reporting the solver's error.
+    /// The lowest-numbered frame that [`FrameSource::frame`] could not
+    /// read (its positions were given as NaN, which the solver refuses),
+    /// taken: check this before reporting the solver's error.
     pub fn take_failure(&self) -> Option<FormatError> {
-        let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
-        f.take().map(|(_, e)| e)
+        self.failure.take()
     }
 
     /// Frame `k`'s positions (m, wingbeat's axes), checked against the
@@ -248,10 +240,7 @@ impl FrameSource for ObjFrames {
         match self.positions(k) {
             Ok(p) => *out = p,
             Err(e) => {
-                let mut f = self.failure.lock().unwrap_or_else(|e| e.into_inner());
-                if f.as_ref().is_none_or(|(at, _)| k < *at) {
-                    *f = Some((k, e));
-                }
+                self.failure.keep(k, e);
                 out.clear();
                 out.resize(self.first.vertices.len(), DVec3::NAN);
             }

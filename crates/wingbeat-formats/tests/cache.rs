@@ -57,7 +57,7 @@ fn every_frame_read_on_demand_is_the_loaded_frame_bit_for_bit() {
     let s = SolveOptions::default();
     let a = analyze(&held, &s).unwrap();
     let b = analyze_with(&topology, &cache, o.timing, &s, None).unwrap();
-    assert!(cache.failure().is_none());
+    assert!(cache.take_failure().is_none());
     for (x, y) in a.frames.iter().zip(&b.frames) {
         assert_eq!(x.forces.total(), y.forces.total());
     }
@@ -111,10 +111,13 @@ fn a_cache_cut_short_after_it_was_opened_names_the_frame_it_could_not_read() {
         .set_len((bytes.len() - 2 * frame_bytes) as u64)
         .unwrap();
     assert!(cache.frame(3).iter().all(|p| p.is_finite()));
-    assert!(cache.failure().is_none());
+    assert!(cache.take_failure().is_none());
     let e = analyze_with(&topology, &cache, o.timing, &SolveOptions::default(), None);
     assert!(e.is_err(), "the NaN of an unread frame is refused");
-    let f = cache.failure().expect("the failure is kept").to_string();
+    let f = cache
+        .take_failure()
+        .expect("the failure is kept")
+        .to_string();
     assert!(f.contains("w.pc2") && f.contains("reading frame 10"), "{f}");
     // Loaded whole, the same file is refused for its length by name.
     let e = wingbeat_formats::pc2::read(&pc2, &base, &o)

@@ -328,7 +328,7 @@ fn streamed_is_finite_or_refused(
     let o = forward_flight();
     match wingbeat_core::analyze_with(topology, cache, timing, &o, None) {
         Ok(a) => {
-            assert!(cache.failure().is_none());
+            assert!(cache.take_failure().is_none());
             assert!(a.total_impulse().is_finite());
             assert!(a.frames.iter().all(|f| f.forces.total().is_finite()));
         }
