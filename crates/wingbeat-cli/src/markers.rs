@@ -8,7 +8,7 @@ use serde_json::json;
 use wingbeat_bird::markers::MARKER_NAMES;
 use wingbeat_bird::Scenario;
 use wingbeat_core::{analyze, analyze_with, AnimatedMesh, SolveOptions, Weight};
-use wingbeat_formats::markers::{detect, read, MarkerFormat};
+use wingbeat_formats::markers::{is_c3d, read, MarkerFormat};
 use wingbeat_formats::results::RunInfo;
 use wingbeat_mocap::pipeline::{self, Cleaning, GapPolicy, Selection};
 use wingbeat_mocap::wingbeats::Wingbeat;
@@ -117,9 +117,7 @@ fn load(a: &MarkersArgs, st: &Settings) -> Result<MarkerSet> {
         .as_deref()
         .expect("markers_config::apply sets the file");
     // C3D files are read in a process of their own (see reader_process).
-    let c3d = format == Some(MarkerFormat::C3d)
-        || (format.is_none() && detect(file, "") == MarkerFormat::C3d);
-    let raw = if c3d {
+    let raw = if is_c3d(file, format) {
         crate::reader_process::read_c3d(file)?
     } else {
         read(file, format, &a.names, a.fps)?

@@ -351,6 +351,13 @@ pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
     MarkerSet::new(names, 1.0 / fps, data).map_err(|e| FormatError::content(path, e.to_string()))
 }
 
+/// Whether the file at `path` is read as C3D: `format` says so, or, not
+/// given, the file's name does.
+#[must_use]
+pub fn is_c3d(path: &Path, format: Option<MarkerFormat>) -> bool {
+    format.unwrap_or_else(|| detect(path, "")) == MarkerFormat::C3d
+}
+
 /// Reads a marker file of any of the three formats.
 pub fn read(
     path: &Path,
@@ -358,9 +365,7 @@ pub fn read(
     names: &[String],
     fps: Option<f64>,
 ) -> Result<MarkerSet, FormatError> {
-    if format == Some(MarkerFormat::C3d)
-        || (format.is_none() && detect(path, "") == MarkerFormat::C3d)
-    {
+    if is_c3d(path, format) {
         return read_c3d(path);
     }
     let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
