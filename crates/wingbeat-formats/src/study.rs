@@ -65,10 +65,19 @@ impl CaseRecord {
 /// `-0.0 %`.
 #[must_use]
 pub fn percent(share: f64) -> String {
-    let p = format!("{:.1}", share * 100.0);
-    match p.strip_prefix('-') {
-        Some(rest) if rest == "0.0" => format!("{rest} %"),
-        _ => format!("{p} %"),
+    format!(
+        "{} %",
+        without_negative_zero(format!("{:.1}", share * 100.0))
+    )
+}
+
+/// A number as printed, without the sign of a value that rounded to zero
+/// from below: `-0.0` reads `0.0` and `-0` reads `0`; others are as given.
+#[must_use]
+pub fn without_negative_zero(s: String) -> String {
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
     }
 }
 

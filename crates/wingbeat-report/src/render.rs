@@ -8,17 +8,15 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use wingbeat_formats::study::without_negative_zero;
+
 use crate::figure::{Figure, Kind, Stroke};
 
 /// An axis label as the plotting crate prints it, except that a tick a
 /// rounding error from zero reads `0.0`, not `-0.0`.
 fn tick(v: &f64) -> String {
     use plotters::coord::ranged1d::ValueFormatter;
-    let s = plotters::coord::types::RangedCoordf64::format(v);
-    match s.strip_prefix('-') {
-        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
-        _ => s,
-    }
+    without_negative_zero(plotters::coord::types::RangedCoordf64::format(v))
 }
 
 /// A bar's value as printed at its end: three significant figures at most,
@@ -31,16 +29,11 @@ fn bar_value(v: f64) -> String {
         (2 - v.abs().log10().floor() as i64).clamp(0, 6) as usize
     };
     let s = format!("{v:.digits$}");
-    let s = if s.contains('.') {
+    without_negative_zero(if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {
         s
-    };
-    if s.chars().all(|c| matches!(c, '-' | '0' | '.')) {
-        "0".to_string()
-    } else {
-        s
-    }
+    })
 }
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
