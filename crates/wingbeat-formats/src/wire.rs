@@ -41,6 +41,21 @@ impl Writer {
         self.bool(v.is_some());
         self.f64(v.unwrap_or(0.0));
     }
+    /// A count, then the values.
+    pub(crate) fn u32s(&mut self, v: &[u32]) {
+        self.len(v.len());
+        for x in v {
+            self.0.extend_from_slice(&x.to_le_bytes());
+        }
+    }
+    /// The points' coordinates (no count: the reader knows how many).
+    pub(crate) fn points(&mut self, points: &[DVec3]) {
+        for p in points {
+            self.f64(p.x);
+            self.f64(p.y);
+            self.f64(p.z);
+        }
+    }
 }
 
 /// Takes values from a byte buffer; `None` when it runs out or a value is
@@ -104,15 +119,18 @@ impl<'a> Reader<'a> {
                 .collect(),
         )
     }
+    /// `n` points that [`Writer::points`] wrote.
+    pub(crate) fn points(&mut self, n: usize) -> Option<Vec<DVec3>> {
+        let b = self.bytes(n.checked_mul(24)?)?;
+        let f = |c: &[u8]| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]);
+        Some(
+            b.chunks_exact(24)
+                .map(|c| DVec3::new(f(&c[..8]), f(&c[8..16]), f(&c[16..])))
+                .collect(),
+        )
+    }
     pub(crate) fn done(&self) -> Option<()> {
         self.0.is_empty().then_some(())
-    }
-}
-
-pub(crate) fn u32s(w: &mut Writer, v: &[u32]) {
-    w.len(v.len());
-    for x in v {
-        w.0.extend_from_slice(&x.to_le_bytes());
     }
 }
 
@@ -123,11 +141,7 @@ pub fn encode_marker_set(set: &MarkerSet) -> Vec<u8> {
     w.strs(&set.names);
     w.f64(set.dt);
     w.len(set.data.len());
-    for p in &set.data {
-        w.f64(p.x);
-        w.f64(p.y);
-        w.f64(p.z);
-    }
+    w.points(&set.data);
     w.into_bytes()
 }
 
@@ -138,9 +152,40 @@ pub fn decode_marker_set(bytes: &[u8]) -> Option<MarkerSet> {
     let names = r.strs()?;
     let dt = r.f64()?;
     let n = r.len(24)?;
-    let data = (0..n)
-        .map(|_| Some(DVec3::new(r.f64()?, r.f64()?, r.f64()?)))
-        .collect::<Option<Vec<_>>>()?;
+    let data = r.points(n)?;
     r.done()?;
     MarkerSet::new(names, dt, data).ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_marker_set_comes_back_to_the_bit_and_a_damaged_one_is_refused() {
+        let data = vec![
+            DVec3::new(0.1, -2.5e-3, 7.0),
+            DVec3::NAN,
+            DVec3::new(1e300, -0.0, 3.0),
+            DVec3::new(4.0, 5.0, 6.0),
+        ];
+        let set = MarkerSet::new(vec!["wrist".into(), "tip".into()], 0.004, data).unwrap();
+        let bytes = encode_marker_set(&set);
+        let back = decode_marker_set(&bytes).unwrap();
+        assert_eq!(back.names, set.names);
+        assert_eq!(back.dt.to_bits(), set.dt.to_bits());
+        let bits = |s: &MarkerSet| -> Vec<[u64; 3]> {
+            s.data
+                .iter()
+                .map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+                .collect()
+        };
+        assert_eq!(bits(&back), bits(&set));
+        for n in 0..bytes.len() {
+            assert!(decode_marker_set(&bytes[..n]).is_none(), "{n} bytes");
+        }
+        let mut longer = bytes;
+        longer.push(0);
+        assert!(decode_marker_set(&longer).is_none());
+    }
 }

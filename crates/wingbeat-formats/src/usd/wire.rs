@@ -8,12 +8,11 @@
 //! damaged file then ends that process only. Everything is little-endian;
 //! positions are the `f64`s themselves, so the mesh comes back to the bit.
 
-use glam::DVec3;
 use wingbeat_core::{AnimatedMesh, AxisMap, Timing, Topology};
 
 use super::{UsdInfo, UsdOptions};
 use crate::period::PeriodEnd;
-use crate::wire::{u32s, Reader, Writer};
+use crate::wire::{Reader, Writer};
 
 /// `options` as bytes.
 #[must_use]
@@ -69,22 +68,18 @@ pub fn encode_result(mesh: &AnimatedMesh, info: &UsdInfo) -> Vec<u8> {
     w.len(t.vertex_count());
     w.len(t.face_count());
     for face in t.faces() {
-        u32s(&mut w, face);
+        w.u32s(face);
     }
     w.len(t.groups().len());
     for g in t.groups() {
         w.str(&g.name);
-        u32s(&mut w, &g.faces);
+        w.u32s(&g.faces);
     }
     w.f64(mesh.timing.dt);
     w.bool(mesh.timing.periodic);
     w.len(mesh.frame_count());
     for k in 0..mesh.frame_count() {
-        for p in mesh.positions(k) {
-            w.f64(p.x);
-            w.f64(p.y);
-            w.f64(p.z);
-        }
+        w.points(mesh.positions(k));
     }
     w.strs(&info.meshes);
     for v in [
@@ -129,13 +124,7 @@ pub fn decode_result(bytes: &[u8]) -> Option<(AnimatedMesh, UsdInfo)> {
     let per_frame = vertices.checked_mul(24)?;
     let mut positions = Vec::with_capacity(frames.min(r.left() / per_frame.max(1)));
     for _ in 0..frames {
-        let b = r.bytes(per_frame)?;
-        let f = |c: &[u8]| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]));
-        positions.push(
-            b.chunks_exact(24)
-                .map(|c| DVec3::new(f(&c[..8]), f(&c[8..16]), f(&c[16..])))
-                .collect(),
-        );
+        positions.push(r.points(vertices)?);
     }
     let meshes = r.strs()?;
     let [start, end, time_codes_per_second, fps, meters_per_unit] =
