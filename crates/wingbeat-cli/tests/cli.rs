@@ -34,19 +34,7 @@ fn summary(dt: &str, out: &Path, args: &[&str]) -> serde_json::Value {
 
 /// [`summary`] with the frame interval left to the mesh (or in `args`).
 fn analysis(out: &Path, args: &[&str]) -> serde_json::Value {
-    let mut v = vec![
-        "analyze",
-        "--flight-velocity",
-        "4.36,0,0",
-        "--json",
-        "--no-plots",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    v.extend_from_slice(args);
-    let o = wingbeat(&v);
-    assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_slice(&o.stdout).unwrap()
+    common::analyze_json(out, &[&["--no-plots"], args].concat())
 }
 
 #[test]

@@ -8,42 +8,24 @@ use wingbeat_core::synthetic::FlappingWing;
 mod common;
 use common::{stderr, wingbeat};
 
-/// A base OBJ of `mesh`'s first frame whose faces are in two groups, `front`
-/// (the first half) and `back`.
-fn base_with_groups(path: &Path, mesh: &wingbeat_core::AnimatedMesh) {
-    let mut s = String::new();
-    for p in mesh.positions(0) {
-        s += &format!("v {:.17e} {:.17e} {:.17e}\n", p.x, p.y, p.z);
-    }
-    let n = mesh.topology.face_count();
-    for (f, face) in mesh.topology.faces().enumerate() {
-        if f == 0 {
-            s += "g front\n";
-        } else if f == n / 2 {
-            s += "g back\n";
-        }
-        let ids: Vec<String> = face.iter().map(|v| (v + 1).to_string()).collect();
-        s += &format!("f {}\n", ids.join(" "));
-    }
-    std::fs::write(path, s).unwrap();
+/// An OBJ of `positions` (a frame of `mesh`) whose faces are in two groups,
+/// `front` (the first half) and `back`.
+fn obj_in_halves(positions: &[wingbeat_core::DVec3], mesh: &wingbeat_core::AnimatedMesh) -> String {
+    let faces: Vec<&[u32]> = mesh.topology.faces().collect();
+    let n = faces.len() as u32;
+    let (front, back): (Vec<u32>, Vec<u32>) = ((0..n / 2).collect(), (n / 2..n).collect());
+    wingbeat_formats::obj::to_string(positions, &faces, &[("front", &front), ("back", &back)])
 }
 
-/// `wingbeat analyze` with `args`, into `out`; its JSON summary.
+/// A base OBJ of `mesh`'s first frame, its faces in two groups.
+fn base_with_groups(path: &Path, mesh: &wingbeat_core::AnimatedMesh) {
+    std::fs::write(path, obj_in_halves(mesh.positions(0), mesh)).unwrap();
+}
+
+/// `wingbeat analyze` of a 0.1 kg bird with `args`, into `out`; its JSON
+/// summary.
 fn analyze(out: &Path, args: &[&str]) -> serde_json::Value {
-    let mut v = vec![
-        "analyze",
-        "--flight-velocity",
-        "4.36,0,0",
-        "--mass",
-        "0.1",
-        "--json",
-        "--out",
-        out.to_str().unwrap(),
-    ];
-    v.extend_from_slice(args);
-    let o = wingbeat(&v);
-    assert!(o.status.success(), "{}", stderr(&o));
-    serde_json::from_slice(&o.stdout).unwrap()
+    common::analyze_json(out, &[&["--mass", "0.1"], args].concat())
 }
 
 const STREAMED: &str = "read from the file as the solver needed them";
@@ -245,12 +227,11 @@ fn a_streamed_obj_sequence_writes_the_held_sequences_files_byte_for_byte() {
     std::fs::create_dir(&frames).unwrap();
     for k in 0..mesh.frame_count() {
         let cm: Vec<wingbeat_core::DVec3> = mesh.positions(k).iter().map(|p| *p * 100.0).collect();
-        let faces: Vec<&[u32]> = mesh.topology.faces().collect();
-        let n = faces.len() as u32;
-        let (front, back): (Vec<u32>, Vec<u32>) = ((0..n / 2).collect(), (n / 2..n).collect());
-        let text =
-            wingbeat_formats::obj::to_string(&cm, &faces, &[("front", &front), ("back", &back)]);
-        std::fs::write(frames.join(format!("wing_{k}.obj")), text).unwrap();
+        std::fs::write(
+            frames.join(format!("wing_{k}.obj")),
+            obj_in_halves(&cm, &mesh),
+        )
+        .unwrap();
     }
     let (f, dt) = (frames.to_str().unwrap(), mesh.timing.dt.to_string());
     let cases: [(&str, Vec<&str>); 3] = [
