@@ -1,6 +1,6 @@
 """The thesis model (Eqs. 5.28-5.31, square elements, all four terms; or
 with the thin-plate unsteady terms) written in NumPy, independently of
-wingbeat's Rust kernel, following `../shared/docs/physics.md` term by term.
+wingbeat's Rust kernel, following `docs/src/physics.md` term by term.
 
 Two uses:
 - a cross-check: `python/tests/test_numpy_model.py` compares its per-frame

@@ -172,7 +172,7 @@ def test_non_finite_positions_and_file_errors():
 
 
 def test_markers_load_from_the_pigeon_file():
-    names, dt, data = wingbeat.load_markers(str(ROOT.parent / "shared" / "data" / "pigeon" / "pigeon_M15Deg_43424-43636.csv"))
+    names, dt, data = wingbeat.load_markers(str(ROOT / "examples" / "pigeon" / "pigeon_M15Deg_43424-43636.csv"))
     assert "Right_Tip" in names and abs(dt - 0.005) < 1e-12
     assert data.shape == (213, len(names), 3)
     assert np.isnan(data).any() and np.isfinite(data).any()
@@ -195,7 +195,7 @@ def test_a_thousand_calls_do_not_leak():
 
 
 def test_the_marker_pipeline_equals_the_cli_on_the_pigeon(tmp_path):
-    pig = ROOT.parent / "shared" / "data" / "pigeon" / "pigeon_M15Deg_43424-43636.csv"
+    pig = ROOT / "examples" / "pigeon" / "pigeon_M15Deg_43424-43636.csv"
     subprocess.run([cli(), "markers", str(pig), "--preset", "pigeon", "--no-plots", "--quiet", "--out", str(tmp_path)], check=True)
     s = json.loads((tmp_path / "markers_summary.json").read_text())
     panels = "Right_Shoulder_Start,Right_Shoulder_Trailing_Edge,Right_Wrist_Trailing_Edge,Right_Wrist_Leading_Edge;Right_Wrist_Leading_Edge,Right_Wrist_Trailing_Edge,Right_Tip"

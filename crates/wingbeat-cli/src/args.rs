@@ -84,7 +84,7 @@ pub enum GapPolicyArg {
 /// Presets for published data sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum MarkerPresetArg {
-    /// The pigeon trial in shared/data/pigeon (mm; x right, y forward, z up;
+    /// The pigeon trial in examples/pigeon (mm; x right, y forward, z up;
     /// Hedrick's two-panel right wing; assumed 6 m/s and 0.45 kg).
     Pigeon,
 }

@@ -10,7 +10,7 @@ mod c3d;
 
 fn pigeon() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/pigeon/pigeon_M15Deg_43424-43636.csv")
+        .join("../../examples/pigeon/pigeon_M15Deg_43424-43636.csv")
 }
 
 #[test]

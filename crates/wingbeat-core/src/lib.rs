@@ -2,7 +2,7 @@
 //!
 //! The quasi-steady blade-element model of D. M. Kaplan, *The Aerodynamics of
 //! Bird Flight* (Cornell), Chapter 5, applied to every polygon of an animated
-//! wing mesh, with the corrections of `shared/docs/physics.md`.
+//! wing mesh, with the corrections of the guide's physics page (`docs/src/physics.md`).
 //!
 //! The data flows through these modules, in order:
 //! - [`mesh`]: an animated mesh (fixed polygon topology, one position array per

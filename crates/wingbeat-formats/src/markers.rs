@@ -1,7 +1,7 @@
 //! Marker trajectory files:
 //! - generic CSV: a `Time` (s) or `Frame` column and `<name>_x`, `<name>_y`,
 //!   `<name>_z` columns, one row per frame; other columns are ignored
-//!   (the layout of `shared/data/pigeon/`);
+//!   (the layout of `examples/pigeon/`);
 //! - DLTdv / Argus `*xyzpts.csv`: columns `pt1_X, pt1_Y, pt1_Z, pt2_X, ...`,
 //!   one row per frame, no time column, names supplied by the user;
 //! - C3D, read with the `c3dio` crate.
