@@ -378,19 +378,19 @@ impl Scenario {
             },
             flight: FlightSection {
                 velocity_m_s: [4.36, 0.0, 0.0],
-                g_m_s2: 9.81,
+                g_m_s2: wingbeat_core::STANDARD_GRAVITY,
             },
             air: AirSection {
-                rho_kg_m3: 1.225,
-                mu_kg_m_s: 1.53e-5,
+                rho_kg_m3: wingbeat_core::Air::default().density,
+                mu_kg_m_s: wingbeat_core::Air::default().viscosity,
             },
             model: ModelSection {
                 preset: Preset::Thesis,
                 coefficients: "thesis".into(),
-                thesis_a: 1.64,
-                thesis_b: 1.5,
+                thesis_a: wingbeat_core::THESIS_A,
+                thesis_b: wingbeat_core::THESIS_B,
                 element: ElementRule::Square,
-                pitch_axis: 0.25,
+                pitch_axis: wingbeat_core::DEFAULT_PITCH_AXIS,
                 terms: Terms::default(),
             },
             occlusion: OcclusionSection {

@@ -4,42 +4,12 @@ use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use glam::DVec3;
-use wingbeat_core::{
-    analyze_with, Air, Analysis, AnimatedMesh, CoefficientModel, DimensionlessInputs, ElementRule,
-    FitCoefficients, ForceModel, MeshFrames, Preset, SolveOptions, Terms, Weight,
-};
+use wingbeat::{AnalysedMesh, Stream, Units};
+use wingbeat_core::{analyze_with, Analysis, ForceModel, SolveOptions};
 use wingbeat_formats::results::{RunInfo, Summary};
 
-use crate::args::{AnalyzeArgs, ElementArg, FlightArgs, ModelArg, ModelArgs, OutputArgs, UnitsArg};
-use crate::input::Stream;
+use crate::args::{AnalyzeArgs, OutputArgs};
 use crate::table;
-
-/// Parses `X,Y,Z` (three finite numbers) for parameter `name`.
-pub fn parse_vec3(s: &str, name: &str) -> Result<DVec3> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    if parts.len() != 3 {
-        bail!("{name}: expected three comma-separated numbers X,Y,Z, got `{s}`");
-    }
-    let mut v = [0.0; 3];
-    for (slot, p) in v.iter_mut().zip(&parts) {
-        *slot = p
-            .parse::<f64>()
-            .ok()
-            .filter(|x| x.is_finite())
-            .with_context(|| format!("{name}: `{p}` is not a finite number"))?;
-    }
-    Ok(DVec3::from_array(v))
-}
-
-/// A core parameter error, worded with the flag's name.
-pub fn flag_error(e: wingbeat_core::CoreError) -> anyhow::Error {
-    match e {
-        wingbeat_core::CoreError::BadParameter { name, message } => {
-            anyhow::anyhow!("--{name}: {message}")
-        }
-        other => anyhow::anyhow!(other),
-    }
-}
 
 /// Wings, even a large drone's, span a few metres at most. A mesh read as
 /// metres that spans more than 20 m across is more likely in millimetres
@@ -62,166 +32,6 @@ pub(crate) fn per_face_fits(faces: usize, frames: usize) -> Result<()> {
     wingbeat_formats::memory::per_face_fits(faces, frames).map_err(|e| {
         anyhow::anyhow!("{e}; analyse fewer frames or faces, or leave out --per-face (with --export-glb, its face colours: --color-by none)")
     })
-}
-
-pub(crate) fn positive(value: f64, name: &str, unit: &str) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        // `{value:?}`: 1e300 as `1e300`, not three hundred digits.
-        bail!("{name} must be a positive number ({unit}), got {value:?}")
-    }
-}
-
-/// The force model the flags describe.
-pub fn force_model(m: &ModelArgs) -> Result<ForceModel> {
-    let mut coefficients = match m.coefficients.as_str() {
-        "thesis" => CoefficientModel::thesis(),
-        "dickinson-1999" | "dickinson" => CoefficientModel::Fit(FitCoefficients::dickinson_1999()),
-        "stalled-plate" => CoefficientModel::StalledPlate,
-        "attached-plate" => CoefficientModel::AttachedPlate,
-        path => {
-            let p = Path::new(path);
-            if !p.exists() {
-                bail!(
-                    "--coefficients: `{path}` is neither a model name (thesis, dickinson-1999, stalled-plate, attached-plate) nor an existing CSV file"
-                );
-            }
-            CoefficientModel::Table(wingbeat_formats::coefficients::read_table(p)?)
-        }
-    };
-    if m.thesis_a.is_some() || m.thesis_b.is_some() {
-        match &mut coefficients {
-            CoefficientModel::Thesis {
-                lift_max,
-                drag_half_max,
-            } => {
-                if let Some(a) = m.thesis_a {
-                    *lift_max = a;
-                }
-                if let Some(b) = m.thesis_b {
-                    *drag_half_max = b;
-                }
-            }
-            _ => bail!(
-                "--thesis-a and --thesis-b set the thesis curves; they need --coefficients thesis"
-            ),
-        }
-    }
-    let mut terms = Terms {
-        lift: false,
-        drag: false,
-        added_mass: false,
-        rotational: false,
-    };
-    for t in m.terms.split(',').map(str::trim).filter(|t| !t.is_empty()) {
-        match t {
-            "lift" => terms.lift = true,
-            "drag" => terms.drag = true,
-            "added-mass" | "added_mass" => terms.added_mass = true,
-            "rotational" => terms.rotational = true,
-            other => {
-                bail!("--terms: unknown term `{other}` (use lift, drag, added-mass, rotational)")
-            }
-        }
-    }
-    let model = ForceModel {
-        preset: match m.model {
-            ModelArg::Thesis => Preset::Thesis,
-            ModelArg::ThinPlate => Preset::ThinPlate,
-        },
-        coefficients,
-        terms,
-        element: match m.element {
-            ElementArg::Square => ElementRule::Square,
-            ElementArg::Strip => ElementRule::Strip,
-        },
-        pitch_axis: m.pitch_axis,
-        air: Air {
-            density: m.rho,
-            viscosity: m.mu,
-        },
-    };
-    model.validate().map_err(flag_error)?;
-    Ok(model)
-}
-
-/// The flight condition: velocity, weight, dimensionless inputs, and what was assumed.
-pub struct Flight {
-    pub velocity: DVec3,
-    pub weight: Option<Weight>,
-    pub dimensionless: DimensionlessInputs,
-    pub assumptions: Vec<String>,
-}
-
-pub fn flight(f: &FlightArgs, default_velocity: Option<(DVec3, &str)>) -> Result<Flight> {
-    let mut assumptions = Vec::new();
-    let velocity = match (&f.flight_velocity, default_velocity) {
-        (Some(s), _) => parse_vec3(s, "--flight-velocity")?,
-        (None, Some((v, why))) => {
-            assumptions.push(format!(
-                "flight velocity assumed ({:.3}, {:.3}, {:.3}) m/s: {why}",
-                v.x, v.y, v.z
-            ));
-            v
-        }
-        (None, None) => {
-            assumptions.push(
-                "no flight velocity given: taken as 0 (right for a lab-frame mesh, whose forward motion is in the positions, or for hover; give --flight-velocity for a body-frame mesh)"
-                    .into(),
-            );
-            DVec3::ZERO
-        }
-    };
-    // Checked even without a mass, which is what uses it: a bad value is
-    // a mistake either way.
-    let g = positive(f.g, "--g", "m/s^2")?;
-    let weight = match f.mass {
-        Some(m) => Some(Weight {
-            mass: positive(m, "--mass", "kg")?,
-            g,
-        }),
-        None => None,
-    };
-    for (v, name) in [
-        (f.chord, "--chord"),
-        (f.amplitude, "--amplitude"),
-        (f.frequency, "--frequency"),
-    ] {
-        if let Some(x) = v {
-            positive(x, name, "SI")?;
-        }
-    }
-    let speed = velocity.length();
-    Ok(Flight {
-        velocity,
-        weight,
-        dimensionless: DimensionlessInputs {
-            speed: (speed > 0.0).then_some(speed),
-            chord: f.chord,
-            amplitude: f.amplitude,
-            frequency: f.frequency,
-        },
-        assumptions,
-    })
-}
-
-/// The mesh an analysis was of: its frames, and the mesh itself when it is
-/// held in memory (not when a point cache was read frame by frame), which
-/// `--export-mesh` and `--export-glb` need.
-#[derive(Clone, Copy)]
-pub struct AnalysedMesh<'a> {
-    pub frames: MeshFrames<'a>,
-    pub held: Option<&'a AnimatedMesh>,
-}
-
-impl<'a> From<&'a AnimatedMesh> for AnalysedMesh<'a> {
-    fn from(mesh: &'a AnimatedMesh) -> Self {
-        AnalysedMesh {
-            frames: mesh.into(),
-            held: Some(mesh),
-        }
-    }
 }
 
 /// Writes the files and prints the summary as the output flags ask.
@@ -371,8 +181,8 @@ pub fn write_report(
 }
 
 pub fn run(a: AnalyzeArgs) -> Result<()> {
-    let model = force_model(&a.model)?;
-    let mut flight = flight(&a.flight, None)?;
+    let model = a.model.force_model()?;
+    let mut flight = a.flight.flight(None)?;
     let progress = crate::progress::Progress::new(3, a.output.quiet || a.output.json);
     progress.step("reading frames");
     let periodic = !a.clip;
@@ -387,10 +197,14 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     } else {
         Stream::Large
     };
-    let input =
-        crate::input::read_input(&a.mesh, &a.input, periodic, stream, &mut flight.assumptions)?;
+    let input = crate::reader_process::opener().read_input(
+        &a.mesh,
+        &a.input.options(periodic),
+        stream,
+        &mut flight.assumptions,
+    )?;
     let frames = input.frames();
-    if a.input.units == UnitsArg::M {
+    if a.input.units == Units::M {
         if let Some(note) = units_hint(&frames.positions(0)) {
             flight.assumptions.push(note);
         }

@@ -4,6 +4,9 @@
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use wingbeat::core::{ElementRule, Preset};
+use wingbeat::options::named;
+use wingbeat::{Axes, FlightOptions, InputOptions, ModelOptions, Units};
 
 /// Aerodynamic forces on flapping wings: a quasi-steady blade-element model
 /// applied to every polygon of an animated wing mesh (after D. M. Kaplan,
@@ -122,7 +125,7 @@ pub struct MarkersArgs {
     pub no_orient: bool,
     /// Length unit of the file.
     #[arg(long, value_enum)]
-    pub units: Option<UnitsArg>,
+    pub units: Option<Units>,
     /// Data axes that become x (forward), y (up), z (right): e.g. `y,z,x`.
     #[arg(long)]
     pub axes: Option<String>,
@@ -190,46 +193,6 @@ pub struct ScenarioArgs {
     pub hover: bool,
 }
 
-/// The force-term presets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ModelArg {
-    /// The thesis's Eqs. 5.28-5.31.
-    Thesis,
-    /// Physically consistent thin-plate added mass and rotational lift.
-    ThinPlate,
-}
-
-/// Element-size rules.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ElementArg {
-    /// c = l = sqrt(A) (the thesis).
-    Square,
-    /// Local chord of the surface along the flow, span = A / chord.
-    Strip,
-}
-
-/// Length units of the input mesh.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum UnitsArg {
-    /// Metres.
-    M,
-    /// Centimetres.
-    Cm,
-    /// Millimetres.
-    Mm,
-}
-
-impl UnitsArg {
-    /// Metres per unit.
-    pub fn scale(self) -> f64 {
-        match self {
-            UnitsArg::M => 1.0,
-            UnitsArg::Cm => 0.01,
-            UnitsArg::Mm => 0.001,
-        }
-    }
-}
-
 /// Per-face file formats.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PerFaceArg {
@@ -259,9 +222,11 @@ impl OutputArgs {
 /// Model options shared by every command that computes forces.
 #[derive(Debug, Clone, Args)]
 pub struct ModelArgs {
-    /// Force-term preset.
-    #[arg(long, value_enum, default_value_t = ModelArg::Thesis)]
-    pub model: ModelArg,
+    /// Force-term preset: thesis (the thesis's Eqs. 5.28-5.31) or
+    /// thin-plate (physically consistent thin-plate added mass and
+    /// rotational lift).
+    #[arg(long, value_parser = named::<Preset>, default_value_t = ModelOptions::default().preset)]
+    pub model: Preset,
     /// Lift and drag coefficients: thesis, dickinson-1999, stalled-plate,
     /// attached-plate, or a CSV file (alpha_deg,C_L,C_D; a 0..90 degree table
     /// is mirrored).
@@ -273,21 +238,45 @@ pub struct ModelArgs {
     /// B of the thesis curve C_D = B (1 - cos 2a) (half the maximum drag coefficient).
     #[arg(long, value_name = "B")]
     pub thesis_b: Option<f64>,
-    /// Element-size rule for the unsteady terms.
-    #[arg(long, value_enum, default_value_t = ElementArg::Square)]
-    pub element: ElementArg,
+    /// Element-size rule for the unsteady terms: square (c = l = sqrt(A),
+    /// the thesis) or strip (the local chord of the surface along the flow,
+    /// span = A / chord).
+    #[arg(long, value_parser = named::<ElementRule>, default_value_t = ModelOptions::default().element)]
+    pub element: ElementRule,
     /// Pitch axis x0 in chords from the leading edge, for C_rot = pi (3/4 - x0).
-    #[arg(long, default_value_t = 0.25)]
+    #[arg(long, default_value_t = ModelOptions::default().pitch_axis)]
     pub pitch_axis: f64,
     /// Terms to sum, comma-separated: lift, drag, added-mass, rotational.
     #[arg(long, default_value = "lift,drag,added-mass,rotational")]
     pub terms: String,
     /// Air density (kg/m^3).
-    #[arg(long, default_value_t = 1.225)]
+    #[arg(long, default_value_t = ModelOptions::default().rho)]
     pub rho: f64,
     /// Air dynamic viscosity (kg/(m s)).
-    #[arg(long, default_value_t = 1.53e-5)]
+    #[arg(long, default_value_t = ModelOptions::default().mu)]
     pub mu: f64,
+}
+
+impl ModelArgs {
+    /// The model options these flags give.
+    pub fn options(&self) -> ModelOptions {
+        ModelOptions {
+            preset: self.model,
+            coefficients: wingbeat::Coefficients::parse(&self.coefficients),
+            thesis_a: self.thesis_a,
+            thesis_b: self.thesis_b,
+            element: self.element,
+            pitch_axis: self.pitch_axis,
+            terms: self.terms.split(',').map(str::to_string).collect(),
+            rho: self.rho,
+            mu: self.mu,
+        }
+    }
+
+    /// The force model these flags give, checked.
+    pub fn force_model(&self) -> anyhow::Result<wingbeat::core::ForceModel> {
+        self.options().force_model()
+    }
 }
 
 /// The flight condition and the bird.
@@ -301,7 +290,7 @@ pub struct FlightArgs {
     #[arg(long, value_name = "KG")]
     pub mass: Option<f64>,
     /// Gravitational acceleration (m/s^2).
-    #[arg(long, default_value_t = 9.81)]
+    #[arg(long, default_value_t = FlightOptions::default().g)]
     pub g: f64,
     /// Mean chord (m), for the Reynolds number and reduced frequency.
     #[arg(long, value_name = "M")]
@@ -312,6 +301,33 @@ pub struct FlightArgs {
     /// Wingbeat frequency (Hz); default 1 / the clip's period.
     #[arg(long, value_name = "HZ")]
     pub frequency: Option<f64>,
+}
+
+impl FlightArgs {
+    /// The flight options these flags give.
+    pub fn options(&self) -> anyhow::Result<FlightOptions> {
+        Ok(FlightOptions {
+            flight_velocity: self
+                .flight_velocity
+                .as_deref()
+                .map(|s| wingbeat::options::parse_vec3(s, "--flight-velocity"))
+                .transpose()?,
+            mass: self.mass,
+            g: self.g,
+            chord: self.chord,
+            amplitude: self.amplitude,
+            frequency: self.frequency,
+        })
+    }
+
+    /// The flight these flags give, checked, with `default_velocity` (and
+    /// why it applies) assumed when they give none.
+    pub fn flight(
+        &self,
+        default_velocity: Option<(glam::DVec3, &str)>,
+    ) -> anyhow::Result<wingbeat::Flight> {
+        self.options()?.flight(default_velocity)
+    }
 }
 
 /// Output options.
@@ -367,10 +383,13 @@ pub struct AxesArgs {
 }
 
 impl AxesArgs {
-    /// Whether the flags give the axes (else the file's own convention
-    /// applies).
-    pub fn given(&self) -> bool {
-        self.up.is_some() || self.axes.is_some()
+    /// The axes these flags give.
+    pub fn options(&self) -> Axes {
+        Axes {
+            up: self.up.clone(),
+            forward: self.forward.clone(),
+            map: self.axes.clone(),
+        }
     }
 }
 
@@ -416,8 +435,8 @@ pub struct MeshArgs {
     pub dt: Option<f64>,
     /// Length units of the mesh (a USD stage gives its own, metersPerUnit,
     /// which cm or mm here override).
-    #[arg(long, value_enum, default_value_t = UnitsArg::M)]
-    pub units: UnitsArg,
+    #[arg(long, value_enum, default_value_t = Units::M)]
+    pub units: Units,
     /// Reverse every polygon's winding (normals must point dorsally).
     #[arg(long)]
     pub flip_normals: bool,
@@ -426,21 +445,21 @@ pub struct MeshArgs {
 }
 
 impl MeshArgs {
-    /// The first of these flags that was given, if any.
-    pub fn first_given(&self) -> Option<&'static str> {
-        [
-            (self.animation.is_some(), "--animation"),
-            (self.mesh_name.is_some(), "--mesh-name"),
-            (self.base.is_some(), "--base"),
-            (!self.groups.is_empty(), "--groups"),
-            (self.fps.is_some(), "--fps"),
-            (self.dt.is_some(), "--dt"),
-            (self.units != UnitsArg::M, "--units"),
-            (self.flip_normals, "--flip-normals"),
-            (self.axes.given(), "--up, --forward or --axes"),
-        ]
-        .into_iter()
-        .find_map(|(given, flag)| given.then_some(flag))
+    /// The input options these flags give, for a periodic mesh or an open
+    /// clip.
+    pub fn options(&self, periodic: bool) -> InputOptions {
+        InputOptions {
+            fps: self.fps,
+            dt: self.dt,
+            periodic,
+            units: self.units,
+            flip_normals: self.flip_normals,
+            axes: self.axes.options(),
+            base: self.base.clone(),
+            animation: self.animation.clone(),
+            mesh_name: self.mesh_name.clone(),
+            groups: self.groups.clone(),
+        }
     }
 }
 

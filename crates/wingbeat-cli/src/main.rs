@@ -2,7 +2,6 @@
 
 mod analyze;
 mod args;
-mod input;
 mod markers;
 mod markers_config;
 mod progress;

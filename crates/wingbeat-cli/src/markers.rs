@@ -14,8 +14,11 @@ use wingbeat_mocap::pipeline::{self, Cleaning, GapPolicy, Selection};
 use wingbeat_mocap::wingbeats::Wingbeat;
 use wingbeat_mocap::{ik, noise, panels, AxisMap, MarkerSet};
 
-use crate::analyze::{flight, force_model, positive, write_report, write_summary};
-use crate::args::{GapPolicyArg, MarkerFormatArg, MarkerPresetArg, MarkersArgs, UnitsArg};
+use wingbeat::options::{option_error, positive};
+use wingbeat::Units;
+
+use crate::analyze::{write_report, write_summary};
+use crate::args::{GapPolicyArg, MarkerFormatArg, MarkerPresetArg, MarkersArgs};
 
 /// The pigeon trial's layout and the assumptions it needs (its README: mm;
 /// x to the right, y forward, z up; no speed or mass in the file).
@@ -48,15 +51,13 @@ fn settings(a: &MarkersArgs) -> Result<Settings> {
             bail!("--panels: give the wing's panels as marker names, e.g. \"A,B,C,D;B,E,C\"")
         }
     };
-    let units = a
-        .units
-        .unwrap_or(if pigeon { UnitsArg::Mm } else { UnitsArg::M });
+    let units = a.units.unwrap_or(if pigeon { Units::Mm } else { Units::M });
     let axes = AxisMap::parse(
         a.axes
             .as_deref()
             .unwrap_or(if pigeon { "y,z,x" } else { "x,y,z" }),
     )
-    .map_err(crate::analyze::flag_error)?;
+    .map_err(option_error)?;
     let mut fl = a.flight.clone();
     if pigeon {
         if fl.flight_velocity.is_none() {
@@ -73,7 +74,7 @@ fn settings(a: &MarkersArgs) -> Result<Settings> {
         }
         assumptions.push("Units (mm) and axes (x right, y forward, z up) of the pigeon file are inferred from its data, as its README explains; the source does not state them.".into());
     }
-    let f = flight(&fl, None)?;
+    let f = fl.flight(None)?;
     assumptions.extend(f.assumptions.iter().cloned());
     if let Some(hz) = a.filter_hz {
         positive(hz, "--filter-hz", "Hz")?;
@@ -231,7 +232,7 @@ fn angle_curve(name: &str, v: &[f64]) -> Result<wingbeat_bird::curves::Curve> {
 pub fn run(mut a: MarkersArgs) -> Result<()> {
     crate::markers_config::apply(&mut a)?;
     let st = settings(&a)?;
-    let model = force_model(&a.model)?;
+    let model = a.model.force_model()?;
     let raw = load(&a, &st)?;
     let ik_names: Vec<String> =
         a.ik.as_deref()

@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use serde::Deserialize;
 
-use crate::args::{GapPolicyArg, MarkerPresetArg, MarkersArgs, UnitsArg};
+use wingbeat::Units;
+
+use crate::args::{GapPolicyArg, MarkerPresetArg, MarkersArgs};
 
 /// The file's content; every key is optional.
 #[derive(Debug, Default, Deserialize)]
@@ -104,9 +106,9 @@ pub fn apply(a: &mut MarkersArgs) -> Result<()> {
     if a.units.is_none() {
         a.units = match c.units.as_deref() {
             None => None,
-            Some("m") => Some(UnitsArg::M),
-            Some("cm") => Some(UnitsArg::Cm),
-            Some("mm") => Some(UnitsArg::Mm),
+            Some("m") => Some(Units::M),
+            Some("cm") => Some(Units::Cm),
+            Some("mm") => Some(Units::Mm),
             Some(v) => return Err(bad(&path, "units", v, "m, cm, mm")),
         };
     }

@@ -160,3 +160,9 @@ pub(crate) fn child(mut args: impl Iterator<Item = OsString>) -> ExitCode {
         }
     }
 }
+
+/// The opener the command line reads mesh files with: USD stages in a
+/// process of their own.
+pub(crate) fn opener() -> wingbeat::Opener {
+    wingbeat::Opener { usd: read_usd }
+}

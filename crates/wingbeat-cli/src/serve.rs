@@ -16,7 +16,7 @@ fn mesh_source(
     a: &ServeArgs,
     notes: &mut Vec<String>,
 ) -> Result<Source> {
-    let f = crate::analyze::flight(&a.flight, None)?;
+    let f = a.flight.flight(None)?;
     notes.extend(f.assumptions);
     if f.weight.is_none() {
         notes.push("No mass given (--mass), so no lift ratio.".into());
@@ -36,7 +36,7 @@ fn is_scenario(p: &std::path::Path) -> bool {
 
 pub fn run(a: ServeArgs) -> Result<()> {
     let scenario = a.source.as_deref().is_none_or(is_scenario);
-    if let (true, Some(flag)) = (scenario, a.input.first_given()) {
+    if let (true, Some(flag)) = (scenario, a.input.options(true).first_mesh_option()) {
         anyhow::bail!(
             "{flag} is for a mesh file (glTF, USD, a point cache or OBJ frames); a scenario names its own inputs"
         );
@@ -77,7 +77,8 @@ pub fn run(a: ServeArgs) -> Result<()> {
         }
         Some(p) => {
             // Shown as one period, as the viewer plays it.
-            let mesh = crate::input::read_mesh(p, &a.input, true, &mut notes)?;
+            let mesh =
+                crate::reader_process::opener().read_mesh(p, &a.input.options(true), &mut notes)?;
             mesh_source(mesh, &a, &mut notes)?
         }
     };

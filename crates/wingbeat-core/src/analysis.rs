@@ -321,12 +321,15 @@ pub struct Analysis {
     pub groups: GroupSeries,
 }
 
+/// Standard gravitational acceleration (m/s^2), the default `g`.
+pub const STANDARD_GRAVITY: f64 = 9.81;
+
 /// The bird's weight, for the required impulse and the lift ratio.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct Weight {
     /// Body mass (kg).
     pub mass: f64,
-    /// Gravitational acceleration (m/s^2), 9.81 by default.
+    /// Gravitational acceleration (m/s^2), [`STANDARD_GRAVITY`] by default.
     pub g: f64,
 }
 

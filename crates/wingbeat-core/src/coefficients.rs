@@ -183,13 +183,19 @@ impl Default for CoefficientModel {
     }
 }
 
+/// `A` of the thesis's lift curve `C_L = A sin 2a` (-): its maximum.
+pub const THESIS_A: f64 = 1.64;
+
+/// `B` of the thesis's drag curve `C_D = B (1 - cos 2a)` (-): half its maximum.
+pub const THESIS_B: f64 = 1.5;
+
 impl CoefficientModel {
-    /// The thesis's curves with `A = 1.64`, `B = 1.5`.
+    /// The thesis's curves with `A` = [`THESIS_A`] (1.64), `B` = [`THESIS_B`] (1.5).
     #[must_use]
     pub fn thesis() -> Self {
         CoefficientModel::Thesis {
-            lift_max: 1.64,
-            drag_half_max: 1.5,
+            lift_max: THESIS_A,
+            drag_half_max: THESIS_B,
         }
     }
 

@@ -50,12 +50,13 @@ pub mod synthetic;
 
 pub use analysis::{
     both_wings, Analysis, FrameTotals, PerFaceFields, Term, TermVectors, Warnings, Weight,
+    STANDARD_GRAVITY,
 };
 pub use axes::AxisMap;
-pub use coefficients::{CoefficientModel, CoefficientTable, FitCoefficients};
+pub use coefficients::{CoefficientModel, CoefficientTable, FitCoefficients, THESIS_A, THESIS_B};
 pub use dimensionless::{Dimensionless, DimensionlessInputs};
 pub use error::CoreError;
 pub use glam::DVec3;
 pub use mesh::{AnimatedMesh, FaceGroup, FrameSource, MeshFrames, Timing, Topology};
-pub use model::{AddedMassForm, Air, ElementRule, ForceModel, Preset, Terms};
+pub use model::{AddedMassForm, Air, ElementRule, ForceModel, Preset, Terms, DEFAULT_PITCH_AXIS};
 pub use solver::{analyze, analyze_with, FaceMask, SolveOptions};

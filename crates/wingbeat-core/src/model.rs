@@ -58,6 +58,12 @@ impl Preset {
     }
 }
 
+impl std::fmt::Display for Preset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// How chord `c` and span `l` of an element are chosen (they enter the
 /// unsteady terms as `c^2 l`; lift and drag use the area only).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -82,6 +88,12 @@ impl ElementRule {
             ElementRule::Square => "square",
             ElementRule::Strip => "strip",
         }
+    }
+}
+
+impl std::fmt::Display for ElementRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 
@@ -145,6 +157,10 @@ pub struct ForceModel {
     pub air: Air,
 }
 
+/// The default pitch axis `x0` (chords from the leading edge), which gives
+/// the thesis's `C_rot = pi/2`.
+pub const DEFAULT_PITCH_AXIS: f64 = 0.25;
+
 impl Default for ForceModel {
     fn default() -> Self {
         ForceModel {
@@ -152,7 +168,7 @@ impl Default for ForceModel {
             coefficients: CoefficientModel::thesis(),
             terms: Terms::default(),
             element: ElementRule::Square,
-            pitch_axis: 0.25,
+            pitch_axis: DEFAULT_PITCH_AXIS,
             air: Air::default(),
         }
     }

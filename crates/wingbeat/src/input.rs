@@ -1,5 +1,7 @@
-//! `analyze`'s mesh: which kind of file it is, and each reader with the
-//! flags that apply to it and the notes it leaves for the summary.
+//! Opening a mesh file: which kind it is (from its extension), each
+//! reader with the options that apply to it (the others refused by name),
+//! and the notes each leaves for the summary (what it assumed). The command
+//! line, Python and the viewer all open files through [`Opener`].
 
 use std::path::Path;
 
@@ -8,21 +10,52 @@ use wingbeat_core::{AnimatedMesh, MeshFrames, Timing, Topology};
 use wingbeat_formats::cache::CacheFile;
 use wingbeat_formats::period::PeriodEnd;
 use wingbeat_formats::sequence::{open_obj_sequence, read_obj_sequence, LoadOptions, ObjFrames};
+use wingbeat_formats::usd::{UsdInfo, UsdOptions};
 
-use crate::analyze::{flag_error, positive};
-use crate::args::{MeshArgs, UnitsArg};
+use crate::options::{option_error, positive, InputOptions, Units};
+
+/// Reads a USD stage: in this process by default ([`read_usd_here`]); the
+/// command line gives one that reads it in a process of its own, since a
+/// damaged crate file can make the USD library ask for more memory than
+/// there is, which ends the process.
+pub type UsdReader = fn(&Path, &UsdOptions) -> Result<(AnimatedMesh, UsdInfo)>;
+
+/// Reads a USD stage in this process.
+pub fn read_usd_here(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdInfo)> {
+    Ok(wingbeat_formats::usd::read(path, options)?)
+}
+
+/// Opens mesh files of every supported kind.
+#[derive(Debug, Clone, Copy)]
+pub struct Opener {
+    /// How USD stages are read.
+    pub usd: UsdReader,
+}
+
+impl Default for Opener {
+    fn default() -> Self {
+        Opener { usd: read_usd_here }
+    }
+}
 
 /// The mesh's file kind, from its extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum MeshKind {
+pub enum MeshKind {
+    /// A directory or pattern of OBJ frames (anything not named below).
     ObjSequence,
+    /// A `.pc2` point cache.
     PointCache,
+    /// An `.mdd` point cache.
     Mdd,
+    /// A glTF animation (`.gltf`, `.glb`).
     Gltf,
+    /// A USD stage (`.usd`, `.usda`, `.usdc`, `.usdz`).
     Usd,
 }
 
-pub(crate) fn mesh_kind(p: &Path) -> MeshKind {
+/// The kind of the mesh file at `p`, from its extension.
+#[must_use]
+pub fn mesh_kind(p: &Path) -> MeshKind {
     let ext = p
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
@@ -37,7 +70,8 @@ pub(crate) fn mesh_kind(p: &Path) -> MeshKind {
 
 impl MeshKind {
     /// A point cache (.pc2 or .mdd), whose polygons come from `--base`.
-    pub(crate) fn is_point_cache(self) -> bool {
+    #[must_use]
+    pub fn is_point_cache(self) -> bool {
         matches!(self, MeshKind::PointCache | MeshKind::Mdd)
     }
 
@@ -49,7 +83,7 @@ impl MeshKind {
 }
 
 /// Refuses `--base` for a mesh that is not a point cache.
-pub(crate) fn check_base(mesh: &Path, base: Option<&Path>) -> Result<()> {
+pub fn check_base(mesh: &Path, base: Option<&Path>) -> Result<()> {
     if base.is_some() && !mesh_kind(mesh).is_point_cache() {
         bail!(
             "--base gives the polygons of a point cache (.pc2 or .mdd); {} is not one",
@@ -60,7 +94,7 @@ pub(crate) fn check_base(mesh: &Path, base: Option<&Path>) -> Result<()> {
 }
 
 /// The `--base` OBJ a point cache `mesh` needs for its polygons.
-pub(crate) fn base_obj<'a>(mesh: &Path, base: Option<&'a Path>) -> Result<&'a Path> {
+fn base_obj<'a>(mesh: &Path, base: Option<&'a Path>) -> Result<&'a Path> {
     match base {
         Some(b) => Ok(b),
         None => bail!(
@@ -70,44 +104,35 @@ pub(crate) fn base_obj<'a>(mesh: &Path, base: Option<&'a Path>) -> Result<&'a Pa
     }
 }
 
-/// How to read a USD stage, from the flags `analyze` and `serve` share: the
-/// stage's own units unless `--units cm|mm`, its own axes unless
-/// `--up/--forward` or `--axes`.
-pub(crate) fn usd_options(
-    fps: Option<f64>,
-    units: UnitsArg,
-    axes_args: &crate::args::AxesArgs,
-) -> Result<wingbeat_formats::usd::UsdOptions> {
-    Ok(wingbeat_formats::usd::UsdOptions {
-        mesh_name: None,
-        fps,
-        periodic: true,
-        scale: (units != UnitsArg::M).then(|| units.scale()),
-        flip_normals: false,
-        axes: if axes_args.given() {
-            Some(axes(axes_args, wingbeat_core::AxisMap::IDENTITY)?)
+/// How to read a USD stage, from the options: the stage's own units unless
+/// `cm` or `mm`, its own axes unless given.
+pub fn usd_options(a: &InputOptions) -> Result<UsdOptions> {
+    Ok(UsdOptions {
+        mesh_name: a.mesh_name.clone(),
+        fps: a.fps,
+        periodic: a.periodic,
+        scale: (a.units != Units::M).then(|| a.units.scale()),
+        flip_normals: a.flip_normals,
+        axes: if a.axes.given() {
+            Some(a.axes.map_or(wingbeat_core::AxisMap::IDENTITY)?)
         } else {
             None
         },
     })
 }
 
-/// Reads a USD stage as the flags say, noting what it assumed.
-fn read_usd(
-    path: &Path,
-    a: &MeshArgs,
-    periodic: bool,
-    notes: &mut Vec<String>,
-) -> Result<wingbeat_core::AnimatedMesh> {
-    let options = wingbeat_formats::usd::UsdOptions {
-        mesh_name: a.mesh_name.clone(),
-        periodic,
-        flip_normals: a.flip_normals,
-        ..usd_options(a.fps, a.units, &a.axes)?
-    };
-    let given_axes = options.axes.is_some();
-    let (mesh, info) = crate::reader_process::read_usd(path, &options)?;
-    notes.push(format!(
+impl Opener {
+    /// Reads a USD stage as the options say, noting what it assumed.
+    fn read_usd(
+        &self,
+        path: &Path,
+        a: &InputOptions,
+        notes: &mut Vec<String>,
+    ) -> Result<wingbeat_core::AnimatedMesh> {
+        let options = usd_options(a)?;
+        let given_axes = options.axes.is_some();
+        let (mesh, info) = (self.usd)(path, &options)?;
+        notes.push(format!(
         "USD stage: meshes {}{}{}; time codes {}..{}{} at {} per second, sampled at {:.3} frames/s{}; {} m per unit{}; upAxis {}{}.",
         info.meshes.join(", "),
         if info.skinned.is_empty() {
@@ -153,26 +178,23 @@ fn read_usd(
             " (mapped as y up, +z forward; --up/--forward set others)"
         },
     ));
-    Ok(mesh)
+        Ok(mesh)
+    }
 }
 
-/// How to read an MDD cache, from the flags.
-fn mdd_options(
-    a: &MeshArgs,
-    dt: Option<f64>,
-    periodic: bool,
-) -> Result<wingbeat_formats::mdd::MddOptions> {
+/// How to read an MDD cache, from the options.
+fn mdd_options(a: &InputOptions, dt: Option<f64>) -> Result<wingbeat_formats::mdd::MddOptions> {
     Ok(wingbeat_formats::mdd::MddOptions {
         scale: a.units.scale(),
         flip_normals: a.flip_normals,
-        axes: axes(&a.axes, wingbeat_formats::mdd::mdd_axes())?,
+        axes: a.axes.map_or(wingbeat_formats::mdd::mdd_axes())?,
         dt,
-        periodic,
+        periodic: a.periodic,
     })
 }
 
 /// What reading an MDD cache assumed, for the summary.
-fn mdd_note(a: &MeshArgs, dt: Option<f64>, info: &wingbeat_formats::mdd::MddInfo) -> String {
+fn mdd_note(a: &InputOptions, dt: Option<f64>, info: &wingbeat_formats::mdd::MddInfo) -> String {
     let timing = match (dt, info.file_dt) {
         (None, Some(f)) => format!(
             "a frame interval of {f:.6} s from its frame times (Blender's exporter writes them at its own FPS setting, 25 unless set and at most 120: give --fps if the animation's rate was another)"
@@ -199,37 +221,94 @@ fn mdd_note(a: &MeshArgs, dt: Option<f64>, info: &wingbeat_formats::mdd::MddInfo
     )
 }
 
-/// The axis map the flags give, or `default` when they give none.
-pub fn axes(
-    a: &crate::args::AxesArgs,
-    default: wingbeat_core::AxisMap,
-) -> Result<wingbeat_core::AxisMap> {
-    Ok(match (&a.up, &a.forward, &a.axes) {
-        (Some(u), Some(f), _) => {
-            wingbeat_core::AxisMap::from_up_forward(u, f).map_err(flag_error)?
+impl Opener {
+    /// The mesh at `path`, read as `a` says and cut to the face groups it
+    /// names, with what was assumed in reading it added to `notes`.
+    pub fn read_mesh(
+        &self,
+        path: &Path,
+        a: &InputOptions,
+        notes: &mut Vec<String>,
+    ) -> Result<AnimatedMesh> {
+        let mesh = self.read_whole(path, a, notes)?;
+        cut_to_groups(mesh, a, notes)
+    }
+
+    /// Every face of the mesh at `path`, read as `a` says.
+    fn read_whole(
+        &self,
+        path: &Path,
+        a: &InputOptions,
+        notes: &mut Vec<String>,
+    ) -> Result<AnimatedMesh> {
+        let (kind, dt) = kind_and_interval(path, a)?;
+        Ok(match kind {
+            MeshKind::Gltf => read_gltf(path, a, notes)?,
+            MeshKind::Usd => self.read_usd(path, a, notes)?,
+            MeshKind::Mdd | MeshKind::PointCache => {
+                let (topology, cache, timing) = open_cache(path, a, dt, notes)?;
+                cache.load(topology, timing)?
+            }
+            MeshKind::ObjSequence => read_obj_sequence(path, &load_options(a, dt)?)?,
+        })
+    }
+
+    /// [`Opener::read_mesh`], except that a point cache or an OBJ sequence
+    /// is left in its files and read frame by frame when `stream` says so.
+    pub fn read_input(
+        &self,
+        path: &Path,
+        a: &InputOptions,
+        stream: Stream,
+        notes: &mut Vec<String>,
+    ) -> Result<Input> {
+        let kind = mesh_kind(path);
+        if stream == Stream::Always && !kind.streams() {
+            bail!(
+                "--stream reads a point cache (.pc2 or .mdd) or an OBJ sequence frame by frame; {} is neither",
+                path.display()
+            );
         }
-        (_, _, Some(m)) => wingbeat_core::AxisMap::parse(m).map_err(flag_error)?,
-        _ => default,
-    })
+        if stream == Stream::Never || !kind.streams() {
+            return Ok(Input::Held(self.read_mesh(path, a, notes)?));
+        }
+        let (_, dt) = kind_and_interval(path, a)?;
+        let (topology, files, timing, what) = if kind.is_point_cache() {
+            let (topology, cache, timing) = open_cache(path, a, dt, notes)?;
+            let what = "The point cache's frames were read from the file";
+            (topology, StreamedFiles::Cache(cache), timing, what)
+        } else {
+            let options = load_options(a, dt)?;
+            let (topology, frames) = open_obj_sequence(path, &options)?;
+            let what = "The OBJ sequence's frames were read from their files";
+            (topology, StreamedFiles::Obj(frames), options.timing, what)
+        };
+        if !stream.reads_file(files.held_bytes()) {
+            let mesh = files.load(topology, timing)?;
+            return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
+        }
+        notes.push(format!(
+            "{what} as the solver needed them ({:.1} GB of positions were not held in memory{}).",
+            files.held_bytes() as f64 / 1e9,
+            if stream == Stream::Always {
+                "; --stream"
+            } else {
+                "; more than 1 GB, so automatically"
+            }
+        ));
+        let topology = kept_groups(&topology, a, notes)?.unwrap_or(topology);
+        Ok(Input::Streamed(Box::new(Streamed {
+            topology,
+            files,
+            timing,
+        })))
+    }
 }
 
-/// The mesh at `path`, read as the flags say (one period when `periodic`)
-/// and cut to the face groups they name, with what was assumed in reading
-/// it added to `notes`.
-pub(crate) fn read_mesh(
-    path: &Path,
-    a: &MeshArgs,
-    periodic: bool,
-    notes: &mut Vec<String>,
-) -> Result<wingbeat_core::AnimatedMesh> {
-    let mesh = read_whole(path, a, periodic, notes)?;
-    cut_to_groups(mesh, a, notes)
-}
-
-/// `mesh` cut to the face groups the flags name, if they name any.
+/// `mesh` cut to the face groups `a` names, if it names any.
 fn cut_to_groups(
     mesh: AnimatedMesh,
-    a: &MeshArgs,
+    a: &InputOptions,
     notes: &mut Vec<String>,
 ) -> Result<AnimatedMesh> {
     Ok(match kept_groups(&mesh.topology, a, notes)? {
@@ -238,17 +317,17 @@ fn cut_to_groups(
     })
 }
 
-/// The polygons of the face groups the flags name, noted, or `None` when
-/// they name none.
+/// The polygons of the face groups `a` names, noted, or `None` when it
+/// names none.
 fn kept_groups(
     topology: &Topology,
-    a: &MeshArgs,
+    a: &InputOptions,
     notes: &mut Vec<String>,
 ) -> Result<Option<Topology>> {
     if a.groups.is_empty() {
         return Ok(None);
     }
-    let part = topology.only_groups(&a.groups).map_err(flag_error)?;
+    let part = topology.only_groups(&a.groups).map_err(option_error)?;
     notes.push(format!(
         "Only the face groups {} were analysed ({} of the mesh's {} faces; per-face output numbers the kept faces from 0, in the mesh's order).",
         a.groups.join(", "),
@@ -258,8 +337,8 @@ fn kept_groups(
     Ok(Some(part))
 }
 
-/// Refuses the flags that do not apply to a mesh of this kind.
-fn check_flags(path: &Path, kind: MeshKind, a: &MeshArgs) -> Result<()> {
+/// Refuses the options that do not apply to a mesh of this kind.
+fn check_options(path: &Path, kind: MeshKind, a: &InputOptions) -> Result<()> {
     if kind != MeshKind::Gltf && a.animation.is_some() {
         bail!("--animation chooses within a glTF file (.gltf or .glb)");
     }
@@ -276,10 +355,13 @@ fn check_flags(path: &Path, kind: MeshKind, a: &MeshArgs) -> Result<()> {
     Ok(())
 }
 
-/// The frame interval (s) the flags give, or `None` for a file that can
-/// give its own.
-fn frame_interval(kind: MeshKind, a: &MeshArgs) -> Result<Option<f64>> {
+/// The frame interval (s) `a` gives, or `None` for a file that can give
+/// its own.
+fn frame_interval(kind: MeshKind, a: &InputOptions) -> Result<Option<f64>> {
     Ok(match (a.fps, a.dt) {
+        (Some(_), Some(_)) => {
+            bail!("give the frame rate (--fps) or the frame interval (--dt), not both")
+        }
         (Some(fps), None) => Some(1.0 / positive(fps, "--fps", "frames per second")?),
         (None, Some(dt)) => Some(positive(dt, "--dt", "s")?),
         _ if matches!(kind, MeshKind::Gltf | MeshKind::Usd | MeshKind::Mdd) => None,
@@ -287,105 +369,88 @@ fn frame_interval(kind: MeshKind, a: &MeshArgs) -> Result<Option<f64>> {
     })
 }
 
-/// The kind of the mesh at `path`, once the flags are checked to apply to
-/// it, and the frame interval (s) they give.
-fn kind_and_interval(path: &Path, a: &MeshArgs) -> Result<(MeshKind, Option<f64>)> {
+/// The kind of the mesh at `path`, once the options are checked to apply
+/// to it, and the frame interval (s) they give.
+fn kind_and_interval(path: &Path, a: &InputOptions) -> Result<(MeshKind, Option<f64>)> {
     let kind = mesh_kind(path);
-    check_flags(path, kind, a)?;
+    check_options(path, kind, a)?;
     Ok((kind, frame_interval(kind, a)?))
 }
 
-/// Every face of the mesh at `path`, read as the flags say.
-fn read_whole(
-    path: &Path,
-    a: &MeshArgs,
-    periodic: bool,
-    notes: &mut Vec<String>,
-) -> Result<wingbeat_core::AnimatedMesh> {
-    let (kind, dt) = kind_and_interval(path, a)?;
-    Ok(match kind {
-        MeshKind::Gltf => {
-            let options = wingbeat_formats::gltf::GltfOptions {
-                animation: a
-                    .animation
-                    .as_deref()
-                    .map(wingbeat_formats::gltf::AnimationChoice::parse),
-                mesh_name: a.mesh_name.clone(),
-                fps: a.fps,
-                periodic,
-                scale: a.units.scale(),
-                flip_normals: a.flip_normals,
-                axes: axes(&a.axes, wingbeat_formats::gltf::gltf_axes())?,
-            };
-            let (mesh, info) = wingbeat_formats::gltf::read(path, &options)?;
-            let span = match info.period_end {
-                Some(PeriodEnd::LastBeforeFirst) => format!(
-                    "keys over {:.4} s; its last pose is not its first again, so the period was taken as {:.4} s, one key interval more, as Blender exports a frame range",
-                    info.duration,
-                    info.duration + info.key_step
-                ),
-                _ => format!("{:.4} s", info.duration),
-            };
-            let others = if info.left_out.is_empty() {
-                String::new()
-            } else {
-                format!(
-                    "; left out: {} (--animation NAME, INDEX or all chooses)",
-                    info.left_out.join(", ")
-                )
-            };
-            notes.push(format!(
-                "glTF animation `{}` ({span}) sampled at {:.3} frames/s{}; face groups {}{others}.",
-                info.animation,
-                info.fps,
-                if info.fps_from_keys {
-                    " (the rate of its keys; --fps sets another)"
-                } else {
-                    ""
-                },
-                info.groups.join(", ")
-            ));
-            mesh
-        }
-        MeshKind::Usd => read_usd(path, a, periodic, notes)?,
-        MeshKind::Mdd | MeshKind::PointCache => {
-            let (topology, cache, timing) = open_cache(path, a, dt, periodic, notes)?;
-            cache.load(topology, timing)?
-        }
-        MeshKind::ObjSequence => read_obj_sequence(path, &load_options(a, dt, periodic)?)?,
-    })
+/// Reads a glTF animation as `a` says, noting what it assumed.
+fn read_gltf(path: &Path, a: &InputOptions, notes: &mut Vec<String>) -> Result<AnimatedMesh> {
+    let options = wingbeat_formats::gltf::GltfOptions {
+        animation: a
+            .animation
+            .as_deref()
+            .map(wingbeat_formats::gltf::AnimationChoice::parse),
+        mesh_name: a.mesh_name.clone(),
+        fps: a.fps,
+        periodic: a.periodic,
+        scale: a.units.scale(),
+        flip_normals: a.flip_normals,
+        axes: a.axes.map_or(wingbeat_formats::gltf::gltf_axes())?,
+    };
+    let (mesh, info) = wingbeat_formats::gltf::read(path, &options)?;
+    let span = match info.period_end {
+        Some(PeriodEnd::LastBeforeFirst) => format!(
+            "keys over {:.4} s; its last pose is not its first again, so the period was taken as {:.4} s, one key interval more, as Blender exports a frame range",
+            info.duration,
+            info.duration + info.key_step
+        ),
+        _ => format!("{:.4} s", info.duration),
+    };
+    let others = if info.left_out.is_empty() {
+        String::new()
+    } else {
+        format!(
+            "; left out: {} (--animation NAME, INDEX or all chooses)",
+            info.left_out.join(", ")
+        )
+    };
+    notes.push(format!(
+        "glTF animation `{}` ({span}) sampled at {:.3} frames/s{}; face groups {}{others}.",
+        info.animation,
+        info.fps,
+        if info.fps_from_keys {
+            " (the rate of its keys; --fps sets another)"
+        } else {
+            ""
+        },
+        info.groups.join(", ")
+    ));
+    Ok(mesh)
 }
 
-/// How to read an OBJ sequence or a PC2 cache, from the flags.
-fn load_options(a: &MeshArgs, dt: Option<f64>, periodic: bool) -> Result<LoadOptions> {
+/// How to read an OBJ sequence or a PC2 cache, from the options.
+fn load_options(a: &InputOptions, dt: Option<f64>) -> Result<LoadOptions> {
     Ok(LoadOptions {
         scale: a.units.scale(),
         flip_normals: a.flip_normals,
-        axes: axes(&a.axes, wingbeat_core::AxisMap::IDENTITY)?,
+        axes: a.axes.map_or(wingbeat_core::AxisMap::IDENTITY)?,
         timing: Timing {
             dt: dt.expect("checked for OBJ and PC2 before"),
-            periodic,
+            periodic: a.periodic,
         },
     })
 }
 
-/// Opens the point cache at `path` (PC2 or MDD) as the flags say, noting
-/// what it assumed; its frames are not read yet.
+/// Opens the point cache at `path` (PC2 or MDD) as `a` says, noting what
+/// it assumed; its frames are not read yet.
 fn open_cache(
     path: &Path,
-    a: &MeshArgs,
+    a: &InputOptions,
     dt: Option<f64>,
-    periodic: bool,
     notes: &mut Vec<String>,
 ) -> Result<(Topology, CacheFile, Timing)> {
     let base = base_obj(path, a.base.as_deref())?;
     if mesh_kind(path) == MeshKind::Mdd {
-        let options = mdd_options(a, dt, periodic)?;
+        let options = mdd_options(a, dt)?;
         let (topology, cache, timing, info) = wingbeat_formats::mdd::open(path, base, &options)?;
         notes.push(mdd_note(a, dt, &info));
         Ok((topology, cache, timing))
     } else {
-        let load = load_options(a, dt, periodic)?;
+        let load = load_options(a, dt)?;
         let (topology, cache) = wingbeat_formats::pc2::open(path, base, &load)?;
         Ok((topology, cache, load.timing))
     }
@@ -394,8 +459,8 @@ fn open_cache(
 /// Whether to read a point cache's or an OBJ sequence's frames from their
 /// files as the solver needs them rather than hold them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Stream {
-    /// `--stream`.
+pub enum Stream {
+    /// Always (`--stream`).
     Always,
     /// When every frame's positions would take more than [`STREAM_ABOVE`]
     /// bytes.
@@ -406,7 +471,7 @@ pub(crate) enum Stream {
 
 /// Positions (bytes) above which a point cache or an OBJ sequence is read
 /// frame by frame unless every frame is needed in memory: 1 GB.
-const STREAM_ABOVE: u128 = 1_000_000_000;
+pub const STREAM_ABOVE: u128 = 1_000_000_000;
 
 impl Stream {
     /// Whether a mesh whose frames would take `held_bytes` in memory (as
@@ -420,9 +485,9 @@ impl Stream {
     }
 }
 
-/// A mesh read frame by frame: its polygons (cut to the groups the flags
+/// A mesh read frame by frame: its polygons (cut to the groups the options
 /// name), its open files and its time base.
-pub(crate) struct Streamed {
+pub struct Streamed {
     topology: Topology,
     files: StreamedFiles,
     timing: Timing,
@@ -467,15 +532,38 @@ impl StreamedFiles {
     }
 }
 
-/// The mesh `analyze` reads: held in memory, or streamed from its files.
-pub(crate) enum Input {
+/// A mesh that was read: held in memory, or streamed from its files.
+pub enum Input {
+    /// Every frame in memory.
     Held(AnimatedMesh),
+    /// Frames read from the files as the solver asks for them.
     Streamed(Box<Streamed>),
+}
+
+/// The mesh an analysis was of: its frames, and the mesh itself when it is
+/// held in memory (not when its frames were read on demand), which exports
+/// need.
+#[derive(Clone, Copy)]
+pub struct AnalysedMesh<'a> {
+    /// The frames, wherever they are.
+    pub frames: MeshFrames<'a>,
+    /// The mesh, when every frame is in memory.
+    pub held: Option<&'a AnimatedMesh>,
+}
+
+impl<'a> From<&'a AnimatedMesh> for AnalysedMesh<'a> {
+    fn from(mesh: &'a AnimatedMesh) -> Self {
+        AnalysedMesh {
+            frames: mesh.into(),
+            held: Some(mesh),
+        }
+    }
 }
 
 impl Input {
     /// The frames, wherever they are.
-    pub(crate) fn frames(&self) -> MeshFrames<'_> {
+    #[must_use]
+    pub fn frames(&self) -> MeshFrames<'_> {
         match self {
             Input::Held(m) => m.into(),
             Input::Streamed(s) => MeshFrames {
@@ -487,8 +575,9 @@ impl Input {
     }
 
     /// The frames, and the mesh when it is held.
-    pub(crate) fn analysed(&self) -> crate::analyze::AnalysedMesh<'_> {
-        crate::analyze::AnalysedMesh {
+    #[must_use]
+    pub fn analysed(&self) -> AnalysedMesh<'_> {
+        AnalysedMesh {
             frames: self.frames(),
             held: match self {
                 Input::Held(m) => Some(m),
@@ -499,63 +588,13 @@ impl Input {
 
     /// The lowest-numbered frame of a streamed mesh that could not be
     /// read, taken.
-    pub(crate) fn take_failure(&self) -> Option<wingbeat_formats::FormatError> {
+    #[must_use]
+    pub fn take_failure(&self) -> Option<wingbeat_formats::FormatError> {
         match self {
             Input::Held(_) => None,
             Input::Streamed(s) => s.files.take_failure(),
         }
     }
-}
-
-/// [`read_mesh`], except that a point cache or an OBJ sequence is left in
-/// its files and read frame by frame when `stream` says so.
-pub(crate) fn read_input(
-    path: &Path,
-    a: &MeshArgs,
-    periodic: bool,
-    stream: Stream,
-    notes: &mut Vec<String>,
-) -> Result<Input> {
-    let kind = mesh_kind(path);
-    if stream == Stream::Always && !kind.streams() {
-        bail!(
-            "--stream reads a point cache (.pc2 or .mdd) or an OBJ sequence frame by frame; {} is neither",
-            path.display()
-        );
-    }
-    if stream == Stream::Never || !kind.streams() {
-        return Ok(Input::Held(read_mesh(path, a, periodic, notes)?));
-    }
-    let (_, dt) = kind_and_interval(path, a)?;
-    let (topology, files, timing, what) = if kind.is_point_cache() {
-        let (topology, cache, timing) = open_cache(path, a, dt, periodic, notes)?;
-        let what = "The point cache's frames were read from the file";
-        (topology, StreamedFiles::Cache(cache), timing, what)
-    } else {
-        let options = load_options(a, dt, periodic)?;
-        let (topology, frames) = open_obj_sequence(path, &options)?;
-        let what = "The OBJ sequence's frames were read from their files";
-        (topology, StreamedFiles::Obj(frames), options.timing, what)
-    };
-    if !stream.reads_file(files.held_bytes()) {
-        let mesh = files.load(topology, timing)?;
-        return Ok(Input::Held(cut_to_groups(mesh, a, notes)?));
-    }
-    notes.push(format!(
-        "{what} as the solver needed them ({:.1} GB of positions were not held in memory{}).",
-        files.held_bytes() as f64 / 1e9,
-        if stream == Stream::Always {
-            "; --stream"
-        } else {
-            "; more than 1 GB, so automatically"
-        }
-    ));
-    let topology = kept_groups(&topology, a, notes)?.unwrap_or(topology);
-    Ok(Input::Streamed(Box::new(Streamed {
-        topology,
-        files,
-        timing,
-    })))
 }
 
 #[cfg(test)]

@@ -1,0 +1,57 @@
+//! # wingbeat
+//!
+//! The library API of wingbeat, under its command line, its Python package
+//! and its viewer: open any supported animated wing mesh, configure the
+//! quasi-steady blade-element force model and the flight, and run it.
+//!
+//! - [`options`]: typed, serde-named options with their defaults defined
+//!   once ([`InputOptions`], [`ModelOptions`], [`FlightOptions`]);
+//! - [`input`]: which reader a file needs, from its kind, with the options
+//!   that apply to it, and what each reader assumed ([`Opener`]).
+//!
+//! The engine itself is [`wingbeat_core`] (re-exported as [`core`]): it
+//! does no file I/O. Units are SI and angles radians; axes x forward, y up,
+//! z side, the analysed wing on +z.
+//!
+//! ```
+//! use wingbeat::{FlightOptions, ModelOptions};
+//!
+//! // The thesis's model with thin-plate unsteady terms, at 4.36 m/s.
+//! let model = ModelOptions {
+//!     preset: wingbeat::core::Preset::ThinPlate,
+//!     ..ModelOptions::default()
+//! }
+//! .force_model()?;
+//! let flight = FlightOptions {
+//!     flight_velocity: Some([4.36, 0.0, 0.0]),
+//!     mass: Some(0.043),
+//!     ..FlightOptions::default()
+//! }
+//! .flight(None)?;
+//! // A blackbird-sized plate flapping +-60 deg, 4 x 8 panels, 40 frames.
+//! let plate = wingbeat::core::synthetic::FlappingWing::blackbird_like(4, 8, 40)?;
+//! let mesh = plate.to_mesh()?;
+//! let analysis = wingbeat::core::analyze(
+//!     &mesh,
+//!     &wingbeat::core::SolveOptions {
+//!         model,
+//!         flight_velocity: flight.velocity,
+//!         per_face: false,
+//!     },
+//! )?;
+//! // Newton seconds of one wing over the wingbeat: lift upward.
+//! assert!(analysis.total_impulse().y > 0.0);
+//! # Ok::<(), anyhow::Error>(())
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod input;
+pub mod options;
+
+pub use input::{AnalysedMesh, Input, MeshKind, Opener, Stream};
+pub use options::{
+    Axes, CoefficientName, Coefficients, Flight, FlightOptions, InputOptions, ModelOptions, Units,
+};
+pub use wingbeat_core as core;
+pub use wingbeat_formats as formats;
