@@ -26,8 +26,7 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 use axum::{Json, Router};
 use glam::DVec3;
-use serde::Deserialize;
-use serde_json::{json, Value};
+use serde::{Deserialize, Serialize};
 use wingbeat_bird::study::{self, Loaded};
 use wingbeat_bird::Scenario;
 use wingbeat_core::{
@@ -116,14 +115,113 @@ pub struct Params {
     pub thesis_a: Option<f64>,
     /// B of the thesis's drag curve.
     pub thesis_b: Option<f64>,
-    /// `thesis` or `thin-plate`.
-    pub preset: Option<String>,
+    /// The form of the unsteady terms (`thesis` or `thin-plate`).
+    pub preset: Option<Preset>,
     /// Flight speed (m/s) along +x.
     pub speed_m_s: Option<f64>,
     /// Feather occlusion on or off. Bird only.
     pub occlusion: Option<bool>,
-    /// `square` or `strip`.
-    pub element: Option<String>,
+    /// The element rule (`square` or `strip`).
+    pub element: Option<ElementRule>,
+}
+
+/// A parameter's range and the value the page starts from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Range {
+    /// Smallest value accepted.
+    pub min: f64,
+    /// Largest value accepted.
+    pub max: f64,
+    /// The source's own value.
+    pub default: f64,
+}
+
+/// Peak feather twist and bend (deg): their range.
+const FEATHER_DEG: (f64, f64) = (-90.0, 90.0);
+/// The thesis curves' A and B (-): their range.
+const THESIS_AB: (f64, f64) = (0.0, 5.0);
+/// Flight speed (m/s): its range.
+const SPEED_M_S: (f64, f64) = (0.0, 50.0);
+
+fn range_of((min, max): (f64, f64), default: f64) -> Range {
+    Range { min, max, default }
+}
+
+/// A choice and the value the page starts from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Choice<T> {
+    /// The source's own value.
+    pub default: T,
+}
+
+/// The parameters the page may change, with their ranges and defaults.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParamRanges {
+    /// Peak feather twist at P9 (deg).
+    pub twist_deg: Range,
+    /// Peak feather bend at P9 (deg).
+    pub bend_deg: Range,
+    /// A of the thesis's lift curve (-).
+    pub thesis_a: Range,
+    /// B of the thesis's drag curve (-).
+    pub thesis_b: Range,
+    /// Flight speed along +x (m/s).
+    pub speed_m_s: Range,
+    /// The form of the unsteady terms.
+    pub preset: Choice<Preset>,
+    /// The element rule.
+    pub element: Choice<ElementRule>,
+}
+
+/// What the viewer shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// A bird scenario.
+    Bird,
+    /// An animated mesh (or an angle-driven wing's posed mesh).
+    Mesh,
+}
+
+/// A face group as the page sees it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GroupReply {
+    /// Its name.
+    pub name: String,
+    /// Its faces' indices.
+    pub faces: Vec<u32>,
+}
+
+/// The `/api/model` answer: the topology and time base, what was assumed,
+/// and the parameters' ranges and defaults.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModelReply {
+    /// Bird or mesh.
+    pub mode: Mode,
+    /// What was assumed in reading and flying the source.
+    pub assumptions: Vec<String>,
+    /// Frames of the animation.
+    pub frames: usize,
+    /// Frame interval (s).
+    pub dt_s: f64,
+    /// Vertices of the mesh.
+    pub vertices: usize,
+    /// Polygons, as vertex indices.
+    pub faces: Vec<Vec<u32>>,
+    /// Face groups.
+    pub groups: Vec<GroupReply>,
+    /// The animation's reach from the origin (m), to frame the view.
+    pub size_m: f64,
+    /// Whether the coefficients are the thesis curves (so A and B apply).
+    pub thesis_coefficients: bool,
+    /// The parameters' ranges and defaults.
+    pub params: ParamRanges,
+}
+
+/// The error the page is sent.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+struct ErrorReply {
+    error: String,
 }
 
 /// An error for the page: a status and a message.
@@ -132,7 +230,7 @@ pub struct ApiError(StatusCode, String);
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        (self.0, Json(json!({ "error": self.1 }))).into_response()
+        (self.0, Json(ErrorReply { error: self.1 })).into_response()
     }
 }
 
@@ -140,7 +238,7 @@ fn bad(msg: impl Into<String>) -> ApiError {
     ApiError(StatusCode::BAD_REQUEST, msg.into())
 }
 
-fn range(name: &str, v: Option<f64>, lo: f64, hi: f64) -> Result<(), ApiError> {
+fn range(name: &str, v: Option<f64>, (lo, hi): (f64, f64)) -> Result<(), ApiError> {
     match v {
         Some(x) if !(x.is_finite() && (lo..=hi).contains(&x)) => Err(bad(format!(
             // `{x:?}`: 1e300 as `1e300`, not three hundred digits.
@@ -153,25 +251,11 @@ fn range(name: &str, v: Option<f64>, lo: f64, hi: f64) -> Result<(), ApiError> {
 impl Params {
     /// Checks every value's range.
     pub fn validate(&self, bird: bool) -> Result<(), ApiError> {
-        range("twist_deg", self.twist_deg, -90.0, 90.0)?;
-        range("bend_deg", self.bend_deg, -90.0, 90.0)?;
-        range("thesis_a", self.thesis_a, 0.0, 5.0)?;
-        range("thesis_b", self.thesis_b, 0.0, 5.0)?;
-        range("speed_m_s", self.speed_m_s, 0.0, 50.0)?;
-        if let Some(p) = &self.preset {
-            if p != "thesis" && p != "thin-plate" {
-                return Err(bad(format!(
-                    "preset must be \"thesis\" or \"thin-plate\", got \"{p}\""
-                )));
-            }
-        }
-        if let Some(e) = &self.element {
-            if e != "square" && e != "strip" {
-                return Err(bad(format!(
-                    "element must be \"square\" or \"strip\", got \"{e}\""
-                )));
-            }
-        }
+        range("twist_deg", self.twist_deg, FEATHER_DEG)?;
+        range("bend_deg", self.bend_deg, FEATHER_DEG)?;
+        range("thesis_a", self.thesis_a, THESIS_AB)?;
+        range("thesis_b", self.thesis_b, THESIS_AB)?;
+        range("speed_m_s", self.speed_m_s, SPEED_M_S)?;
         if !bird
             && (self.twist_deg.is_some() || self.bend_deg.is_some() || self.occlusion.is_some())
         {
@@ -208,19 +292,11 @@ pub fn apply(s: &Scenario, p: &Params) -> Scenario {
     if let Some(b) = p.thesis_b {
         s.model.thesis_b = b;
     }
-    if let Some(pr) = &p.preset {
-        s.model.preset = if pr == "thin-plate" {
-            Preset::ThinPlate
-        } else {
-            Preset::Thesis
-        };
+    if let Some(pr) = p.preset {
+        s.model.preset = pr;
     }
-    if let Some(e) = &p.element {
-        s.model.element = if e == "strip" {
-            ElementRule::Strip
-        } else {
-            ElementRule::Square
-        };
+    if let Some(e) = p.element {
+        s.model.element = e;
     }
     if let Some(v) = p.speed_m_s {
         s.flight.velocity_m_s = [v, 0.0, 0.0];
@@ -276,16 +352,8 @@ impl Viewer {
                     *lift_max = p.thesis_a.unwrap_or(*lift_max);
                     *drag_half_max = p.thesis_b.unwrap_or(*drag_half_max);
                 }
-                match p.preset.as_deref() {
-                    Some("thin-plate") => model.preset = Preset::ThinPlate,
-                    Some("thesis") => model.preset = Preset::Thesis,
-                    _ => {}
-                }
-                match p.element.as_deref() {
-                    Some("strip") => model.element = ElementRule::Strip,
-                    Some("square") => model.element = ElementRule::Square,
-                    _ => {}
-                }
+                model.preset = p.preset.unwrap_or(model.preset);
+                model.element = p.element.unwrap_or(model.element);
                 let velocity = p.speed_m_s.map_or(m.velocity, |s| DVec3::new(s, 0.0, 0.0));
                 let a = analyze(
                     &m.mesh,
@@ -308,19 +376,24 @@ impl Viewer {
     }
 
     /// `/api/model`.
-    pub fn model(&self) -> Result<Value, ApiError> {
+    pub fn model(&self) -> Result<ModelReply, ApiError> {
         let (mesh, mode, model, speed) = match &self.source {
             Source::Bird(s, loaded) => (
                 s.wing(&loaded.scans)
                     .map_err(|e| bad(e.to_string()))?
                     .to_mesh()
                     .map_err(|e| bad(e.to_string()))?,
-                "bird",
+                Mode::Bird,
                 s.force_model(loaded.table.clone())
                     .map_err(|e| bad(e.to_string()))?,
                 s.flight_velocity().length(),
             ),
-            Source::Mesh(m) => (m.mesh.clone(), "mesh", m.model.clone(), m.velocity.length()),
+            Source::Mesh(m) => (
+                m.mesh.clone(),
+                Mode::Mesh,
+                m.model.clone(),
+                m.velocity.length(),
+            ),
         };
         // The animation's reach from the origin (m), to frame the view.
         let size = mesh
@@ -333,29 +406,40 @@ impl Viewer {
                 lift_max,
                 drag_half_max,
             } => (true, lift_max, drag_half_max),
-            _ => (false, 1.64, 1.5),
+            _ => (false, wingbeat_core::THESIS_A, wingbeat_core::THESIS_B),
         };
         let t = &mesh.topology;
-        Ok(json!({
-            "mode": mode,
-            "assumptions": self.notes,
-            "frames": mesh.frame_count(),
-            "dt_s": mesh.timing.dt,
-            "vertices": t.vertex_count(),
-            "faces": t.faces().map(<[u32]>::to_vec).collect::<Vec<_>>(),
-            "groups": t.groups().iter().map(|g| json!({"name": g.name, "faces": g.faces})).collect::<Vec<_>>(),
-            "size_m": size,
-            "thesis_coefficients": thesis,
-            "params": {
-                "twist_deg": {"min": -90, "max": 90, "default": 0},
-                "bend_deg": {"min": -90, "max": 90, "default": 0},
-                "thesis_a": {"min": 0, "max": 5, "default": a0},
-                "thesis_b": {"min": 0, "max": 5, "default": b0},
-                "speed_m_s": {"min": 0, "max": 50, "default": speed},
-                "preset": {"default": match model.preset { Preset::Thesis => "thesis", Preset::ThinPlate => "thin-plate" }},
-                "element": {"default": match model.element { ElementRule::Square => "square", ElementRule::Strip => "strip" }},
+        Ok(ModelReply {
+            mode,
+            assumptions: self.notes.clone(),
+            frames: mesh.frame_count(),
+            dt_s: mesh.timing.dt,
+            vertices: t.vertex_count(),
+            faces: t.faces().map(<[u32]>::to_vec).collect(),
+            groups: t
+                .groups()
+                .iter()
+                .map(|g| GroupReply {
+                    name: g.name.clone(),
+                    faces: g.faces.clone(),
+                })
+                .collect(),
+            size_m: size,
+            thesis_coefficients: thesis,
+            params: ParamRanges {
+                twist_deg: range_of(FEATHER_DEG, 0.0),
+                bend_deg: range_of(FEATHER_DEG, 0.0),
+                thesis_a: range_of(THESIS_AB, a0),
+                thesis_b: range_of(THESIS_AB, b0),
+                speed_m_s: range_of(SPEED_M_S, speed),
+                preset: Choice {
+                    default: model.preset,
+                },
+                element: Choice {
+                    default: model.element,
+                },
             },
-        }))
+        })
     }
 }
 
@@ -377,6 +461,80 @@ fn round(x: f64) -> f64 {
     to(x, 10f64.powf(e))
 }
 
+/// Per-frame series for the page's force plot (N, one wing, vertical).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Series {
+    /// Time of each frame (ms).
+    pub time_ms: Vec<f64>,
+    /// Whether each frame is in the downstroke (all false for a wing that
+    /// does not beat up and down).
+    pub downstroke: Vec<bool>,
+    /// Vertical translational lift (N).
+    pub lift_y: Vec<f64>,
+    /// Vertical translational drag (N).
+    pub drag_y: Vec<f64>,
+    /// Vertical added mass (N).
+    pub added_mass_y: Vec<f64>,
+    /// Vertical rotational lift (N).
+    pub rotational_y: Vec<f64>,
+    /// Vertical total (N).
+    pub total_y: Vec<f64>,
+    /// Half the weight (N), when a mass is known.
+    pub weight_per_wing_n: Option<f64>,
+}
+
+/// The summary the page shows.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SummaryReply {
+    /// Impulse of one wing over the wingbeat (N s; x forward, y up, z side).
+    pub impulse_one_wing_n_s: [f64; 3],
+    /// Mean force of one wing (N).
+    pub mean_force_one_wing_n: [f64; 3],
+    /// The lift ratio, when a mass is known.
+    pub lift_ratio: Option<f64>,
+    /// Each term's share of the vertical impulse (lift, drag, added mass,
+    /// rotational).
+    pub vertical_shares: Option<[f64; 4]>,
+    /// Mean aerodynamic power of one wing (W).
+    pub mean_power_w: f64,
+    /// Flight velocity (m/s).
+    pub flight_velocity_m_s: [f64; 3],
+    /// Warnings about the input or the result.
+    pub warnings: Vec<String>,
+}
+
+/// The `/api/compute` answer. Per-face arrays are frame-major (`frames x
+/// faces`, and `x 3` for vectors), rounded to what the page can show.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ComputeReply {
+    /// Frames.
+    pub frames: usize,
+    /// Faces.
+    pub faces: usize,
+    /// Frame interval (s).
+    pub dt_s: f64,
+    /// Vertex positions of every frame (m, to 1e-6), flat.
+    pub positions: Vec<f64>,
+    /// Angle of attack per face-frame (deg, to 1e-3).
+    pub alpha_deg: Vec<f64>,
+    /// Speed relative to the air per face-frame (m/s, to 1e-4).
+    pub speed_m_s: Vec<f64>,
+    /// Total force per area per face-frame (N/m^2, to 1e-3).
+    pub force_per_area_n_m2: Vec<f64>,
+    /// Whether each face-frame counted (1) or was occluded (0).
+    pub counted: Vec<u8>,
+    /// Total force per face-frame (N, to 1e-8), flat.
+    pub face_force_n: Vec<f64>,
+    /// Centre of pressure per frame (m, to 1e-6), flat.
+    pub centre_of_pressure_m: Vec<f64>,
+    /// Total force per frame (N, six significant digits), flat.
+    pub total_force_n: Vec<f64>,
+    /// The force plot's series.
+    pub series: Series,
+    /// The summary.
+    pub summary: SummaryReply,
+}
+
 /// The `/api/compute` answer.
 pub fn answer(
     mesh: &AnimatedMesh,
@@ -384,7 +542,7 @@ pub fn answer(
     a: &Analysis,
     w: Option<Weight>,
     v: DVec3,
-) -> Value {
+) -> ComputeReply {
     let pf = a.per_face.as_ref().expect("computed with per-face fields");
     let (n, f) = (pf.frames, pf.faces);
     let positions: Vec<f64> = mesh
@@ -424,46 +582,55 @@ pub fn answer(
             .map(|fr| round(fr.forces.get(t).y))
             .collect::<Vec<_>>()
     };
-    let shares = a.vertical_shares();
     let strokes = a.beats_up_and_down();
-    json!({
-        "frames": n,
-        "faces": f,
-        "dt_s": a.timing.dt,
-        "positions": positions,
-        "alpha_deg": pf.alpha.iter().map(|x| to(x.to_degrees(), 1e-3)).collect::<Vec<_>>(),
-        "speed_m_s": pf.speed.iter().map(|x| to(*x, 1e-4)).collect::<Vec<_>>(),
-        "force_per_area_n_m2": force_per_area,
-        "counted": (0..n * f).map(|i| u8::from(mask.map_or(pf.counted[i], |m| m.get(i / f, i % f)))).collect::<Vec<_>>(),
-        "face_force_n": face_force,
-        "centre_of_pressure_m": cop,
-        "total_force_n": a.frames.iter().flat_map(|fr| fr.forces.total().to_array().map(round)).collect::<Vec<_>>(),
-        "series": {
-            "time_ms": a.frames.iter().map(|fr| fr.time * 1e3).collect::<Vec<_>>(),
-    "downstroke": a.frames.iter().map(|fr| fr.downstroke && strokes).collect::<Vec<_>>(),
-            "lift_y": series(Term::Lift),
-            "drag_y": series(Term::Drag),
-            "added_mass_y": series(Term::AddedMass),
-            "rotational_y": series(Term::Rotational),
-            "total_y": a.frames.iter().map(|fr| round(fr.forces.total().y)).collect::<Vec<_>>(),
-            "weight_per_wing_n": w.map(|w| 0.5 * w.mass * w.g),
+    ComputeReply {
+        frames: n,
+        faces: f,
+        dt_s: a.timing.dt,
+        positions,
+        alpha_deg: pf.alpha.iter().map(|x| to(x.to_degrees(), 1e-3)).collect(),
+        speed_m_s: pf.speed.iter().map(|x| to(*x, 1e-4)).collect(),
+        force_per_area_n_m2: force_per_area,
+        counted: (0..n * f)
+            .map(|i| u8::from(mask.map_or(pf.counted[i], |m| m.get(i / f, i % f))))
+            .collect(),
+        face_force_n: face_force,
+        centre_of_pressure_m: cop,
+        total_force_n: a
+            .frames
+            .iter()
+            .flat_map(|fr| fr.forces.total().to_array().map(round))
+            .collect(),
+        series: Series {
+            time_ms: a.frames.iter().map(|fr| fr.time * 1e3).collect(),
+            downstroke: a.frames.iter().map(|fr| fr.downstroke && strokes).collect(),
+            lift_y: series(Term::Lift),
+            drag_y: series(Term::Drag),
+            added_mass_y: series(Term::AddedMass),
+            rotational_y: series(Term::Rotational),
+            total_y: a
+                .frames
+                .iter()
+                .map(|fr| round(fr.forces.total().y))
+                .collect(),
+            weight_per_wing_n: w.map(|w| 0.5 * w.mass * w.g),
         },
-        "summary": {
-            "impulse_one_wing_n_s": a.total_impulse().to_array(),
-            "mean_force_one_wing_n": a.mean_force().total().to_array(),
-            "lift_ratio": w.map(|w| a.lift_ratio(w)),
-            "vertical_shares": shares,
-            "mean_power_w": a.mean_power,
-            "flight_velocity_m_s": v.to_array(),
-            "warnings": a.warnings.messages(),
+        summary: SummaryReply {
+            impulse_one_wing_n_s: a.total_impulse().to_array(),
+            mean_force_one_wing_n: a.mean_force().total().to_array(),
+            lift_ratio: w.map(|w| a.lift_ratio(w)),
+            vertical_shares: a.vertical_shares(),
+            mean_power_w: a.mean_power,
+            flight_velocity_m_s: v.to_array(),
+            warnings: a.warnings.messages(),
         },
-    })
+    }
 }
 
 async fn compute(
     State(v): State<Arc<Viewer>>,
     body: Result<Json<Params>, JsonRejection>,
-) -> Result<Json<Value>, ApiError> {
+) -> Result<Json<ComputeReply>, ApiError> {
     let Json(p) = body.map_err(|e| match e {
         JsonRejection::BytesRejection(_) => ApiError(
             StatusCode::PAYLOAD_TOO_LARGE,
@@ -486,7 +653,7 @@ async fn compute(
     Ok(Json(out))
 }
 
-async fn model(State(v): State<Arc<Viewer>>) -> Result<Json<Value>, ApiError> {
+async fn model(State(v): State<Arc<Viewer>>) -> Result<Json<ModelReply>, ApiError> {
     tokio::task::spawn_blocking(move || v.model().map(Json))
         .await
         .map_err(|e| ApiError(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?

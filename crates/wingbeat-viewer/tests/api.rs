@@ -136,8 +136,14 @@ async fn bad_requests_get_400_with_a_message_and_big_ones_413() {
         ),
         (r#"{"thesis_a": -1}"#, "thesis_a"),
         (r#"{"speed_m_s": "fast"}"#, "invalid type"),
-        (r#"{"preset": "magic"}"#, "preset must be"),
-        (r#"{"element": "round"}"#, "element must be"),
+        (
+            r#"{"preset": "magic"}"#,
+            "preset: unknown variant `magic`, expected `thesis` or `thin-plate`",
+        ),
+        (
+            r#"{"element": "round"}"#,
+            "element: unknown variant `round`, expected `square` or `strip`",
+        ),
     ] {
         let (s, v) = call(bird(), "POST", "/api/compute", body).await;
         assert_eq!(s, StatusCode::BAD_REQUEST, "{body}: {v}");
