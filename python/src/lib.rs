@@ -13,13 +13,25 @@ use numpy::{IntoPyArray, PyArray2, PyArrayMethods, PyReadonlyArray3, PyUntypedAr
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use wingbeat::options::{from_json, python_spelling};
+use wingbeat::{AnalysisOptions, InputOptions};
 use wingbeat_core::{
-    analyze_with, Air, Analysis, CoefficientModel, ElementRule, FitCoefficients, ForceModel,
-    FrameSource, Preset, SolveOptions, Term, Terms, Timing, Topology, Weight,
+    analyze_with, Analysis, FrameSource, SolveOptions, Term, Timing, Topology, Weight,
 };
 
 fn value_error(e: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(e.to_string())
+}
+
+/// An error of the library API for Python: OSError for a file that could
+/// not be read, else ValueError, with the options spelled as Python's
+/// keyword arguments (`pitch_axis`, not `--pitch-axis`).
+fn api_error(e: anyhow::Error) -> PyErr {
+    let message = python_spelling(&e.to_string());
+    match e.downcast_ref::<wingbeat_formats::FormatError>() {
+        Some(wingbeat_formats::FormatError::Io { .. }) => PyOSError::new_err(message),
+        _ => PyValueError::new_err(message),
+    }
 }
 
 fn format_error(e: wingbeat_formats::FormatError) -> PyErr {
@@ -84,89 +96,6 @@ fn positions<'a>(
 #[pyfunction]
 fn _reads_in_place(positions: PyReadonlyArray3<'_, f64>) -> PyResult<bool> {
     Ok(matches!(self::positions(&positions)?.0, Cow::Borrowed(_)))
-}
-
-#[allow(clippy::too_many_arguments)]
-fn model(
-    preset: &str,
-    coefficients: &str,
-    thesis_a: f64,
-    thesis_b: f64,
-    element: &str,
-    pitch_axis: f64,
-    rho: f64,
-    mu: f64,
-    terms: Option<Vec<String>>,
-) -> PyResult<ForceModel> {
-    let preset = match preset {
-        "thesis" => Preset::Thesis,
-        "thin-plate" | "thin_plate" => Preset::ThinPlate,
-        other => {
-            return Err(value_error(format!(
-                "model: `{other}` is not a model; use \"thesis\" or \"thin-plate\""
-            )))
-        }
-    };
-    let coefficients = match coefficients {
-        "thesis" => CoefficientModel::Thesis {
-            lift_max: thesis_a,
-            drag_half_max: thesis_b,
-        },
-        "dickinson-1999" => CoefficientModel::Fit(FitCoefficients::dickinson_1999()),
-        "stalled-plate" => CoefficientModel::StalledPlate,
-        "attached-plate" => CoefficientModel::AttachedPlate,
-        path => CoefficientModel::Table(
-            wingbeat_formats::coefficients::read_table(std::path::Path::new(path))
-                .map_err(format_error)?,
-        ),
-    };
-    let element = match element {
-        "square" => ElementRule::Square,
-        "strip" => ElementRule::Strip,
-        other => {
-            return Err(value_error(format!(
-                "element: `{other}` is not an element rule; use \"square\" or \"strip\""
-            )))
-        }
-    };
-    let terms = match terms {
-        None => Terms::default(),
-        Some(list) => {
-            let mut t = Terms {
-                lift: false,
-                drag: false,
-                added_mass: false,
-                rotational: false,
-            };
-            for name in list {
-                match name.as_str() {
-                    "lift" => t.lift = true,
-                    "drag" => t.drag = true,
-                    "added_mass" | "added-mass" => t.added_mass = true,
-                    "rotational" => t.rotational = true,
-                    other => {
-                        return Err(value_error(format!(
-                            "terms: unknown term `{other}` (lift, drag, added_mass, rotational)"
-                        )))
-                    }
-                }
-            }
-            t
-        }
-    };
-    let m = ForceModel {
-        preset,
-        coefficients,
-        terms,
-        element,
-        pitch_axis,
-        air: Air {
-            density: rho,
-            viscosity: mu,
-        },
-    };
-    m.validate().map_err(value_error)?;
-    Ok(m)
 }
 
 fn vec3s(v: impl Iterator<Item = DVec3>, n: usize) -> Array2<f64> {
@@ -327,31 +256,19 @@ fn polygons(faces: &Bound<'_, PyAny>, vertices: usize) -> PyResult<Vec<Vec<u32>>
     }
 }
 
-/// Analyses an animated mesh (see `wingbeat.analyze` for the parameters).
+/// Analyses an animated mesh (see `wingbeat.analyze` for the parameters):
+/// `options` is the JSON of the library's `AnalysisOptions`.
 #[pyfunction]
-#[pyo3(signature = (positions, faces, dt, periodic, flight_velocity, mass, g, preset, coefficients, thesis_a, thesis_b, element, pitch_axis, rho, mu, terms, per_face, groups))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (positions, faces, dt, options, groups=None))]
 fn analyze<'py>(
     py: Python<'py>,
     positions: PyReadonlyArray3<'py, f64>,
     faces: &Bound<'py, PyAny>,
     dt: f64,
-    periodic: bool,
-    flight_velocity: [f64; 3],
-    mass: Option<f64>,
-    g: f64,
-    preset: &str,
-    coefficients: &str,
-    thesis_a: f64,
-    thesis_b: f64,
-    element: &str,
-    pitch_axis: f64,
-    rho: f64,
-    mu: f64,
-    terms: Option<Vec<String>>,
-    per_face: bool,
+    options: &str,
     groups: Option<Vec<(String, Vec<u32>)>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let options: AnalysisOptions = from_json(options).map_err(api_error)?;
     let (data, frames, vertices) = self::positions(&positions)?;
     let polys = polygons(faces, vertices)?;
     let topology = match groups {
@@ -359,198 +276,50 @@ fn analyze<'py>(
         None => Topology::new(vertices, &polys),
     }
     .map_err(value_error)?;
-    let weight = match mass {
-        Some(m) if m.is_finite() && m > 0.0 && g.is_finite() && g > 0.0 => {
-            Some(Weight { mass: m, g })
-        }
-        Some(m) => {
-            return Err(value_error(format!(
-                "mass must be positive (kg) and g positive (m/s^2), got mass {m}, g {g}"
-            )))
-        }
-        None => None,
+    let model = options.model.force_model().map_err(api_error)?;
+    let flight = options.flight.flight(None).map_err(api_error)?;
+    let solve = SolveOptions {
+        model,
+        flight_velocity: flight.velocity,
+        per_face: options.per_face,
     };
-    let options = SolveOptions {
-        model: model(
-            preset,
-            coefficients,
-            thesis_a,
-            thesis_b,
-            element,
-            pitch_axis,
-            rho,
-            mu,
-            terms,
-        )?,
-        flight_velocity: DVec3::from_array(flight_velocity),
-        per_face,
-    };
-    if per_face {
+    if options.per_face {
         wingbeat_formats::memory::per_face_fits(topology.face_count(), frames).map_err(|e| {
             pyo3::exceptions::PyMemoryError::new_err(format!("{e}; call with per_face=False"))
         })?;
     }
-    let timing = Timing { dt, periodic };
+    let timing = Timing {
+        dt,
+        periodic: options.periodic,
+    };
     let source = Borrowed {
         data: &data,
         vertices,
         frames,
     };
     let analysis = py
-        .detach(|| analyze_with(&topology, &source, timing, &options, None))
+        .detach(|| analyze_with(&topology, &source, timing, &solve, None))
         .map_err(value_error)?;
-    result_dict(py, &analysis, weight)
+    result_dict(py, &analysis, flight.weight)
 }
 
-/// Reads an animated mesh: an OBJ sequence (directory or pattern), a .pc2
-/// point cache with its `base` OBJ, an .mdd cache with its `base` OBJ (in
-/// Blender's scene axes, at `fps`/`dt` or its frame times' rate), a glTF
-/// animation (.gltf/.glb, in glTF's axes mapped to wingbeat's, sampled at
-/// `fps` or at its keys' rate; `animation` a name, an index or "all", by
-/// default those that move the meshes read, together when no two animate
-/// the same thing), or a USD stage
-/// (.usd/.usda/.usdc/.usdz, in its own units and up axis, sampled at `fps`
-/// or once per time code).
-/// `groups` keeps only the faces of the named face groups (OBJ `g`/`o`
-/// names, glTF meshes). Returns (positions (frames, vertices, 3) in m,
-/// faces, dt).
+/// Reads an animated mesh of any supported kind (see `wingbeat.load_mesh`):
+/// `options` is the JSON of the library's `InputOptions`. Returns
+/// (positions (frames, vertices, 3) in m, faces, dt in s).
 #[pyfunction]
-#[pyo3(signature = (path, fps=None, dt=None, units="m", flip_normals=false, periodic=true, base=None, animation=None, mesh_name=None, groups=None))]
-#[allow(clippy::too_many_arguments)]
 fn load_mesh<'py>(
     py: Python<'py>,
     path: &str,
-    fps: Option<f64>,
-    dt: Option<f64>,
-    units: &str,
-    flip_normals: bool,
-    periodic: bool,
-    base: Option<&str>,
-    animation: Option<&str>,
-    mesh_name: Option<&str>,
-    groups: Option<Vec<String>>,
+    options: &str,
 ) -> PyResult<(Bound<'py, PyAny>, Vec<Vec<u32>>, f64)> {
-    let p = std::path::Path::new(path);
-    let ext = p
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase());
-    let gltf = matches!(ext.as_deref(), Some("gltf" | "glb"));
-    let usd = matches!(ext.as_deref(), Some("usd" | "usda" | "usdc" | "usdz"));
-    let scale = match units {
-        "m" => 1.0,
-        "cm" => 0.01,
-        "mm" => 0.001,
-        other => return Err(value_error(format!("units: `{other}` is not m, cm or mm"))),
-    };
-    if !gltf && animation.is_some() {
-        return Err(value_error("animation chooses within a glTF file"));
-    }
-    if !(gltf || usd) && mesh_name.is_some() {
-        return Err(value_error(
-            "mesh_name chooses within a glTF file or a USD stage",
-        ));
-    }
-    let mesh = if ext.as_deref() == Some("mdd") {
-        let Some(b) = base else {
-            return Err(value_error(
-                "an .mdd point cache needs base=\"wing.obj\" for its polygons",
-            ));
-        };
-        let dt = frame_interval(fps, dt, false)?;
-        wingbeat_formats::mdd::read(
-            p,
-            std::path::Path::new(b),
-            &wingbeat_formats::mdd::MddOptions {
-                scale,
-                flip_normals,
-                axes: wingbeat_formats::mdd::mdd_axes(),
-                dt,
-                periodic,
-            },
-        )
-        .map_err(format_error)?
-        .0
-    } else if usd {
-        if dt.is_some() {
-            return Err(value_error(
-                "a USD stage is sampled at fps (default: one frame per time code), not dt",
-            ));
-        }
-        wingbeat_formats::usd::read(
-            p,
-            &wingbeat_formats::usd::UsdOptions {
-                mesh_name: mesh_name.map(str::to_string),
-                fps,
-                periodic,
-                scale: (units != "m").then_some(scale),
-                flip_normals,
-                axes: None,
-            },
-        )
-        .map_err(format_error)?
-        .0
-    } else if gltf {
-        if dt.is_some() {
-            return Err(value_error(
-                "a glTF animation is sampled at fps (default: its keys' rate), not dt",
-            ));
-        }
-        wingbeat_formats::gltf::read(
-            p,
-            &wingbeat_formats::gltf::GltfOptions {
-                animation: animation.map(wingbeat_formats::gltf::AnimationChoice::parse),
-                mesh_name: mesh_name.map(str::to_string),
-                fps,
-                periodic,
-                scale,
-                flip_normals,
-                axes: wingbeat_formats::gltf::gltf_axes(),
-            },
-        )
-        .map_err(format_error)?
-        .0
-    } else {
-        let dt = frame_interval(fps, dt, true)?.expect("required");
-        let load = wingbeat_formats::sequence::LoadOptions {
-            scale,
-            flip_normals,
-            axes: wingbeat_core::AxisMap::IDENTITY,
-            timing: Timing { dt, periodic },
-        };
-        match (ext.as_deref(), base) {
-            (Some("pc2"), Some(b)) => {
-                wingbeat_formats::pc2::read(p, std::path::Path::new(b), &load)
-                    .map_err(format_error)?
-            }
-            (Some("pc2"), None) => {
-                return Err(value_error(
-                    "a .pc2 point cache needs base=\"wing.obj\" for its polygons",
-                ))
-            }
-            _ => wingbeat_formats::sequence::read_obj_sequence(p, &load).map_err(format_error)?,
-        }
-    };
-    // Only the named face groups' faces (one wing of a mesh of both).
-    let mesh = match groups {
-        Some(names) => {
-            let part = mesh.topology.only_groups(&names).map_err(value_error)?;
-            mesh.with_topology(part).map_err(value_error)?
-        }
-        None => mesh,
-    };
+    let options: InputOptions = from_json(options).map_err(api_error)?;
+    let mut notes = Vec::new();
+    let mesh = py
+        .detach(|| {
+            wingbeat::Opener::default().read_mesh(std::path::Path::new(path), &options, &mut notes)
+        })
+        .map_err(api_error)?;
     Ok(mesh_tuple(py, &mesh))
-}
-
-/// The frame interval (s) from `fps` or `dt`, at most one of them given
-/// and positive; `None` when neither is, unless one is `required`.
-fn frame_interval(fps: Option<f64>, dt: Option<f64>, required: bool) -> PyResult<Option<f64>> {
-    match (fps, dt) {
-        (Some(f), None) if f > 0.0 && f.is_finite() => Ok(Some(1.0 / f)),
-        (None, Some(d)) if d > 0.0 && d.is_finite() => Ok(Some(d)),
-        (None, None) if !required => Ok(None),
-        _ if required => Err(value_error("give exactly one of fps > 0 or dt > 0")),
-        _ => Err(value_error("give at most one of fps > 0 or dt > 0")),
-    }
 }
 
 /// An animated mesh as Python sees it: (positions (frames, vertices, 3) in
@@ -604,112 +373,46 @@ fn load_markers<'py>(
     ))
 }
 
-/// The marker pipeline (see `wingbeat.markers`): returns the cleaning record
-/// and one result dict per wingbeat.
+/// The marker pipeline (see `wingbeat.markers`): `options` is the JSON of
+/// the library's `MarkersOptions`. Returns the cleaning record and one
+/// result dict per wingbeat.
 #[pyfunction]
-#[pyo3(signature = (path, panels, names, fps, units, axes, mirror, max_gap, filter_hz, gaps, wingbeats, tip, subdivide, orient, flight_velocity, mass, g, preset, element))]
-#[allow(clippy::too_many_arguments)]
-fn markers<'py>(
-    py: Python<'py>,
-    path: &str,
-    panels: &str,
-    names: Option<Vec<String>>,
-    fps: Option<f64>,
-    units: f64,
-    axes: &str,
-    mirror: bool,
-    max_gap: usize,
-    filter_hz: Option<f64>,
-    gaps: &str,
-    wingbeats: &str,
-    tip: Option<String>,
-    subdivide: usize,
-    orient: bool,
-    flight_velocity: [f64; 3],
-    mass: Option<f64>,
-    g: f64,
-    preset: &str,
-    element: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    use wingbeat_mocap::pipeline::{self, Cleaning, GapPolicy, Selection};
-    let raw = wingbeat_formats::markers::read(
-        std::path::Path::new(path),
-        None,
-        &names.unwrap_or_default(),
-        fps,
-    )
-    .map_err(format_error)?;
-    let axes = wingbeat_mocap::AxisMap::parse(axes).map_err(value_error)?;
-    let set = raw.to_analysis(units, axes);
-    let set = if mirror { set.mirrored() } else { set };
-    let panels = wingbeat_mocap::panels::parse(panels).map_err(value_error)?;
-    let mut used = Vec::new();
-    for n in panels.iter().flatten().chain(tip.iter()) {
-        let i = set.index(n).map_err(value_error)?;
-        if !used.contains(&i) {
-            used.push(i);
-        }
-    }
-    let tip = match &tip {
-        Some(t) => set.index(t).map_err(value_error)?,
-        None => pipeline::default_tip(&set, &panels).map_err(value_error)?,
-    };
-    let policy = match gaps {
-        "drop" => GapPolicy::Drop,
-        "refuse" => GapPolicy::Refuse,
-        other => {
-            return Err(value_error(format!(
-                "gaps: `{other}` is not \"drop\" or \"refuse\""
-            )))
-        }
-    };
-    let cleaning = Cleaning {
-        max_gap,
-        filter_hz,
-        policy,
-    };
-    let selection = Selection::parse(wingbeats).map_err(value_error)?;
-    let weight = mass.map(|m| Weight { mass: m, g });
-    let options = SolveOptions {
-        model: model(
-            preset, "thesis", 1.64, 1.5, element, 0.25, 1.225, 1.53e-5, None,
-        )?,
-        flight_velocity: DVec3::from_array(flight_velocity),
-        per_face: false,
-    };
-    let prepared = py
-        .detach(|| pipeline::prepare(&set, &used, tip, cleaning, selection))
-        .map_err(value_error)?;
+fn markers<'py>(py: Python<'py>, options: &str) -> PyResult<Bound<'py, PyDict>> {
+    let options: wingbeat::markers::MarkersOptions = from_json(options).map_err(api_error)?;
+    let run = py
+        .detach(|| wingbeat::markers::run(&options, wingbeat::markers::read_c3d_here, &|_, _| {}))
+        .map_err(api_error)?;
     let out = PyDict::new(py);
-    out.set_item("frame_rate_hz", 1.0 / prepared.set.dt)?;
+    out.set_item("frame_rate_hz", run.summary.frame_rate_hz)?;
     out.set_item(
         "gaps",
-        prepared
-            .gaps
+        run.gaps
             .iter()
             .map(|g| (g.marker.clone(), g.start, g.len, g.filled))
             .collect::<Vec<_>>(),
     )?;
     out.set_item(
         "left_out",
-        prepared
-            .dropped
+        run.summary
+            .wingbeats_left_out
             .iter()
-            .map(|(b, m, k)| (b.start, b.end, m.clone(), *k))
+            .map(|d| {
+                (
+                    d.frames[0],
+                    d.frames[1],
+                    d.missing_marker.clone(),
+                    d.at_frame,
+                )
+            })
             .collect::<Vec<_>>(),
     )?;
     let list = PyList::empty(py);
-    for b in &prepared.kept {
-        let (mesh, turned) = pipeline::wingbeat_mesh(&prepared.set, b, &panels, subdivide, orient)
-            .map_err(value_error)?;
-        let analysis = py
-            .detach(|| wingbeat_core::analyze(&mesh, &options))
-            .map_err(value_error)?;
+    for w in &run.wingbeats {
         let d = PyDict::new(py);
-        d.set_item("frames", (b.start, b.end))?;
-        d.set_item("period_s", b.frames() as f64 * prepared.set.dt)?;
-        d.set_item("turned_panels", turned)?;
-        d.set_item("result", result_dict(py, &analysis, weight)?)?;
+        d.set_item("frames", (w.beat.start, w.beat.end))?;
+        d.set_item("period_s", w.period_s)?;
+        d.set_item("turned_panels", w.turned.clone())?;
+        d.set_item("result", result_dict(py, &w.analysis, run.settings.weight)?)?;
         list.append(d)?;
     }
     out.set_item("wingbeats", list)?;
@@ -802,7 +505,7 @@ impl Scenario {
                     .collect::<Result<Vec<_>, _>>()
             })
             .map_err(value_error)?;
-        let rec = wingbeat_formats::study::record(&self.inner, &results);
+        let rec = wingbeat_bird::record::record(&self.inner, &results);
         let list = PyList::empty(py);
         for c in &rec.cases {
             let d = PyDict::new(py);

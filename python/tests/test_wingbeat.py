@@ -137,12 +137,12 @@ def test_no_copy_for_c_contiguous_float64_and_the_same_result_otherwise():
         (lambda p, f, d: (p, [[0, 1, 2], 5], d, {}), ValueError, "face 1 is not a sequence"),
         (lambda p, f, d: (p, 7, d, {}), ValueError, "faces must be a sequence"),
         (lambda p, f, d: (p, np.array([[0, 1], [1, 2]]), d, {}), ValueError, "shape (n, 3) or (n, 4)"),
-        (lambda p, f, d: (p, f, d, {"model": "magic"}), ValueError, "not a model"),
-        (lambda p, f, d: (p, f, d, {"element": "round"}), ValueError, "element"),
-        (lambda p, f, d: (p, f, d, {"mass": -1.0}), ValueError, "mass must be positive"),
+        (lambda p, f, d: (p, f, d, {"model": "magic"}), ValueError, "model.model: unknown variant `magic`, expected `thesis` or `thin-plate`"),
+        (lambda p, f, d: (p, f, d, {"element": "round"}), ValueError, "model.element: unknown variant `round`, expected `square` or `strip`"),
+        (lambda p, f, d: (p, f, d, {"mass": -1.0}), ValueError, "mass must be a positive number (kg), got -1.0"),
         (lambda p, f, d: (p, f, d, {"rho": 0.0}), ValueError, "rho"),
         (lambda p, f, d: (p, f, d, {"terms": ["lift", "magic"]}), ValueError, "unknown term"),
-        (lambda p, f, d: (p, f, d, {"coefficients": "/no/such/table.csv"}), OSError, "table.csv"),
+        (lambda p, f, d: (p, f, d, {"coefficients": "/no/such/table.csv"}), ValueError, "coefficients: `/no/such/table.csv` is neither a model name"),
     ],
 )
 def test_every_error_path(change, exc, text):
@@ -161,7 +161,7 @@ def test_non_finite_positions_and_file_errors():
         wingbeat.analyze(bad, faces, dt)
     with pytest.raises(ValueError, match="no such directory"):
         wingbeat.load_mesh("/no/such/dir", fps=500)
-    with pytest.raises(ValueError, match="exactly one of fps"):
+    with pytest.raises(ValueError, match="give the frame rate with fps N or the frame interval with dt S"):
         wingbeat.load_mesh(str(EXAMPLE))
     with pytest.raises(OSError):
         wingbeat.Scenario.load("/no/such/bird.toml")
@@ -379,7 +379,7 @@ def test_an_mdd_cache_loads_in_blenders_scene_axes(tmp_path):
     mpos, mfaces, mdt = wingbeat.load_mesh(str(tmp_path / "wing.mdd"), base=base)
     assert mfaces == faces and abs(mdt - dt) < 1e-9
     np.testing.assert_allclose(mpos, pos, rtol=0, atol=1e-6)
-    with pytest.raises(ValueError, match="needs base="):
+    with pytest.raises(ValueError, match="a point cache needs the OBJ that gives its polygons: base wing.obj"):
         wingbeat.load_mesh(str(tmp_path / "wing.mdd"))
 
 

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use wingbeat::core::{ElementRule, Preset};
+use wingbeat::markers::{Gaps, Layout, MarkerPreset};
 use wingbeat::options::named;
 use wingbeat::{Axes, FlightOptions, InputOptions, ModelOptions, Units};
 
@@ -62,36 +63,6 @@ pub struct ServeArgs {
     pub flight: FlightArgs,
 }
 
-/// Marker file layouts.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MarkerFormatArg {
-    /// From the extension and header.
-    Auto,
-    /// `<name>_x, <name>_y, <name>_z` columns with a time or frame column.
-    Csv,
-    /// DLTdv / Argus `pt1_X, pt1_Y, pt1_Z, ...`.
-    Dltdv,
-    /// C3D.
-    C3d,
-}
-
-/// What to do with frames whose markers are still missing after gap filling.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum GapPolicyArg {
-    /// Leave out the wingbeats that contain them (and say so).
-    Drop,
-    /// Refuse to run.
-    Refuse,
-}
-
-/// Presets for published data sets.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MarkerPresetArg {
-    /// The pigeon trial in examples/pigeon (mm; x right, y forward, z up;
-    /// Hedrick's two-panel right wing; assumed 6 m/s and 0.45 kg).
-    Pigeon,
-}
-
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct MarkersArgs {
@@ -106,10 +77,10 @@ pub struct MarkersArgs {
     pub config: Option<PathBuf>,
     /// Defaults for a known data set; options given explicitly win.
     #[arg(long, value_enum)]
-    pub preset: Option<MarkerPresetArg>,
+    pub preset: Option<MarkerPreset>,
     /// File layout.
-    #[arg(long, value_enum, default_value_t = MarkerFormatArg::Auto)]
-    pub format: MarkerFormatArg,
+    #[arg(long, value_enum, default_value_t = Layout::Auto)]
+    pub format: Layout,
     /// Names of DLTdv points pt1, pt2, ..., comma-separated.
     #[arg(long, value_delimiter = ',')]
     pub names: Vec<String>,
@@ -126,9 +97,8 @@ pub struct MarkersArgs {
     /// Length unit of the file.
     #[arg(long, value_enum)]
     pub units: Option<Units>,
-    /// Data axes that become x (forward), y (up), z (right): e.g. `y,z,x`.
-    #[arg(long)]
-    pub axes: Option<String>,
+    #[command(flatten)]
+    pub axes: AxesArgs,
     /// Mirror a left wing to a right wing (z -> -z after the axis map).
     #[arg(long)]
     pub mirror: bool,
@@ -142,8 +112,8 @@ pub struct MarkersArgs {
     #[arg(long)]
     pub max_gap: Option<usize>,
     /// Frames still missing a marker after filling.
-    #[arg(long, value_enum, default_value_t = GapPolicyArg::Drop)]
-    pub gaps: GapPolicyArg,
+    #[arg(long, value_enum, default_value_t = Gaps::Drop)]
+    pub gaps: Gaps,
     /// `auto` (top of upstroke to top of upstroke, from the tip marker's
     /// height) or a frame range `A..B` analysed as one periodic wingbeat.
     #[arg(long, default_value = "auto")]
@@ -172,6 +142,38 @@ pub struct MarkersArgs {
     pub flight: FlightArgs,
     #[command(flatten)]
     pub output: OutputArgs,
+}
+
+impl MarkersArgs {
+    /// The options of the library's markers run these flags give (after
+    /// `--config` has filled in what they left).
+    pub fn options(&self) -> anyhow::Result<wingbeat::markers::MarkersOptions> {
+        Ok(wingbeat::markers::MarkersOptions {
+            file: self.file.clone().unwrap_or_default(),
+            preset: self.preset,
+            format: self.format,
+            names: self.names.clone(),
+            panels: self.panels.clone(),
+            subdivide: self.subdivide,
+            orient: !self.no_orient,
+            units: self.units,
+            axes: self.axes.options(),
+            mirror: self.mirror,
+            fps: self.fps,
+            filter_hz: self.filter_hz,
+            max_gap: self.max_gap,
+            gaps: self.gaps,
+            wingbeats: self.wingbeats.clone(),
+            tip: self.tip.clone(),
+            ik: self.ik.clone(),
+            noise_mm: self.noise_mm,
+            samples: self.samples,
+            seed: self.seed,
+            per_face: self.output.wants_per_face(),
+            model: self.model.options(),
+            flight: self.flight.options()?,
+        })
+    }
 }
 
 #[derive(Debug, Args)]

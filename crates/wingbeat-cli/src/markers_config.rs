@@ -9,7 +9,9 @@ use serde::Deserialize;
 
 use wingbeat::Units;
 
-use crate::args::{GapPolicyArg, MarkerPresetArg, MarkersArgs};
+use wingbeat::markers::{Gaps, MarkerPreset};
+
+use crate::args::MarkersArgs;
 
 /// The file's content; every key is optional.
 #[derive(Debug, Default, Deserialize)]
@@ -92,7 +94,7 @@ pub fn apply(a: &mut MarkersArgs) -> Result<()> {
     if a.preset.is_none() {
         a.preset = match c.preset.as_deref() {
             None => None,
-            Some("pigeon") => Some(MarkerPresetArg::Pigeon),
+            Some("pigeon") => Some(MarkerPreset::Pigeon),
             Some(v) => return Err(bad(&path, "preset", v, "pigeon")),
         };
     }
@@ -112,15 +114,18 @@ pub fn apply(a: &mut MarkersArgs) -> Result<()> {
             Some(v) => return Err(bad(&path, "units", v, "m, cm, mm")),
         };
     }
-    a.axes = a.axes.take().or(c.axes);
+    // The file's map applies only when the command line gives no axes.
+    if a.axes.up.is_none() && a.axes.axes.is_none() {
+        a.axes.axes = c.axes;
+    }
     a.mirror |= c.mirror.unwrap_or(false);
     a.fps = a.fps.or(c.fps);
     a.filter_hz = a.filter_hz.or(c.filter_hz);
     a.max_gap = a.max_gap.or(c.max_gap);
-    if a.gaps == GapPolicyArg::Drop {
+    if a.gaps == Gaps::Drop {
         a.gaps = match c.gaps.as_deref() {
-            None | Some("drop") => GapPolicyArg::Drop,
-            Some("refuse") => GapPolicyArg::Refuse,
+            None | Some("drop") => Gaps::Drop,
+            Some("refuse") => Gaps::Refuse,
             Some(v) => return Err(bad(&path, "gaps", v, "drop, refuse")),
         };
     }

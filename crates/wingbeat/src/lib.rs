@@ -7,7 +7,8 @@
 //! - [`options`]: typed, serde-named options with their defaults defined
 //!   once ([`InputOptions`], [`ModelOptions`], [`FlightOptions`]);
 //! - [`input`]: which reader a file needs, from its kind, with the options
-//!   that apply to it, and what each reader assumed ([`Opener`]).
+//!   that apply to it, and what each reader assumed ([`Opener`]);
+//! - [`markers`]: motion capture to forces ([`markers::run`]).
 //!
 //! The engine itself is [`wingbeat_core`] (re-exported as [`core`]): it
 //! does no file I/O. Units are SI and angles radians; axes x forward, y up,
@@ -47,11 +48,13 @@
 #![warn(missing_docs)]
 
 pub mod input;
+pub mod markers;
 pub mod options;
 
 pub use input::{AnalysedMesh, Input, MeshKind, Opener, Stream};
 pub use options::{
-    Axes, CoefficientName, Coefficients, Flight, FlightOptions, InputOptions, ModelOptions, Units,
+    AnalysisOptions, Axes, CoefficientName, Coefficients, Flight, FlightOptions, InputOptions,
+    ModelOptions, Units,
 };
 pub use wingbeat_core as core;
 pub use wingbeat_formats as formats;

@@ -226,7 +226,8 @@ impl Coefficients {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ModelOptions {
-    /// The form of the unsteady terms (`--model`).
+    /// The form of the unsteady terms (`--model`, and `model` in files).
+    #[serde(rename = "model")]
     pub preset: Preset,
     /// Lift and drag coefficient curves.
     pub coefficients: Coefficients,
@@ -430,6 +431,48 @@ impl FlightOptions {
             assumptions,
         })
     }
+}
+
+/// The options of one analysis: the force model, the flight, and whether
+/// the frames are one period and per-face fields are kept.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AnalysisOptions {
+    /// The frames are one period that wraps around (the default), or an
+    /// open clip.
+    pub periodic: bool,
+    /// Keep every face's fields at every frame.
+    pub per_face: bool,
+    /// The force model.
+    pub model: ModelOptions,
+    /// The flight.
+    pub flight: FlightOptions,
+}
+
+impl Default for AnalysisOptions {
+    fn default() -> Self {
+        AnalysisOptions {
+            periodic: true,
+            per_face: false,
+            model: ModelOptions::default(),
+            flight: FlightOptions::default(),
+        }
+    }
+}
+
+/// Options of type `T` from JSON text, an error naming the field that is
+/// wrong (`model.element: unknown variant ...`).
+pub fn from_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if path == "." {
+            anyhow::anyhow!("{inner}")
+        } else {
+            anyhow::anyhow!("{path}: {inner}")
+        }
+    })
 }
 
 /// Parses `X,Y,Z` (three finite numbers) for option `name`.

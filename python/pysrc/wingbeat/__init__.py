@@ -14,10 +14,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
+import json
+
 import numpy as np
 
 from . import _wingbeat
-from ._wingbeat import load_markers, load_mesh
+from ._wingbeat import load_markers
 
 __all__ = ["analyze", "load_mesh", "load_markers", "markers", "Scenario", "WingScenario", "Result"]
 
@@ -110,21 +112,27 @@ def _faces(faces: Union[Sequence[Sequence[int]], np.ndarray]) -> Union[Sequence[
     return faces
 
 
+def _given(**kw: Any) -> Dict[str, Any]:
+    """The options given: those left as None take the library's defaults,
+    which are defined once, in the Rust library (``wingbeat::options``)."""
+    return {k: v for k, v in kw.items() if v is not None}
+
+
 def analyze(
     positions: np.ndarray,
     faces: Union[Sequence[Sequence[int]], np.ndarray],
     dt: float,
     *,
     periodic: bool = True,
-    flight_velocity: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+    flight_velocity: Optional[Tuple[float, float, float]] = None,
     mass: Optional[float] = None,
-    g: float = 9.81,
-    model: str = "thesis",
+    g: Optional[float] = None,
+    model: Optional[str] = None,
     coefficients: Optional[Union[str, Dict[str, float]]] = None,
-    element: str = "square",
-    pitch_axis: float = 0.25,
-    rho: float = 1.225,
-    mu: float = 1.53e-5,
+    element: Optional[str] = None,
+    pitch_axis: Optional[float] = None,
+    rho: Optional[float] = None,
+    mu: Optional[float] = None,
     terms: Optional[Sequence[str]] = None,
     per_face: bool = False,
     groups: Optional[Dict[str, Sequence[int]]] = None,
@@ -138,52 +146,95 @@ def analyze(
         right-hand normals point dorsally.
     dt: frame interval (s).
     periodic: the frames are one period (differences wrap), else an open clip.
-    flight_velocity: m/s added to every face's velocity (a body-frame mesh).
-    mass, g: kg and m/s^2, for the required impulse and the lift ratio.
-    model: "thesis" (Eqs. 5.28-5.31) or "thin-plate" unsteady terms.
-    coefficients: "thesis", "dickinson-1999", "stalled-plate",
-        "attached-plate", a CSV path, or {"A": ..., "B": ...} for the thesis curves.
-    element: "square" (c = l = sqrt(A)) or "strip" (local chord along the flow).
-    pitch_axis: x0 in chords from the leading edge; C_rot = pi (3/4 - x0).
-    rho, mu: air density (kg/m^3) and viscosity (kg/(m s)).
+    flight_velocity: m/s added to every face's velocity (a body-frame mesh);
+        none (zero) for a lab-frame mesh or hover.
+    mass, g: kg and m/s^2 (default 9.81), for the required impulse and the
+        lift ratio.
+    model: "thesis" (Eqs. 5.28-5.31, the default) or "thin-plate" unsteady terms.
+    coefficients: "thesis" (the default), "dickinson-1999", "stalled-plate",
+        "attached-plate", a CSV path, or {"A": ..., "B": ...} for the thesis
+        curves (default A = 1.64, B = 1.5).
+    element: "square" (c = l = sqrt(A), the default) or "strip" (local chord
+        along the flow).
+    pitch_axis: x0 in chords from the leading edge (default 0.25);
+        C_rot = pi (3/4 - x0).
+    rho, mu: air density (kg/m^3, default 1.225) and viscosity (kg/(m s),
+        default 1.53e-5).
     terms: which terms to sum (default all four).
     per_face: also return per-face, per-frame fields.
     groups: named face groups {name: [face indices]}.
+
+    The options are those of ``wingbeat analyze`` and mean the same; their
+    defaults are the library's.
     """
     pos = np.asarray(positions, dtype=np.float64)
     if pos.ndim != 3 or pos.shape[2] != 3:
         raise ValueError(f"positions must have shape (frames, vertices, 3), got {pos.shape}")
-    a, b = 1.64, 1.5
-    coef = "thesis"
+    coef: Any = coefficients
+    a = b = None
     if isinstance(coefficients, dict):
-        a = float(coefficients.get("A", a))
-        b = float(coefficients.get("B", b))
-    elif coefficients is not None:
-        coef = str(coefficients)
-    fv = tuple(float(x) for x in flight_velocity)
-    if len(fv) != 3:
-        raise ValueError(f"flight_velocity must be three numbers (m/s), got {flight_velocity!r}")
+        coef = "thesis"
+        a = coefficients.get("A")
+        b = coefficients.get("B")
+    options = {
+        "periodic": bool(periodic),
+        "per_face": bool(per_face),
+        "model": _given(
+            model=model, coefficients=None if coef is None else str(coef),
+            thesis_a=None if a is None else float(a), thesis_b=None if b is None else float(b),
+            element=element, pitch_axis=pitch_axis, rho=rho, mu=mu,
+            terms=None if terms is None else [str(t) for t in terms],
+        ),
+        "flight": _given(
+            flight_velocity=None if flight_velocity is None else [float(x) for x in flight_velocity],
+            mass=mass, g=g,
+        ),
+    }
     d = _wingbeat.analyze(
         pos,
         _faces(faces),
         float(dt),
-        bool(periodic),
-        fv,
-        None if mass is None else float(mass),
-        float(g),
-        model,
-        coef,
-        a,
-        b,
-        element,
-        float(pitch_axis),
-        float(rho),
-        float(mu),
-        None if terms is None else [str(t) for t in terms],
-        bool(per_face),
+        json.dumps(options),
         None if groups is None else [(str(k), [int(i) for i in v]) for k, v in groups.items()],
     )
     return Result._from(d)
+
+
+def load_mesh(
+    path: str,
+    *,
+    fps: Optional[float] = None,
+    dt: Optional[float] = None,
+    units: Optional[str] = None,
+    flip_normals: bool = False,
+    periodic: bool = True,
+    base: Optional[str] = None,
+    animation: Optional[str] = None,
+    mesh_name: Optional[str] = None,
+    groups: Optional[Sequence[str]] = None,
+    up: Optional[str] = None,
+    forward: Optional[str] = None,
+    axes: Optional[str] = None,
+) -> Tuple[np.ndarray, List[List[int]], float]:
+    """Reads an animated mesh of any kind ``wingbeat analyze`` reads, with
+    the same options: an OBJ sequence (directory or pattern), a .pc2 or .mdd
+    point cache with its ``base`` OBJ, a glTF animation (.gltf/.glb;
+    ``animation`` a name, an index or "all") or a USD stage
+    (.usd/.usda/.usdc/.usdz). ``fps`` or ``dt`` give the rate (glTF, USD and
+    MDD have their own); ``units`` "m" (default), "cm" or "mm"; ``up`` with
+    ``forward``, or ``axes`` ("z,y,-x"), map the file's axes to x forward,
+    y up, z side (each file kind has its own default); ``groups`` keeps only
+    the named face groups.
+
+    Returns (positions (frames, vertices, 3) in m, faces, dt in s).
+    """
+    options = _given(
+        fps=fps, dt=dt, units=units, flip_normals=bool(flip_normals), periodic=bool(periodic),
+        base=None if base is None else str(base), animation=animation, mesh_name=mesh_name,
+        groups=None if groups is None else [str(g) for g in groups],
+        axes=_given(up=up, forward=forward, map=axes),
+    )
+    return _wingbeat.load_mesh(str(path), json.dumps(options))
 
 
 class Scenario:
@@ -272,49 +323,59 @@ class WingScenario:
         return self._native.mesh()
 
 
-_UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 
 
 def markers(
     path: str,
-    panels: str,
+    panels: Optional[str] = None,
     *,
+    preset: Optional[str] = None,
     names: Optional[Sequence[str]] = None,
     fps: Optional[float] = None,
-    units: str = "m",
-    axes: str = "x,y,z",
+    units: Optional[str] = None,
+    axes: Optional[str] = None,
+    up: Optional[str] = None,
+    forward: Optional[str] = None,
     mirror: bool = False,
-    max_gap: int = 10,
+    max_gap: Optional[int] = None,
     filter_hz: Optional[float] = None,
-    gaps: str = "drop",
-    wingbeats: str = "auto",
+    gaps: Optional[str] = None,
+    wingbeats: Optional[str] = None,
     tip: Optional[str] = None,
-    subdivide: int = 1,
+    subdivide: Optional[int] = None,
     orient: bool = True,
-    flight_velocity: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+    flight_velocity: Optional[Tuple[float, float, float]] = None,
     mass: Optional[float] = None,
-    g: float = 9.81,
-    model: str = "thesis",
-    element: str = "square",
+    g: Optional[float] = None,
+    model: Optional[str] = None,
+    element: Optional[str] = None,
 ) -> Dict[str, Any]:
-    """Motion capture to forces, as ``wingbeat markers``: read the markers
-    (CSV, DLTdv, C3D), map units and axes (``axes`` names the data axes that
-    become x forward, y up, z right), fill gaps of up to ``max_gap`` frames,
-    low-pass filter at ``filter_hz`` (zero phase), find the wingbeats (``auto``
-    or ``"A..B"``), build the panel mesh (``panels`` as ``"A,B,C,D;B,E,C"``)
-    and analyse each wingbeat.
+    """Motion capture to forces, as ``wingbeat markers`` (the same pipeline,
+    the same options and defaults): read the markers (CSV, DLTdv, C3D), map
+    units ("m" by default) and axes (``axes`` names the data axes that become
+    x forward, y up, z right, or ``up`` with ``forward``), fill gaps of up to
+    ``max_gap`` frames (10), low-pass filter at ``filter_hz`` (zero phase),
+    find the wingbeats (``"auto"`` or ``"A..B"``), build the panel mesh
+    (``panels`` as ``"A,B,C,D;B,E,C"``) and analyse each wingbeat.
+    ``preset="pigeon"`` gives the pigeon trial's layout and assumptions.
 
     Returns ``{"frame_rate_hz", "gaps": [(marker, start, frames, filled)],
     "left_out": [(start, end, marker, frame)], "wingbeats": [{"frames",
     "period_s", "turned_panels", "result": Result}]}``.
     """
-    if units not in _UNITS:
-        raise ValueError(f"units: `{units}` is not m, cm or mm")
-    d = _wingbeat.markers(
-        str(path), panels, None if names is None else list(names), fps, _UNITS[units], axes, bool(mirror), int(max_gap),
-        filter_hz, gaps, wingbeats, tip, int(subdivide), bool(orient), tuple(float(x) for x in flight_velocity),
-        None if mass is None else float(mass), float(g), model, element,
+    options = _given(
+        file=str(path), panels=panels, preset=preset,
+        names=None if names is None else [str(n) for n in names], fps=fps, units=units,
+        axes=_given(map=axes, up=up, forward=forward), mirror=bool(mirror), max_gap=max_gap,
+        filter_hz=filter_hz, gaps=gaps, wingbeats=wingbeats, tip=tip, subdivide=subdivide,
+        orient=bool(orient),
+        model=_given(model=model, element=element),
+        flight=_given(
+            flight_velocity=None if flight_velocity is None else [float(x) for x in flight_velocity],
+            mass=mass, g=g,
+        ),
     )
+    d = _wingbeat.markers(json.dumps(options))
     for w in d["wingbeats"]:
         w["result"] = Result._from(w["result"])
     return d

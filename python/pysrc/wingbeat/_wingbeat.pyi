@@ -4,46 +4,22 @@ import numpy as np
 
 def analyze(
     positions: np.ndarray,
-    faces: List[List[int]],
+    faces: Any,
     dt: float,
-    periodic: bool,
-    flight_velocity: Tuple[float, float, float],
-    mass: Optional[float],
-    g: float,
-    preset: str,
-    coefficients: str,
-    thesis_a: float,
-    thesis_b: float,
-    element: str,
-    pitch_axis: float,
-    rho: float,
-    mu: float,
-    terms: Optional[List[str]],
-    per_face: bool,
-    groups: Optional[List[Tuple[str, List[int]]]],
-) -> Dict[str, Any]: ...
-def load_mesh(
-    path: str,
-    fps: Optional[float] = ...,
-    dt: Optional[float] = ...,
-    units: str = ...,
-    flip_normals: bool = ...,
-    periodic: bool = ...,
-    base: Optional[str] = ...,
-    animation: Optional[str] = ...,
-    mesh_name: Optional[str] = ...,
-    groups: Optional[Sequence[str]] = ...,
-) -> Tuple[np.ndarray, List[List[int]], float]:
-    """Reads an OBJ sequence, a .pc2 or .mdd cache (with base), a glTF animation or a USD stage (skinned meshes posed): (positions (frames, vertices, 3) in m, faces, dt in s)."""
+    options: str,
+    groups: Optional[List[Tuple[str, List[int]]]] = ...,
+) -> Dict[str, Any]:
+    """Analyses an animated mesh; ``options`` is the JSON of the library's AnalysisOptions."""
+
+def load_mesh(path: str, options: str) -> Tuple[np.ndarray, List[List[int]], float]:
+    """Reads a mesh of any supported kind; ``options`` is the JSON of the library's InputOptions."""
 
 def load_markers(path: str, names: Optional[Sequence[str]] = ..., fps: Optional[float] = ...) -> Tuple[List[str], float, np.ndarray]:
     """Reads markers (CSV, DLTdv, C3D): (names, dt in s, data (frames, markers, 3), NaN where untracked; file units and axes)."""
 
-def markers(
-    path: str, panels: str, names: Optional[List[str]], fps: Optional[float], units: float, axes: str, mirror: bool,
-    max_gap: int, filter_hz: Optional[float], gaps: str, wingbeats: str, tip: Optional[str], subdivide: int, orient: bool,
-    flight_velocity: Tuple[float, float, float], mass: Optional[float], g: float, preset: str, element: str,
-) -> Dict[str, Any]: ...
+def markers(options: str) -> Dict[str, Any]:
+    """The marker pipeline; ``options`` is the JSON of the library's MarkersOptions."""
+
 def _reads_in_place(positions: np.ndarray) -> bool: ...
 
 class Scenario:
