@@ -23,6 +23,7 @@ mod error;
 pub mod feather;
 pub mod markers;
 pub mod occlusion;
+pub mod record;
 pub mod rig;
 pub mod scenario;
 pub mod study;

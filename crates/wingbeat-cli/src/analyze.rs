@@ -5,8 +5,8 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use glam::DVec3;
 use wingbeat::{AnalysedMesh, Stream, Units};
+use wingbeat_core::summary::{RunInfo, Summary};
 use wingbeat_core::{analyze_with, Analysis, ForceModel, SolveOptions};
-use wingbeat_formats::results::{RunInfo, Summary};
 
 use crate::args::{AnalyzeArgs, OutputArgs};
 use crate::table;
@@ -165,7 +165,7 @@ pub fn write_report(
     dir: &Path,
     title: &str,
     summary: Option<&Summary>,
-    study: Option<&wingbeat_formats::study::StudyRecord>,
+    study: Option<&wingbeat_bird::record::StudyRecord>,
     plots: &[wingbeat_report::Plot],
 ) -> Result<Vec<std::path::PathBuf>> {
     std::fs::create_dir_all(dir.join("plots"))

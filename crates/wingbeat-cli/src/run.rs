@@ -3,12 +3,13 @@
 use anyhow::{Context, Result};
 use wingbeat_bird::angle_wing::{WingLoaded, WingScenario};
 use wingbeat_bird::markers::markers;
+use wingbeat_bird::record::{cases, markdown, record};
 use wingbeat_bird::study::{self, Loaded};
 use wingbeat_bird::{Case, CaseResult, Scenario};
+use wingbeat_core::summary::RunInfo;
 use wingbeat_core::DimensionlessInputs;
-use wingbeat_formats::results::RunInfo;
 use wingbeat_formats::scenario::{read_any, AnyScenario};
-use wingbeat_formats::study::{cases, markdown, record, write_study};
+use wingbeat_formats::study::write_study;
 
 use crate::analyze::{write_report, write_summary};
 use crate::args::RunArgs;

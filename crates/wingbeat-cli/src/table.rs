@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use wingbeat_formats::results::Summary;
+use wingbeat_core::summary::Summary;
 
 fn sci(x: f64) -> String {
     format!("{x:>11.3e}")
@@ -42,7 +42,7 @@ pub fn render(s: &Summary, written: &[PathBuf]) -> String {
         let i = r.impulse_one_wing_n_s;
         let share = r
             .vertical_share
-            .map_or("-".to_string(), wingbeat_formats::study::percent);
+            .map_or("-".to_string(), wingbeat_core::summary::percent);
         let _ = writeln!(
             o,
             "{name:<12}{}{}{}   {share:>10}",

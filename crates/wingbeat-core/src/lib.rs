@@ -46,6 +46,7 @@ mod sides;
 pub mod solver;
 mod strip;
 pub mod stroke;
+pub mod summary;
 pub mod synthetic;
 
 pub use analysis::{

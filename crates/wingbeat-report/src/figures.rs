@@ -2,8 +2,8 @@
 //! from the first frame; the downstroke (frames whose faces move down on
 //! average) is shaded.
 
+use wingbeat_bird::record::StudyRecord;
 use wingbeat_core::{Analysis, Term, Topology, Weight};
-use wingbeat_formats::study::StudyRecord;
 
 use crate::figure::{Figure, Kind, Series, Stroke};
 

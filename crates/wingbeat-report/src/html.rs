@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 
 use base64::prelude::{Engine as _, BASE64_STANDARD};
 
-use wingbeat_formats::results::Summary;
-use wingbeat_formats::study::StudyRecord;
+use wingbeat_bird::record::StudyRecord;
+use wingbeat_core::summary::Summary;
 
 use crate::Plot;
 
@@ -84,7 +84,7 @@ fn summary_table(o: &mut String, s: &Summary) {
     ] {
         let share = r
             .vertical_share
-            .map_or("—".to_string(), wingbeat_formats::study::percent);
+            .map_or("—".to_string(), wingbeat_core::summary::percent);
         let _ = writeln!(
             o,
             "<tr><td>{name}</td><td>{}</td><td>{share}</td></tr>",

@@ -14,8 +14,8 @@ pub mod render;
 pub mod snapshots;
 
 use glam::DVec3;
+use wingbeat_bird::record::StudyRecord;
 use wingbeat_core::{Analysis, FaceMask, MeshFrames, Weight};
-use wingbeat_formats::study::StudyRecord;
 
 pub use figure::Figure;
 

@@ -8,7 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use wingbeat_formats::study::without_negative_zero;
+use wingbeat_core::summary::without_negative_zero;
 
 use crate::figure::{Figure, Kind, Stroke};
 

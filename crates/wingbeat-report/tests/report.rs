@@ -130,10 +130,10 @@ fn pngs_decode_and_are_not_blank() {
 fn report_is_self_contained_html_with_every_plot() {
     let (mesh, a) = analysis();
     let plots = analysis_plots(&a, (&mesh).into(), Some(WEIGHT), None, a.flight_velocity).unwrap();
-    let summary = wingbeat_formats::results::Summary::new(
+    let summary = wingbeat_core::summary::Summary::new(
         &a,
         &wingbeat_core::ForceModel::default(),
-        &wingbeat_formats::results::RunInfo {
+        &wingbeat_core::summary::RunInfo {
             source: "test wing <synthetic>".into(),
             weight: Some(WEIGHT),
             assumptions: vec!["mass assumed".into()],
