@@ -15,6 +15,7 @@
 //!
 //! Units: SI inside, radians in the types; the scenario file uses degrees
 //! in fields named `_deg`. Axes: x forward, y up, z to the right wing.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod angle_wing;

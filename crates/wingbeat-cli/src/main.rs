@@ -1,4 +1,5 @@
 //! `wingbeat`: aerodynamic forces on flapping wings from animated meshes.
+#![forbid(unsafe_code)]
 
 mod analyze;
 mod args;

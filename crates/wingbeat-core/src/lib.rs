@@ -25,6 +25,10 @@
 //!
 //! This crate does no file I/O: readers and writers live in `wingbeat-formats`.
 #![warn(missing_docs)]
+// Unsafe code only in the SIMD kernel (`kernel`) and the dispatch that
+// calls it (`solver::chunk`), each behind tokens that only run-time
+// detection can make (`kernel::isa`).
+#![deny(unsafe_code)]
 // `!(x > limit)` is deliberate throughout: it is true for NaN, which must
 // count as "not above the limit".
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

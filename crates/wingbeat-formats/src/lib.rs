@@ -8,6 +8,7 @@
 //! marker files; scenario files of either kind.
 //!
 //! Every error names the file, and where it can the line and the field.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // `!(x > limit)` is deliberate: it is true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]

@@ -8,6 +8,7 @@
 //! markers, to drive the feathered wing) and [`noise`] (how marker noise
 //! moves the result). Readers live in `wingbeat-formats`; this crate does no
 //! file I/O.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod clean;

@@ -5,6 +5,7 @@
 //! self-contained HTML report. Figures are built from typed results
 //! ([`figure::Figure`]) and only then drawn; this crate returns bytes and
 //! writes no files.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 pub mod figure;

@@ -15,6 +15,7 @@
 //!
 //! The server reads no file after it starts: everything it serves was
 //! loaded or compiled in beforehand.
+#![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 use std::sync::Arc;

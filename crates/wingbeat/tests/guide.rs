@@ -248,14 +248,32 @@ fn the_scenario_reference_names_every_key_the_built_in_scenarios_write() {
     }
     // The section names are headings of the page's rows, not keys.
     for section in [
-        "bird", "bones", "arm", "feathers", "wingbeat", "flight", "air", "model", "terms",
-        "occlusion", "study", "wing", "motion", "stroke", "deviation", "pitch", "body",
+        "bird",
+        "bones",
+        "arm",
+        "feathers",
+        "wingbeat",
+        "flight",
+        "air",
+        "model",
+        "terms",
+        "occlusion",
+        "study",
+        "wing",
+        "motion",
+        "stroke",
+        "deviation",
+        "pitch",
+        "body",
     ] {
         keys.remove(section);
     }
     assert!(keys.len() > 60, "{} keys", keys.len());
     let missing = undocumented(&keys, "scenario-reference.md");
-    assert!(missing.is_empty(), "not in the scenario reference: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "not in the scenario reference: {missing:?}"
+    );
 }
 
 #[test]
@@ -282,6 +300,9 @@ fn the_outputs_page_names_every_key_and_column_the_pinned_outputs_hold() {
         } else {
             page.contains(column)
         };
-        assert!(named, "forces.csv column `{column}` is not on the outputs page");
+        assert!(
+            named,
+            "forces.csv column `{column}` is not on the outputs page"
+        );
     }
 }

@@ -4,6 +4,7 @@
 
 use glam::DVec3;
 
+use super::isa::Isa;
 #[cfg(any(test, target_arch = "x86_64"))]
 use super::Lane;
 use super::{Lanes, LANES};
@@ -11,29 +12,32 @@ use super::{Lanes, LANES};
 /// The corners of the group's faces at one frame into the scratch
 /// `corners`, `[corner][axis][lane]`: every lane below `m` (the faces) is
 /// written and the rest are zeroed, so the scratch needs no clearing
-/// between calls. With `W` of 1 or 2 (AVX2, AVX-512) by the processor's
-/// gather instructions, or with AVX-512 where eight lanes' corners are eight
+/// between calls. Given AVX2 or AVX-512 (`_isa`) by the processor's gather
+/// instructions, or with AVX-512 where eight lanes' corners are eight
 /// consecutive vertices by three plain loads; else one coordinate at a
 /// time. The same values every way.
 #[inline(always)]
-pub(super) fn gather_corners<const W: u8>(s: &mut Lanes, pos: &[DVec3]) {
+pub(super) fn gather_corners<I: Isa>(_isa: I, s: &mut Lanes, pos: &[DVec3]) {
     let m = s.m;
     assert!(s.max_id < pos.len(), "a face's vertex is not in the frame");
-    let vector = cfg!(target_arch = "x86_64") && W > 0 && s.offsets_fit;
+    let vector = cfg!(target_arch = "x86_64") && I::W > 0 && s.offsets_fit;
     for (j, corner) in s.corners.iter_mut().enumerate() {
         if vector {
             #[cfg(target_arch = "x86_64")]
             {
                 let off = &s.corner_offsets[j];
-                if W == 2 {
+                if I::W == 2 {
                     for c in 0..LANES / 8 {
-                        // SAFETY: W = 2 only in the copy compiled for
-                        // AVX-512F.
+                        // SAFETY: `I::W == 2` only for `isa::Avx512`, whose
+                        // value `_isa` exists only where AVX-512F was
+                        // detected; every offset is `3 v` of a vertex of
+                        // `pos` (`offsets_fit`, `max_id` checked above).
                         unsafe { corner_block_avx512(corner, off, c, s.runs[j][c], pos) };
                     }
                 } else {
                     for c in 0..LANES / 4 {
-                        // SAFETY: W = 1 only in the copy compiled for AVX2.
+                        // SAFETY: `I::W == 1` only for `isa::Avx2`, whose
+                        // value exists only where AVX2 was detected.
                         unsafe { corner_block_avx2(corner, off, c, pos) };
                     }
                 }
@@ -148,19 +152,7 @@ unsafe fn corner_block_avx2(corner: &mut [Lane; 3], off: &[i32; LANES], c: usize
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::Simd;
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn corners_avx2(s: &mut Lanes, pos: &[DVec3]) {
-        gather_corners::<1>(s, pos);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,avx512f")]
-    unsafe fn corners_avx512(s: &mut Lanes, pos: &[DVec3]) {
-        gather_corners::<2>(s, pos);
-    }
+    use crate::kernel::isa;
 
     #[test]
     fn every_way_of_fetching_corners_gives_the_same_values() {
@@ -189,7 +181,7 @@ mod tests {
         }
         // Stale values in the scratch must not survive a fetch.
         *s.corners = [[[f64::NAN; LANES]; 3]; 4];
-        gather_corners::<0>(&mut s, &pos);
+        gather_corners(isa::Baseline, &mut s, &pos);
         let want = s.corners.clone();
         for (i, f) in faces.iter().enumerate() {
             for j in 0..4 {
@@ -204,7 +196,6 @@ mod tests {
         }
         #[cfg(target_arch = "x86_64")]
         {
-            let levels = Simd::available();
             let bits = |c: &[[Lane; 3]; 4]| {
                 c.iter()
                     .flatten()
@@ -212,16 +203,14 @@ mod tests {
                     .map(|x| x.to_bits())
                     .collect::<Vec<_>>()
             };
-            if levels.contains(&Simd::Avx2) {
+            if let Some(avx2) = isa::Avx2::detect() {
                 *s.corners = [[[f64::NAN; LANES]; 3]; 4];
-                // SAFETY: AVX2 is present (checked just above).
-                unsafe { corners_avx2(&mut s, &pos) };
+                gather_corners(avx2, &mut s, &pos);
                 assert_eq!(bits(&s.corners), bits(&want), "AVX2");
             }
-            if levels.contains(&Simd::Avx512) {
+            if let Some(avx512) = isa::Avx512::detect() {
                 *s.corners = [[[f64::NAN; LANES]; 3]; 4];
-                // SAFETY: AVX-512F is present (checked just above).
-                unsafe { corners_avx512(&mut s, &pos) };
+                gather_corners(avx512, &mut s, &pos);
                 assert_eq!(bits(&s.corners), bits(&want), "AVX-512");
             }
         }

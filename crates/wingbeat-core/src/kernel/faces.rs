@@ -51,7 +51,8 @@ pub(crate) fn prefetch(pos: &[DVec3], lines: &[u32]) {
 #[inline(always)]
 // `x - x` is the point: it is zero exactly when `x` is finite.
 #[allow(clippy::eq_op)]
-pub(crate) fn geometry<const FMA: bool, const W: u8>(
+pub(crate) fn geometry<const FMA: bool, I: super::isa::Isa>(
+    isa: I,
     s: &mut Lanes,
     faces: &[&[u32]],
     l: usize,
@@ -59,7 +60,7 @@ pub(crate) fn geometry<const FMA: bool, const W: u8>(
 ) {
     let k = slot(l);
     if s.small {
-        quads::<FMA, W>(s, k, pos);
+        quads::<FMA, I>(isa, s, k, pos);
     } else {
         general::<FMA>(s, faces, k, pos);
         // As in `quads`: a non-finite position makes a centroid non-finite.
@@ -122,8 +123,8 @@ fn area_and_inverse<const FMA: bool>(vx: f64, vy: f64, vz: f64) -> (f64, f64) {
 #[inline(always)]
 // `x - x` is the point: it is zero exactly when `x` is finite.
 #[allow(clippy::eq_op)]
-fn quads<const FMA: bool, const W: u8>(s: &mut Lanes, l: usize, pos: &[DVec3]) {
-    super::corners::gather_corners::<W>(s, pos);
+fn quads<const FMA: bool, I: super::isa::Isa>(isa: I, s: &mut Lanes, l: usize, pos: &[DVec3]) {
+    super::corners::gather_corners(isa, s, pos);
     let [p0, p1, p2, p3] = &*s.corners;
     // One loop over the lanes with plain arithmetic (no closures called
     // through a pointer, which would be compiled apart from the vector

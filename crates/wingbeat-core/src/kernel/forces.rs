@@ -11,7 +11,8 @@ use crate::model::Preset;
 /// The four terms for every lane at local frame `l` with stencil `st`,
 /// and their sums over the lanes.
 #[inline(always)]
-pub(crate) fn forces<const FMA: bool, const W: u8>(
+pub(crate) fn forces<const FMA: bool, I: super::isa::Isa>(
+    isa: I,
     s: &Lanes,
     l: usize,
     st: Stencil,
@@ -152,5 +153,5 @@ pub(crate) fn forces<const FMA: bool, const W: u8>(
         out.vertical_area[i] = area * (uy - vy);
         out.ventral_area[i] = if ny < 0.0 { am } else { 0.0 };
     }
-    lane_sums::<W>(out);
+    lane_sums(isa, out);
 }

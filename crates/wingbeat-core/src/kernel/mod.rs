@@ -16,7 +16,7 @@
 //!
 //! At rest (`|U|` below [`REST_SPEED`]) `x_v` and `sin(a)` are zero, which
 //! zeroes every term that needs a flow direction.
-
+#![allow(unsafe_code)]
 // Indexed loops over fixed-size lanes are what the compiler vectorises.
 #![allow(clippy::needless_range_loop)]
 
@@ -42,6 +42,10 @@ pub(crate) use forces::forces;
 /// fused multiply-add and give the same bits as each other; the x86-64
 /// baseline rounds each product separately, so it agrees with them to
 /// rounding, not bit for bit (a test checks both).
+///
+/// Each vector choice carries its instruction set's token ([`isa`]), which
+/// only run-time detection can make: holding one is the proof that the
+/// processor has the instructions, so no other code can choose them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Simd {
     /// Whatever the target guarantees: SSE2 on x86-64, without fused
@@ -49,10 +53,72 @@ pub(crate) enum Simd {
     Baseline,
     /// 256-bit vectors, with fused multiply-add.
     #[cfg(target_arch = "x86_64")]
-    Avx2,
+    Avx2(isa::Avx2),
     /// 512-bit vectors, with fused multiply-add.
     #[cfg(target_arch = "x86_64")]
-    Avx512,
+    Avx512(isa::Avx512),
+}
+
+/// The instruction sets the kernel's intrinsics need, as tokens: a value of
+/// [`isa::Avx2`] or [`isa::Avx512`] exists only where detection found the
+/// instructions (their fields are private to this module), and the kernel's
+/// functions that reach the intrinsics take one, so calling them is safe.
+pub(crate) mod isa {
+    /// An instruction set the kernel can be given; `W` is the width of its
+    /// lane-sum and gather intrinsics: 0 none, 1 AVX2 (256-bit), 2 AVX-512
+    /// (512-bit).
+    pub(crate) trait Isa: Copy {
+        /// The intrinsics' width: 0, 1 or 2.
+        const W: u8;
+    }
+
+    /// No intrinsics beyond the target's baseline.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub(crate) struct Baseline;
+
+    /// Proof that the processor has AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub(crate) struct Avx2 {
+        _detected: (),
+    }
+
+    /// Proof that the processor has AVX-512F, AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub(crate) struct Avx512 {
+        _detected: (),
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    impl Avx2 {
+        /// The token, if this processor has AVX2 and FMA.
+        pub(crate) fn detect() -> Option<Avx2> {
+            (std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma"))
+                .then_some(Avx2 { _detected: () })
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    impl Avx512 {
+        /// The token, if this processor has AVX-512F, AVX2 and FMA.
+        pub(crate) fn detect() -> Option<Avx512> {
+            (Avx2::detect().is_some() && std::is_x86_feature_detected!("avx512f"))
+                .then_some(Avx512 { _detected: () })
+        }
+    }
+
+    impl Isa for Baseline {
+        const W: u8 = 0;
+    }
+    #[cfg(target_arch = "x86_64")]
+    impl Isa for Avx2 {
+        const W: u8 = 1;
+    }
+    #[cfg(target_arch = "x86_64")]
+    impl Isa for Avx512 {
+        const W: u8 = 2;
+    }
 }
 
 impl Simd {
@@ -61,12 +127,8 @@ impl Simd {
         let mut v = vec![Simd::Baseline];
         #[cfg(target_arch = "x86_64")]
         {
-            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
-                v.push(Simd::Avx2);
-                if std::is_x86_feature_detected!("avx512f") {
-                    v.push(Simd::Avx512);
-                }
-            }
+            v.extend(isa::Avx2::detect().map(Simd::Avx2));
+            v.extend(isa::Avx512::detect().map(Simd::Avx512));
         }
         v
     }

@@ -1,8 +1,7 @@
 //! Sums over the lanes in a fixed order, in registers of each instruction
 //! set's width.
 
-#[cfg(test)]
-use super::Simd;
+use super::isa::Isa;
 use super::{FrameOut, Lane, LANES};
 
 /// The lanes that [`FrameOut::sums`] sums, in its order.
@@ -32,27 +31,30 @@ fn summed(out: &FrameOut) -> [&Lane; 20] {
     ]
 }
 
-/// [`FrameOut::sums`]: with `W` 1 or 2 (the AVX2 and AVX-512 copies of the
-/// loops) four or eight arrays at a time, their horizontal sums done side by
-/// side in registers; else one array at a time. Every path adds the same
-/// numbers in the same order (`sum_by_element`'s), so gives the same bits.
+/// [`FrameOut::sums`]: given AVX2 or AVX-512 (`_isa`) four or eight arrays
+/// at a time, their horizontal sums done side by side in registers; else
+/// one array at a time. Every path adds the same numbers in the same order
+/// (`sum_by_element`'s), so gives the same bits.
 #[inline(always)]
-pub(super) fn lane_sums<const W: u8>(out: &mut FrameOut) {
+pub(super) fn lane_sums<I: Isa>(_isa: I, out: &mut FrameOut) {
     let arrays = summed(out);
     let mut sums = [0.0; 24];
     #[cfg(target_arch = "x86_64")]
-    if W > 0 {
+    if I::W > 0 {
         let zero = [0.0; LANES];
         let mut padded = [&zero; 24];
         padded[..20].copy_from_slice(&arrays);
-        if W == 2 {
+        if I::W == 2 {
             for (v, r) in padded.chunks_exact(8).zip(sums.chunks_exact_mut(8)) {
-                // SAFETY: W = 2 only in the copy compiled for AVX-512F.
+                // SAFETY: `I::W == 2` only for `isa::Avx512`, whose value
+                // `_isa` exists only where AVX-512F was detected; `v` and
+                // `r` hold eight each.
                 unsafe { sums8(v, r) };
             }
         } else {
             for (v, r) in padded.chunks_exact(4).zip(sums.chunks_exact_mut(4)) {
-                // SAFETY: W = 1 only in the copy compiled for AVX2.
+                // SAFETY: `I::W == 1` only for `isa::Avx2`, whose value
+                // exists only where AVX2 was detected; four each.
                 unsafe { sums4(v, r) };
             }
         }
@@ -211,18 +213,6 @@ fn pairs(a: &[f64; 8]) -> f64 {
     ((a[0] + a[4]) + (a[2] + a[6])) + ((a[1] + a[5]) + (a[3] + a[7]))
 }
 
-#[cfg(all(test, target_arch = "x86_64"))]
-#[target_feature(enable = "avx2")]
-unsafe fn lane_sums_avx2(out: &mut FrameOut) {
-    lane_sums::<1>(out);
-}
-
-#[cfg(all(test, target_arch = "x86_64"))]
-#[target_feature(enable = "avx2,avx512f")]
-unsafe fn lane_sums_avx512(out: &mut FrameOut) {
-    lane_sums::<2>(out);
-}
-
 /// [`sum`] one element at a time: where there are no x86 intrinsics, and
 /// for the tests.
 #[cfg(any(test, not(target_arch = "x86_64")))]
@@ -274,21 +264,18 @@ mod tests {
                 assert_eq!(sum(v).to_bits(), want[k], "array {k}");
             }
             let bits = |o: &FrameOut| o.sums.map(f64::to_bits).to_vec();
-            lane_sums::<0>(&mut out);
+            lane_sums(crate::kernel::isa::Baseline, &mut out);
             assert_eq!(bits(&out), want, "baseline");
             #[cfg(target_arch = "x86_64")]
             {
-                let levels = Simd::available();
-                if levels.contains(&Simd::Avx2) {
+                if let Some(avx2) = crate::kernel::isa::Avx2::detect() {
                     out.sums = [f64::NAN; 20];
-                    // SAFETY: AVX2 is present (checked just above).
-                    unsafe { lane_sums_avx2(&mut out) };
+                    lane_sums(avx2, &mut out);
                     assert_eq!(bits(&out), want, "AVX2");
                 }
-                if levels.contains(&Simd::Avx512) {
+                if let Some(avx512) = crate::kernel::isa::Avx512::detect() {
                     out.sums = [f64::NAN; 20];
-                    // SAFETY: AVX-512F is present (checked just above).
-                    unsafe { lane_sums_avx512(&mut out) };
+                    lane_sums(avx512, &mut out);
                     assert_eq!(bits(&out), want, "AVX-512");
                 }
             }

@@ -8,7 +8,7 @@ use glam::DVec3;
 use super::FaceMask;
 use super::{Accum, ChunkResult, FaceRecord, SolveOptions, Window};
 use crate::analysis::TermVectors;
-use crate::kernel::{self, sum, FrameOut, KernelParams, LaneInputs, Lanes, Simd, LANES};
+use crate::kernel::{self, isa, sum, FrameOut, KernelParams, LaneInputs, Lanes, Simd, LANES};
 use crate::kinematics::{Stencil, REST_SPEED};
 use crate::mesh::{Timing, Topology};
 use crate::model::ElementRule;
@@ -49,47 +49,64 @@ impl Context<'_> {
         stencils: &[Option<Stencil>],
     ) -> ChunkResult {
         match self.simd {
-            Simd::Baseline => {
-                self.chunk_impl::<{ cfg!(target_arch = "aarch64") }, 0>(faces, w, frames, stencils)
-            }
-            // SAFETY: `Simd::available` chose these only where the
-            // processor has the instructions.
+            Simd::Baseline => self.chunk_impl::<{ cfg!(target_arch = "aarch64") }, _>(
+                isa::Baseline,
+                faces,
+                w,
+                frames,
+                stencils,
+            ),
+            // SAFETY: the token `t` exists only where detection found the
+            // instructions the function is compiled for.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2 => unsafe { self.chunk_avx2(faces, w, frames, stencils) },
+            Simd::Avx2(t) => unsafe { self.chunk_avx2(t, faces, w, frames, stencils) },
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { self.chunk_avx512(faces, w, frames, stencils) },
+            Simd::Avx512(t) => unsafe { self.chunk_avx512(t, faces, w, frames, stencils) },
         }
     }
 
+    /// [`Self::chunk_impl`] compiled for AVX2 and FMA.
+    ///
+    /// # Safety
+    /// The processor must have AVX2 and FMA, which the token `isa` proves.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn chunk_avx2(
         &self,
+        isa: isa::Avx2,
         faces: std::ops::Range<usize>,
         w: &Window,
         frames: &[Cow<'_, [DVec3]>],
         stencils: &[Option<Stencil>],
     ) -> ChunkResult {
-        self.chunk_impl::<true, 1>(faces, w, frames, stencils)
+        self.chunk_impl::<true, _>(isa, faces, w, frames, stencils)
     }
 
+    /// [`Self::chunk_impl`] compiled for AVX-512F, AVX2 and FMA.
+    ///
+    /// # Safety
+    /// The processor must have AVX-512F, AVX2 and FMA, which the token
+    /// `isa` proves.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma,avx512f")]
     unsafe fn chunk_avx512(
         &self,
+        isa: isa::Avx512,
         faces: std::ops::Range<usize>,
         w: &Window,
         frames: &[Cow<'_, [DVec3]>],
         stencils: &[Option<Stencil>],
     ) -> ChunkResult {
-        self.chunk_impl::<true, 2>(faces, w, frames, stencils)
+        self.chunk_impl::<true, _>(isa, faces, w, frames, stencils)
     }
 
     /// The chunk's loops, with fused multiply-add when `FMA`, and lane sums
-    /// in registers of width `W` (see `kernel::sums::lane_sums`).
+    /// and corner fetches with the intrinsics of `isa` (see
+    /// `kernel::sums::lane_sums`).
     #[inline(always)]
-    fn chunk_impl<const FMA: bool, const W: u8>(
+    fn chunk_impl<const FMA: bool, I: isa::Isa>(
         &self,
+        isa: I,
         faces: std::ops::Range<usize>,
         w: &Window,
         frames: &[Cow<'_, [DVec3]>],
@@ -144,7 +161,7 @@ impl Context<'_> {
             for t in 0..w.len + 4 {
                 if t < w.len {
                     kernel::prefetch(&frames[t], &next_lines);
-                    kernel::geometry::<FMA, W>(&mut lanes, &ids, t, &frames[t]);
+                    kernel::geometry::<FMA, I>(isa, &mut lanes, &ids, t, &frames[t]);
                 }
                 if let Some(st) = t
                     .checked_sub(2)
@@ -211,7 +228,7 @@ impl Context<'_> {
                         }
                     }
                 }
-                kernel::forces::<FMA, W>(&lanes, l, st, &inp, &params, &mut out);
+                kernel::forces::<FMA, I>(isa, &lanes, l, st, &inp, &params, &mut out);
                 a.add_sums(&out.sums);
                 let row = (l - w.lo) * ng;
                 if one_group {

@@ -22,6 +22,8 @@ use crate::seam::Seam;
 use crate::sides::Sides;
 use crate::strip::Adjacency;
 
+// The instruction-set dispatch calls the kernel's target-feature copies.
+#[allow(unsafe_code)]
 mod chunk;
 mod mask;
 #[cfg(test)]
