@@ -39,9 +39,11 @@ def _geometry(p):
     its corners `p[corner][axis]`.
 
     Area vector `a = 1/2 (p2 - p0) x (p3 - p1)` (Newell's sum for a quad).
-    The centroid weights the two triangles (p0 p1 p2) and (p0 p2 p3) by
-    their area vectors projected on `a`, so that a planar quad gets its
-    area-weighted centroid."""
+    The centroid is the mean of the quad's two triangulations' centroids
+    (across p0 p2: triangles p0 p1 p2 and p0 p2 p3; across p1 p3: p1 p2 p3
+    and p1 p3 p0), each triangle weighted by its area vector projected on
+    `a`: a planar quad gets its area-weighted centroid, and a non-planar one
+    a centroid that no rotation or reversal of its corners changes."""
     (x0, y0, z0), (x1, y1, z1), (x2, y2, z2), (x3, y3, z3) = p
     ex, ey, ez = x2 - x0, y2 - y0, z2 - z0
     fx, fy, fz = x3 - x1, y3 - y1, z3 - z1
@@ -51,15 +53,32 @@ def _geometry(p):
     area = _norm(ax, ay, az)
     inv = np.divide(1.0, area, out=np.zeros_like(area), where=area > 0.0)
     n = (ax * inv, ay * inv, az * inv)
-    # Triangle (p0 p1 p2): (p1 - p0) x (p2 - p0), and (p0 p2 p3): (p2 - p0) x (p3 - p0).
-    gx, gy, gz = x1 - x0, y1 - y0, z1 - z0
-    hx, hy, hz = x3 - x0, y3 - y0, z3 - z0
-    w1 = (gy * ez - gz * ey) * ax + (gz * ex - gx * ez) * ay + (gx * ey - gy * ex) * az
-    w2 = (ey * hz - ez * hy) * ax + (ez * hx - ex * hz) * ay + (ex * hy - ey * hx) * az
-    w = w1 + w2
-    s1 = np.divide(w1, 3.0 * w, out=np.full_like(w, 1.0 / 6.0), where=w != 0.0)
-    s3 = np.divide(w2, 3.0 * w, out=np.full_like(w, 1.0 / 6.0), where=w != 0.0)
-    c = tuple((q0 + q2) / 3.0 + s1 * q1 + s3 * q3 for q0, q1, q2, q3 in zip(*p))
+
+    def weight(i, j, k):
+        # (pj - pi) x (pk - pi), dotted with the quad's area vector.
+        (xi, yi, zi), (xj, yj, zj), (xk, yk, zk) = p[i], p[j], p[k]
+        ux, uy, uz = xj - xi, yj - yi, zj - zi
+        vx, vy, vz = xk - xi, yk - yi, zk - zi
+        return (uy * vz - uz * vy) * ax + (uz * vx - ux * vz) * ay + (ux * vy - uy * vx) * az
+
+    def across(t1, t2):
+        # The weighted mean of two triangles' centroids (corner mean where
+        # the weights vanish: a degenerate quad, which gets no force).
+        w1, w2 = weight(*t1), weight(*t2)
+        w = w1 + w2
+        ok = w != 0.0
+        out = []
+        for axis in range(3):
+            s1 = sum(p[i][axis] for i in t1) / 3.0
+            s2 = sum(p[i][axis] for i in t2) / 3.0
+            mean = sum(p[i][axis] for i in range(4)) / 4.0
+            safe = np.where(ok, w, 1.0)
+            out.append(np.where(ok, (s1 * w1 + s2 * w2) / safe, mean))
+        return out
+
+    c02 = across((0, 1, 2), (0, 2, 3))
+    c13 = across((1, 2, 3), (1, 3, 0))
+    c = tuple(0.5 * (a + b) for a, b in zip(c02, c13))
     return area, n, c
 
 

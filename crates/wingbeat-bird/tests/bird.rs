@@ -370,11 +370,14 @@ fn study_runs_end_to_end_and_is_pinned() {
     }
 }
 
+// Since the centroid of a non-planar quad stopped depending on its first
+// vertex (the mean of its two triangulations): the coarse mesh's arm panel
+// moved from 0.58205, the feathered cases by about 4e-6.
 const PINNED_LIFT_RATIOS: [f64; 4] = [
-    0.5820497169177129,
-    0.7775729495837428,
-    0.7605177523553263,
-    0.8376048692731831,
+    0.5837824044245121,
+    0.7775695086261624,
+    0.7605143113977457,
+    0.837601428315602,
 ];
 
 #[test]

@@ -55,10 +55,17 @@ pub fn area_vector(positions: &[DVec3], face: &[u32]) -> DVec3 {
 
 /// Geometry of the polygon whose vertices are `positions[i]` for `i` in
 /// `face`, by Newell's method (exact for planar polygons; for non-planar ones
-/// the vector area of the closed loop). The centroid is the area-weighted
-/// mean of the centroids of a fan of triangles from the first vertex,
-/// weighted by their area projected on the polygon's normal, which is exact
-/// for planar polygons.
+/// the vector area of the closed loop). The centroid is exact for planar
+/// polygons, and for non-planar ones depends neither on which vertex the
+/// face lists first nor on its winding:
+/// - a triangle's is the mean of its corners;
+/// - a quad's is the mean of the area-weighted centroids of its two
+///   triangulations (across the diagonal `p0 p2`, and across `p1 p3`), each
+///   triangle weighted by its area vector projected on the quad's; a
+///   rotation or reversal of the corners keeps the pair of diagonals;
+/// - a larger polygon's is the area-weighted mean of the centroids of the
+///   fan of triangles from the mean of its corners, weighted the same way
+///   (a rotation keeps the fan, a reversal turns every weight's two signs).
 #[must_use]
 #[inline]
 pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
@@ -82,15 +89,21 @@ pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
                 positions[face[3] as usize],
             );
             let area_vector = area_vector(positions, face);
-            // The triangles (p0 p1 p2) and (p0 p2 p3) have centroids s1 / 3
-            // and s2 / 3 (corner sums) and weights w1 and w2 (twice their
-            // area vectors dotted with the quad's); those area vectors sum
-            // to the quad's, so w1 + w2 = 2 |v|^2 =: w, and the weighted
-            // mean (s1 w1 + s2 w2) / (3 w) is s2 / 3 - (p3 - p1) w1 / (3 w).
+            // Across p0 p2: the triangles (p0 p1 p2) and (p0 p2 p3) have
+            // centroids s1 / 3 and s2 / 3 (corner sums) and weights w1 and
+            // w2 (twice their area vectors dotted with the quad's v); those
+            // area vectors sum to v, so w1 + w2 = 2 |v|^2 =: w, and the
+            // weighted mean (s1 w1 + s2 w2) / (3 w) is
+            // (p0 + p2 + p3) / 3 - (p3 - p1) w1 / (3 w). Across p1 p3, the
+            // same with the corners shifted by one: (p1 p2 p3) weighs u1,
+            // and the mean is (p0 + p1 + p3) / 3 + (p2 - p0) u1 / (3 w).
             let w1 = (p1 - p0).cross(p2 - p0).dot(area_vector);
+            let u1 = (p2 - p1).cross(p3 - p1).dot(area_vector);
             let w = 2.0 * area_vector.length_squared();
             let centroid = if w > 0.0 {
-                (p0 + p2 + p3) * (1.0 / 3.0) - (p3 - p1) * (w1 / (3.0 * w))
+                let across_02 = (p0 + p2 + p3) * (1.0 / 3.0) - (p3 - p1) * (w1 / (3.0 * w));
+                let across_13 = (p0 + p1 + p3) * (1.0 / 3.0) + (p2 - p0) * (u1 / (3.0 * w));
+                0.5 * (across_02 + across_13)
             } else {
                 (p0 + p1 + p2 + p3) * 0.25
             };
@@ -106,20 +119,20 @@ pub fn polygon(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
 fn general(positions: &[DVec3], face: &[u32]) -> PolygonGeometry {
     let n = face.len();
     let area_vector = area_vector(positions, face);
-    let p0 = positions[face[0] as usize];
+    let p = |j: usize| positions[face[j % n] as usize];
+    let mean = (0..n).map(p).sum::<DVec3>() / n as f64;
     let mut weighted = DVec3::ZERO;
     let mut total = 0.0;
-    for j in 1..n - 1 {
-        let p1 = positions[face[j] as usize];
-        let p2 = positions[face[j + 1] as usize];
-        let w = (p1 - p0).cross(p2 - p0).dot(area_vector);
-        weighted += (p0 + p1 + p2) / 3.0 * w;
+    for j in 0..n {
+        let (p1, p2) = (p(j), p(j + 1));
+        let w = (p1 - mean).cross(p2 - mean).dot(area_vector);
+        weighted += (mean + p1 + p2) / 3.0 * w;
         total += w;
     }
     let centroid = if total.abs() > 0.0 {
         weighted / total
     } else {
-        face.iter().map(|&i| positions[i as usize]).sum::<DVec3>() / n as f64
+        mean
     };
     PolygonGeometry {
         area_vector,
@@ -183,41 +196,127 @@ mod tests {
         assert!((g5.centroid - g.centroid).length() < 1e-15);
     }
 
+    /// The area-weighted centroid of triangles (each weighted by its area
+    /// vector dotted with `normal`), written out plainly for the tests.
+    fn weighted(tris: &[[DVec3; 3]], normal: DVec3) -> DVec3 {
+        let (mut c, mut w) = (DVec3::ZERO, 0.0);
+        for t in tris {
+            let wt = (t[1] - t[0]).cross(t[2] - t[0]).dot(normal);
+            c += (t[0] + t[1] + t[2]) / 3.0 * wt;
+            w += wt;
+        }
+        c / w
+    }
+
+    const QUADS: [[(f64, f64, f64); 4]; 3] = [
+        [
+            (0.0, 0.0, 0.0),
+            (3.0, 0.2, 0.1),
+            (2.5, 1.9, -0.4),
+            (0.3, 1.1, 0.2),
+        ],
+        [
+            (0.0, 0.0, 0.0),
+            (2.0, 1.0, 0.0),
+            (4.0, 0.0, 0.0),
+            (2.0, 3.0, 0.5),
+        ],
+        [
+            (1.0, -2.0, 0.5),
+            (1.2, 0.7, 0.4),
+            (-0.8, 0.9, 0.1),
+            (-0.8, 0.9, 0.1),
+        ],
+    ];
+
     #[test]
-    fn quad_centroid_is_its_two_triangles_weighted() {
+    fn quad_centroid_is_the_mean_of_its_two_triangulations() {
         // Irregular quads, non-planar and one concave (a dart), and a
-        // triangle given as a quad with its last corner repeated: the quad
-        // formula agrees with the general polygon's fan of triangles.
-        let quads = [
-            [
-                (0.0, 0.0, 0.0),
-                (3.0, 0.2, 0.1),
-                (2.5, 1.9, -0.4),
-                (0.3, 1.1, 0.2),
-            ],
-            [
-                (0.0, 0.0, 0.0),
-                (2.0, 1.0, 0.0),
-                (4.0, 0.0, 0.0),
-                (2.0, 3.0, 0.5),
-            ],
-            [
-                (1.0, -2.0, 0.5),
-                (1.2, 0.7, 0.4),
-                (-0.8, 0.9, 0.1),
-                (-0.8, 0.9, 0.1),
-            ],
-        ];
-        for q in quads {
+        // triangle given as a quad with its last corner repeated.
+        for q in QUADS {
             let p = q.map(|(x, y, z)| DVec3::new(x, y, z));
             let g = polygon(&p, &[0, 1, 2, 3]);
-            let fan = general(&p, &[0, 1, 2, 3]);
-            assert!((g.area_vector - fan.area_vector).length() < 1e-14);
-            assert!((g.centroid - fan.centroid).length() < 1e-14, "{q:?}");
+            let v = g.area_vector;
+            let across_02 = weighted(&[[p[0], p[1], p[2]], [p[0], p[2], p[3]]], v);
+            let across_13 = weighted(&[[p[1], p[2], p[3]], [p[1], p[3], p[0]]], v);
+            let want = 0.5 * (across_02 + across_13);
+            assert!((g.centroid - want).length() < 1e-14, "{q:?}");
         }
-        let p = quads[2].map(|(x, y, z)| DVec3::new(x, y, z));
+        let p = QUADS[2].map(|(x, y, z)| DVec3::new(x, y, z));
         let g = polygon(&p, &[0, 1, 2, 3]);
         assert!((g.centroid - (p[0] + p[1] + p[2]) / 3.0).length() < 1e-15);
+        // A planar quad: its exact centroid.
+        let sq = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        ];
+        // Trapezoid: the unit square (centroid (0.5, 0.5), area 1) and the
+        // triangle (1,0) (2,0) (1,1) (centroid (4/3, 1/3), area 1/2).
+        let want = (DVec3::new(0.5, 0.5, 0.0) + 0.5 * DVec3::new(4.0 / 3.0, 1.0 / 3.0, 0.0)) / 1.5;
+        assert!((polygon(&sq, &[0, 1, 2, 3]).centroid - want).length() < 1e-15);
+    }
+
+    /// Every rotation of `face`, and every rotation of it reversed.
+    fn orders(face: &[u32]) -> Vec<Vec<u32>> {
+        let n = face.len();
+        let mut out = Vec::new();
+        for r in 0..n {
+            let rotated: Vec<u32> = (0..n).map(|j| face[(j + r) % n]).collect();
+            let mut reversed = rotated.clone();
+            reversed.reverse();
+            out.push(rotated);
+            out.push(reversed);
+        }
+        out
+    }
+
+    #[test]
+    fn the_centroid_depends_neither_on_the_first_vertex_nor_on_the_winding() {
+        // Non-planar quads, and non-planar pentagons and hexagons: the
+        // centroid is the same for every order of the same loop; the area
+        // vector turns over with the winding and is otherwise the same.
+        let mut polys: Vec<Vec<DVec3>> = QUADS
+            .iter()
+            .map(|q| q.map(|(x, y, z)| DVec3::new(x, y, z)).to_vec())
+            .collect();
+        for n in [5usize, 6] {
+            polys.push(
+                (0..n)
+                    .map(|j| {
+                        let t = j as f64 / n as f64 * std::f64::consts::TAU;
+                        DVec3::new(
+                            2.0 * t.cos(),
+                            t.sin(),
+                            0.4 * (3.0 * t).sin() + 0.1 * j as f64,
+                        )
+                    })
+                    .collect(),
+            );
+        }
+        for p in &polys {
+            let face: Vec<u32> = (0..p.len() as u32).collect();
+            let g0 = polygon(p, &face);
+            for order in orders(&face) {
+                let g = polygon(p, &order);
+                let moved = (g.centroid - g0.centroid).length();
+                assert!(moved < 1e-14, "{order:?}: moved {moved:e}");
+                let flip = if order[1] == (order[0] + 1) % face.len() as u32 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                assert!((g.area_vector - flip * g0.area_vector).length() < 1e-14);
+            }
+        }
+        // Not a test that cannot fail: a fan from the first vertex moves a
+        // non-planar quad's centroid when the diagonal changes.
+        let p = QUADS[0].map(|(x, y, z)| DVec3::new(x, y, z));
+        let v = polygon(&p, &[0, 1, 2, 3]).area_vector;
+        let fan0 = weighted(&[[p[0], p[1], p[2]], [p[0], p[2], p[3]]], v);
+        let fan1 = weighted(&[[p[1], p[2], p[3]], [p[1], p[3], p[0]]], v);
+        assert!((fan0 - fan1).length() > 1e-3);
     }
 
     #[test]

@@ -1110,3 +1110,104 @@ fn a_periodic_clip_that_is_not_one_period_is_warned_of() {
     clip.timing.periodic = false;
     assert_eq!(seam(&clip), None);
 }
+
+/// The flapping wing warped so that no face is planar (every vertex
+/// lifted by its own amount, changing over the wingbeat), as quads or, with
+/// a lifted vertex put into one edge of every quad, as pentagons.
+fn warped(pentagons: bool) -> AnimatedMesh {
+    let mesh = flapping(4, 8, 40);
+    let t = &mesh.topology;
+    let n = t.vertex_count();
+    let lift = |v: usize, k: usize| {
+        0.004 * ((v as f64 * 1.7).sin() + 0.5 * (k as f64 * 0.3 + v as f64).cos())
+    };
+    let mut polys: Vec<Vec<u32>> = t.faces().map(<[u32]>::to_vec).collect();
+    if pentagons {
+        for (i, p) in polys.iter_mut().enumerate() {
+            p.insert(1, (n + i) as u32);
+        }
+    }
+    let extra = if pentagons { polys.len() } else { 0 };
+    let faces: Vec<Vec<u32>> = t.faces().map(<[u32]>::to_vec).collect();
+    let frames: Vec<Vec<DVec3>> = (0..mesh.frame_count())
+        .map(|k| {
+            let pos = mesh.positions(k);
+            let mut f: Vec<DVec3> = (0..n)
+                .map(|v| pos[v] + DVec3::new(0.0, lift(v, k), 0.0))
+                .collect();
+            for face in faces.iter().take(extra) {
+                let (a, b) = (f[face[0] as usize], f[face[1] as usize]);
+                let i = f.len();
+                f.push(0.5 * (a + b) + DVec3::new(0.0, lift(i, k), 0.002));
+            }
+            f
+        })
+        .collect();
+    AnimatedMesh::new(
+        Topology::new(n + extra, &polys).unwrap(),
+        frames,
+        mesh.timing,
+    )
+    .unwrap()
+}
+
+/// `mesh` with every face's corners rotated by `r` and, if `reverse`,
+/// listed the other way round.
+fn reordered(mesh: &AnimatedMesh, r: usize, reverse: bool) -> AnimatedMesh {
+    let polys: Vec<Vec<u32>> = mesh
+        .topology
+        .faces()
+        .map(|f| {
+            let n = f.len();
+            let mut p: Vec<u32> = (0..n).map(|j| f[(j + r) % n]).collect();
+            if reverse {
+                p.reverse();
+            }
+            p
+        })
+        .collect();
+    let t = Topology::new(mesh.topology.vertex_count(), &polys).unwrap();
+    mesh.clone().with_topology(t).unwrap()
+}
+
+#[test]
+fn non_planar_faces_give_the_same_lift_and_drag_whichever_vertex_comes_first_and_either_way_round()
+{
+    for pentagons in [false, true] {
+        let mesh = warped(pentagons);
+        // The warp makes the faces non-planar: the fans from different
+        // first vertices would not agree.
+        let p = mesh.positions(7);
+        let f: Vec<u32> = mesh.topology.faces().next().unwrap().to_vec();
+        let g = polygon(p, &f);
+        let off_plane = f
+            .iter()
+            .map(|&v| (p[v as usize] - g.centroid).dot(g.normal()).abs())
+            .fold(0.0, f64::max);
+        assert!(off_plane > 1e-4, "face 0 is planar to {off_plane:e} m");
+        let o = options(Preset::Thesis, ElementRule::Square, V);
+        let base = analyze(&mesh, &o).unwrap();
+        for r in 0..4 {
+            for reverse in [false, true] {
+                let a = analyze(&reordered(&mesh, r, reverse), &o).unwrap();
+                for (fa, fb) in base.frames.iter().zip(&a.frames) {
+                    for t in [Term::Lift, Term::Drag] {
+                        let x = fa.forces.get(t);
+                        let what = format!(
+                            "pentagons {pentagons}, r {r}, reverse {reverse}: {}",
+                            t.key()
+                        );
+                        close_vec(x, fb.forces.get(t), 1e-12 * x.length().max(1e-9), &what);
+                    }
+                }
+                // Without reversal the loop is the same, so every term is.
+                if !reverse {
+                    for (fa, fb) in base.frames.iter().zip(&a.frames) {
+                        let x = fa.forces.total();
+                        close_vec(x, fb.forces.total(), 1e-12 * x.length().max(1e-9), "total");
+                    }
+                }
+            }
+        }
+    }
+}

@@ -139,10 +139,11 @@ fn quads<const FMA: bool, I: super::isa::Isa>(isa: I, s: &mut Lanes, l: usize, p
         let (x1, y1, z1) = (p1[0][i], p1[1][i], p1[2][i]);
         let (x2, y2, z2) = (p2[0][i], p2[1][i], p2[2][i]);
         let (x3, y3, z3) = (p3[0][i], p3[1][i], p3[2][i]);
-        // e20 = p2 - p0, e31 = p3 - p1, e10 = p1 - p0.
+        // e20 = p2 - p0, e31 = p3 - p1, e10 = p1 - p0, e21 = p2 - p1.
         let (ex, ey, ez) = (x2 - x0, y2 - y0, z2 - z0);
         let (fx, fy, fz) = (x3 - x1, y3 - y1, z3 - z1);
         let (gx, gy, gz) = (x1 - x0, y1 - y0, z1 - z0);
+        let (hx, hy, hz) = (x2 - x1, y2 - y1, z2 - z1);
         // Area vector: half of e20 x e31.
         let vx = 0.5 * (ey * fz - ez * fy);
         let vy = 0.5 * (ez * fx - ex * fz);
@@ -152,25 +153,34 @@ fn quads<const FMA: bool, I: super::isa::Isa>(isa: I, s: &mut Lanes, l: usize, p
         // give exactly zero.
         let (k1x, k1y, k1z) = (gy * ez - gz * ey, gz * ex - gx * ez, gx * ey - gy * ex);
         let w1 = madd::<FMA>(k1x, vx, madd::<FMA>(k1y, vy, k1z * vz));
-        // The triangles' centroids are their corner sums s1 and s2 over 3,
-        // weighted by w1 and w2; their doubled area vectors sum to 2 v, so
-        // w1 + w2 = 2 |v|^2 =: w, and the weighted mean
-        // (s1 w1 + s2 w2) / (3 w) is s2 / 3 - (p3 - p1) w1 / (3 w). The
-        // area's inverse, needed for the unit normal, gives 1 / w.
+        // And of the triangle (p1 p2 p3), across the other diagonal.
+        let (k2x, k2y, k2z) = (hy * fz - hz * fy, hz * fx - hx * fz, hx * fy - hy * fx);
+        let u1 = madd::<FMA>(k2x, vx, madd::<FMA>(k2y, vy, k2z * vz));
+        // Across p0 p2, the triangles' centroids are their corner sums s1
+        // and s2 over 3, weighted by w1 and w2; their doubled area vectors
+        // sum to 2 v, so w1 + w2 = 2 |v|^2 =: w, and the weighted mean
+        // (s1 w1 + s2 w2) / (3 w) is (p0 + p2 + p3) / 3 - (p3 - p1) w1 / (3 w);
+        // across p1 p3 it is (p0 + p1 + p3) / 3 + (p2 - p0) u1 / (3 w). The
+        // centroid is their mean, which no rotation or reversal of the
+        // corners changes. The area's inverse, needed for the unit normal,
+        // gives 1 / w.
         let (a, inv) = area_and_inverse::<FMA>(vx, vy, vz);
         let ok = inv > 0.0;
         let t = w1 * (inv * inv * (1.0 / 6.0));
-        let centroid = |a: f64, b: f64, e: f64, f: f64, d: f64| {
+        let u = u1 * (inv * inv * (1.0 / 6.0));
+        let centroid = |a: f64, b: f64, e: f64, f: f64, d31: f64, d20: f64| {
             if ok {
-                madd::<FMA>(-d, t, (a + e + f) * (1.0 / 3.0))
+                let across_02 = madd::<FMA>(-d31, t, (a + e + f) * (1.0 / 3.0));
+                let across_13 = madd::<FMA>(d20, u, (a + b + f) * (1.0 / 3.0));
+                0.5 * (across_02 + across_13)
             } else {
                 (a + b + e + f) * 0.25
             }
         };
         let (px, py, pz) = (
-            centroid(x0, x1, x2, x3, fx),
-            centroid(y0, y1, y2, y3, fy),
-            centroid(z0, z1, z2, z3, fz),
+            centroid(x0, x1, x2, x3, fx, ex),
+            centroid(y0, y1, y2, y3, fy, ey),
+            centroid(z0, z1, z2, z3, fz, ez),
         );
         cx[i] = px;
         cy[i] = py;
