@@ -233,6 +233,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         weight: flight.weight,
         dimensionless: flight.dimensionless,
         assumptions: flight.assumptions,
+        planform: None,
     };
     let printed = report(
         &analysis,

@@ -71,6 +71,7 @@ fn case_info(
         weight: Some(study::weight(s)),
         dimensionless: dims,
         assumptions: assumptions(s, builtin),
+        planform: None,
     }
 }
 

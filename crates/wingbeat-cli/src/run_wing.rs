@@ -24,11 +24,14 @@ fn assumptions(s: &WingScenario, wing: &AngleDrivenWing, builtin: bool) -> Vec<S
         PlanformKind::Outline => "outline",
     };
     a.push(format!(
-        "Planform: {kind}, wing length R = {:.1} mm, mean chord {:.1} mm, area {:.2} cm² (one wing), r2 = {:.3} R from the hinge, aspect ratio {:.2}; {} x {} panels.",
+        "Planform: {kind}, wing length {:.1} mm, mean chord {:.1} mm, area {:.2} cm² (one wing), r1 = {:.3} R, r2 = {:.3} R, r3 = {:.3} R (R = {:.1} mm, the tip's distance from the hinge), aspect ratio {:.2}; {} x {} panels.",
         p.length * 1e3,
         p.mean_chord * 1e3,
         m.area * 1e4,
-        m.r2 / p.length,
+        m.radii()[0],
+        m.radii()[1],
+        m.radii()[2],
+        m.tip_radius * 1e3,
         m.aspect_ratio,
         s.wing.chordwise,
         s.wing.spanwise
@@ -126,6 +129,7 @@ pub fn run(
         weight: s.weight(),
         dimensionless: dimensionless(s, &wing),
         assumptions: assumptions(s, &wing, builtin),
+        planform: Some(wingbeat_core::summary::PlanformRecord::new(&wing.planform)),
     };
     progress.step("writing results");
     crate::analyze::report(

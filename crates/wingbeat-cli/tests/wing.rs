@@ -207,9 +207,18 @@ fn an_outline_and_a_sampled_pitch_run_and_match_the_library() {
     let assumed = sum["assumptions"].to_string();
     assert!(assumed.contains("No mass given"), "{assumed}");
     assert!(
-        assumed.contains("outline, wing length R = 40.0 mm"),
+        assumed.contains("outline, wing length 40.0 mm"),
         "{assumed}"
     );
+    // The outline is a triangle from the hinge, chord falling to zero at
+    // the tip: r_k^k = 2 R^k / ((k + 1)(k + 2)).
+    let p = &sum["planform"];
+    let want = [1.0 / 3.0, (1.0f64 / 6.0).sqrt(), 0.1f64.cbrt()];
+    for (k, w) in ["r1", "r2", "r3"].iter().zip(want) {
+        let got = p[k].as_f64().unwrap();
+        assert!((got - w).abs() < 1e-12, "{k} = {got}, want {w}");
+    }
+    assert!((p["tip_radius_m"].as_f64().unwrap() - 0.04).abs() < 1e-15);
 }
 
 #[test]

@@ -57,7 +57,9 @@ pub struct Planform {
     pub pitch_axis: f64,
 }
 
-/// Exact integrals of a planform.
+/// Exact integrals of a planform: its area and the radii of its first,
+/// second and third moments of area (Ellington 1984), with `c(r)` the chord
+/// at distance `r` from the hinge.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanformMoments {
     /// Area `S` (m^2).
@@ -66,8 +68,25 @@ pub struct PlanformMoments {
     pub r1: f64,
     /// Radius of the second moment of area, `sqrt(int c r^2 dr / S)` (m, from the hinge).
     pub r2: f64,
-    /// Aspect ratio of one wing, `R^2 / S`.
+    /// Radius of the third moment of area, `cbrt(int c r^3 dr / S)` (m, from the hinge).
+    pub r3: f64,
+    /// The tip's distance from the hinge `R` (m), which the non-dimensional
+    /// radii divide by.
+    pub tip_radius: f64,
+    /// Aspect ratio of one wing, `L^2 / S` with `L` the wing length (root
+    /// to tip, m).
     pub aspect_ratio: f64,
+}
+
+impl PlanformMoments {
+    /// The non-dimensional radii `[r1/R, r2/R, r3/R]` (-), Ellington's
+    /// `r_k(S)` hats, with `R` the tip's distance from the hinge: for a
+    /// rectangle from the hinge `1/2, 1/sqrt(3), 1/cbrt(4)`, for a
+    /// semi-ellipse `4/(3 pi), 1/2, cbrt(8/(15 pi))`.
+    #[must_use]
+    pub fn radii(&self) -> [f64; 3] {
+        [self.r1, self.r2, self.r3].map(|r| r / self.tip_radius)
+    }
 }
 
 impl Planform {
@@ -197,30 +216,40 @@ impl Planform {
     #[must_use]
     pub fn moments(&self) -> PlanformMoments {
         let (r0, big_r) = (self.root_offset, self.length);
-        let [m0, m1, m2] = match &self.shape {
+        let [m0, m1, m2, m3] = match &self.shape {
             PlanformShape::Rectangle => {
                 let c = self.mean_chord;
                 let p = |k: i32| c * ((r0 + big_r).powi(k) - r0.powi(k)) / f64::from(k);
-                [p(1), p(2), p(3)]
+                [p(1), p(2), p(3), p(4)]
             }
             PlanformShape::SemiEllipse => {
-                // int_0^R sqrt(1-(s/R)^2) s^k ds = R^{k+1} {pi/4, 1/3, pi/16}.
+                // int_0^R sqrt(1-(s/R)^2) s^k ds = R^{k+1} {pi/4, 1/3, pi/16, 2/15}.
                 let c0 = self.root_chord();
                 let pi = std::f64::consts::PI;
-                let (i0, i1, i2) = (
+                let (i0, i1, i2, i3) = (
                     c0 * big_r * pi / 4.0,
                     c0 * big_r.powi(2) / 3.0,
                     c0 * big_r.powi(3) * pi / 16.0,
+                    c0 * big_r.powi(4) * 2.0 / 15.0,
                 );
                 // r = r0 + s.
-                [i0, r0 * i0 + i1, r0 * r0 * i0 + 2.0 * r0 * i1 + i2]
+                [
+                    i0,
+                    r0 * i0 + i1,
+                    r0 * r0 * i0 + 2.0 * r0 * i1 + i2,
+                    r0.powi(3) * i0 + 3.0 * r0 * r0 * i1 + 3.0 * r0 * i2 + i3,
+                ]
             }
-            PlanformShape::Outline(st) => [0, 1, 2].map(|k| outline_integral(st, k)),
+            PlanformShape::Outline(st) => [0, 1, 2, 3].map(|k| outline_integral(st, k)),
         };
+        // An outline's root offset and length come from its stations too.
+        let tip_radius = r0 + big_r;
         PlanformMoments {
             area: m0,
             r1: m1 / m0,
             r2: (m2 / m0).sqrt(),
+            r3: (m3 / m0).cbrt(),
+            tip_radius,
             aspect_ratio: big_r * big_r / m0,
         }
     }
@@ -309,15 +338,24 @@ fn positive(name: &str, v: f64) -> Result<(), CoreError> {
 
 /// `int c(r) r^k dr` over a piecewise-linear chord; Simpson's rule is exact
 /// for the cubic `c r^2` on each segment.
+/// `int c(r) r^k dr` over an outline whose chord is linear between
+/// stations, by three-point Gauss-Legendre on each segment: exact for
+/// polynomials up to degree five, so for `k <= 4`.
 fn outline_integral(st: &[OutlineStation], k: i32) -> f64 {
+    debug_assert!(k <= 4);
+    let g = (0.6f64).sqrt();
+    let nodes = [(-g, 5.0 / 9.0), (0.0, 8.0 / 9.0), (g, 5.0 / 9.0)];
     st.windows(2)
         .map(|w| {
             let (a, b) = (w[0], w[1]);
             let ca = a.leading_edge - a.trailing_edge;
             let cb = b.leading_edge - b.trailing_edge;
-            let rm = 0.5 * (a.r + b.r);
-            let f = |c: f64, r: f64| c * r.powi(k);
-            (b.r - a.r) / 6.0 * (f(ca, a.r) + 4.0 * f(0.5 * (ca + cb), rm) + f(cb, b.r))
+            let (mid, half) = (0.5 * (a.r + b.r), 0.5 * (b.r - a.r));
+            let (cm, ch) = (0.5 * (ca + cb), 0.5 * (cb - ca));
+            half * nodes
+                .iter()
+                .map(|&(x, wt)| wt * (cm + ch * x) * (mid + half * x).powi(k))
+                .sum::<f64>()
         })
         .sum()
 }
@@ -339,6 +377,77 @@ mod tests {
             m2 += g.area() * g.centroid.z * g.centroid.z;
         }
         (s, (m2 / s).sqrt())
+    }
+
+    #[test]
+    fn the_three_radii_of_moments_are_ellingtons_closed_forms() {
+        let pi = std::f64::consts::PI;
+        let close = |got: [f64; 3], want: [f64; 3], what: &str| {
+            for (g, w) in got.iter().zip(want) {
+                assert!((g - w).abs() < 1e-14, "{what}: {got:?}, want {want:?}");
+            }
+        };
+        // From the hinge: r_k^k = R^k / (k + 1) for a rectangle.
+        let rect = Planform::new(PlanformShape::Rectangle, 0.1, 0.02, 0.0, 0.25).unwrap();
+        close(
+            rect.moments().radii(),
+            [0.5, (1.0f64 / 3.0).sqrt(), 0.25f64.cbrt()],
+            "rectangle",
+        );
+        // With its root 0.01 m off the hinge: int_r0^R r^k dr / (R - r0).
+        let off = Planform::new(PlanformShape::Rectangle, 0.1, 0.02, 0.01, 0.25).unwrap();
+        let m = off.moments();
+        let moment = |k: i32| (0.11f64.powi(k + 1) - 0.01f64.powi(k + 1)) / f64::from(k + 1) / 0.1;
+        assert!((m.tip_radius - 0.11).abs() < 1e-15);
+        close(
+            [m.r1, m.r2, m.r3],
+            [moment(1), moment(2).sqrt(), moment(3).cbrt()],
+            "offset rectangle",
+        );
+        // Semi-ellipse: int_0^1 sqrt(1 - s^2) s^k ds = pi/4, 1/3, pi/16, 2/15.
+        let ell = Planform::new(PlanformShape::SemiEllipse, 0.05, 0.018, 0.0, 0.25).unwrap();
+        close(
+            ell.moments().radii(),
+            [4.0 / (3.0 * pi), 0.5, (8.0 / (15.0 * pi)).cbrt()],
+            "semi-ellipse",
+        );
+        // A triangle outline, chord c0 (1 - r/R): r_k^k = 2 R^k / ((k + 1)(k + 2)).
+        let tri = Planform::outline(vec![
+            OutlineStation {
+                r: 0.0,
+                leading_edge: 0.01,
+                trailing_edge: -0.02,
+            },
+            OutlineStation {
+                r: 0.09,
+                leading_edge: 0.0,
+                trailing_edge: 0.0,
+            },
+        ])
+        .unwrap();
+        close(
+            tri.moments().radii(),
+            [1.0 / 3.0, (1.0f64 / 6.0).sqrt(), 0.1f64.cbrt()],
+            "triangle",
+        );
+        // The tessellated semi-ellipse's third moment converges to it.
+        let r3 = |nc: usize, ns: usize| {
+            let (topo, pos) = ell.tessellate(nc, ns).unwrap();
+            let (mut s, mut m3) = (0.0, 0.0);
+            for f in topo.faces() {
+                let g = polygon(&pos, f);
+                s += g.area();
+                m3 += g.area() * g.centroid.z.powi(3);
+            }
+            (m3 / s).cbrt()
+        };
+        let want = ell.moments().r3;
+        let (coarse, fine) = (r3(4, 16), r3(4, 64));
+        assert!(
+            (fine - want).abs() < 1e-3 * want,
+            "mesh r3 {fine}, exact {want}"
+        );
+        assert!((fine - want).abs() < (coarse - want).abs());
     }
 
     #[test]

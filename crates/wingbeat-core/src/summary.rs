@@ -22,6 +22,48 @@ pub struct RunInfo {
     pub dimensionless: DimensionlessInputs,
     /// Inputs that were assumed rather than given (each a sentence).
     pub assumptions: Vec<String>,
+    /// The planform's area and moments, for a wing driven by angles.
+    pub planform: Option<PlanformRecord>,
+}
+
+/// A planform's size and the radii of its first, second and third moments
+/// of area as fractions of the tip's distance from the hinge (Ellington's
+/// non-dimensional `r1`, `r2`, `r3`, which quasi-steady analyses of
+/// hovering use: mean lift scales with `r2^2`, mean power with `r3^3`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlanformRecord {
+    /// Area of one wing (m^2).
+    pub area_m2: f64,
+    /// Wing length, root to tip (m).
+    pub length_m: f64,
+    /// The tip's distance from the hinge `R` (m).
+    pub tip_radius_m: f64,
+    /// `r1 / R`: radius of the first moment of area (-).
+    pub r1: f64,
+    /// `r2 / R`: radius of the second moment of area (-).
+    pub r2: f64,
+    /// `r3 / R`: radius of the third moment of area (-).
+    pub r3: f64,
+    /// Aspect ratio of one wing, length squared over area (-).
+    pub aspect_ratio: f64,
+}
+
+impl PlanformRecord {
+    /// The record of a planform.
+    #[must_use]
+    pub fn new(p: &crate::planform::Planform) -> Self {
+        let m = p.moments();
+        let [r1, r2, r3] = m.radii();
+        PlanformRecord {
+            area_m2: m.area,
+            length_m: p.length,
+            tip_radius_m: m.tip_radius,
+            r1,
+            r2,
+            r3,
+            aspect_ratio: m.aspect_ratio,
+        }
+    }
 }
 
 /// The model as recorded in the summary.
@@ -152,6 +194,9 @@ pub struct Summary {
     pub mean_power_both_wings_w: f64,
     /// Per-term impulse and vertical share.
     pub terms: TermsRecord,
+    /// The planform's size and moments, for a wing driven by angles.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub planform: Option<PlanformRecord>,
     /// Reynolds, Strouhal and reduced frequency, where their inputs were given.
     pub dimensionless: Option<Dimensionless>,
     /// What was assumed rather than given.
@@ -197,6 +242,7 @@ impl Summary {
                 added_mass: term(Term::AddedMass, 2),
                 rotational: term(Term::Rotational, 3),
             },
+            planform: info.planform,
             dimensionless: (!dims.is_empty()).then_some(dims),
             assumptions: info.assumptions.clone(),
             warnings: a.warnings.messages(),

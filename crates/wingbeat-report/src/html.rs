@@ -73,6 +73,27 @@ fn summary_table(o: &mut String, s: &Summary) {
     if let Some(d) = &s.dimensionless {
         row("dimensionless", d.describe());
     }
+    if let Some(p) = &s.planform {
+        row(
+            "planform (one wing)",
+            format!(
+                "area {:.3} cm², length {:.1} mm, aspect ratio {:.2}",
+                p.area_m2 * 1e4,
+                p.length_m * 1e3,
+                p.aspect_ratio
+            ),
+        );
+        row(
+            "moments of area r1, r2, r3 / R",
+            format!(
+                "{:.3}, {:.3}, {:.3} (R = {:.1} mm from the hinge)",
+                p.r1,
+                p.r2,
+                p.r3,
+                p.tip_radius_m * 1e3
+            ),
+        );
+    }
     let _ = writeln!(o, "</tbody></table>");
     let _ = writeln!(o, "<h3>Force terms</h3><table><thead><tr><th>term</th><th>impulse, one wing (N s)</th><th>share of vertical impulse</th></tr></thead><tbody>");
     let t = &s.terms;

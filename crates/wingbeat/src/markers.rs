@@ -680,6 +680,7 @@ pub fn run(
                 weight: st.weight,
                 dimensionless: Default::default(),
                 assumptions,
+                planform: None,
             },
             mesh,
             turned,
@@ -818,6 +819,7 @@ fn feathered(
             weight,
             dimensionless: Default::default(),
             assumptions: fassume,
+            planform: None,
         },
         ik: IkRecord {
             angle_order: [

@@ -284,6 +284,7 @@ fn the_outputs_page_names_every_key_and_column_the_pinned_outputs_hold() {
         "run/study.json",
         "run/fine_rigid/summary.json",
         "analyze/summary.json",
+        "hover/summary.json",
         "markers/markers_summary.json",
     ] {
         let text = std::fs::read_to_string(golden.join(f)).unwrap();
