@@ -11,7 +11,7 @@ fuzz_target!(|bytes: &[u8]| {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("fuzz.c3d");
     std::fs::write(&path, bytes).unwrap();
-    match wingbeat_formats::markers::read_c3d(&path) {
+    match wingbeat_formats::marker_files::read_c3d(&path) {
         Ok(s) => {
             assert!(s.dt.is_finite() && s.dt > 0.0);
             assert!(s.data.iter().all(|p| p.is_finite() || p.is_nan()));

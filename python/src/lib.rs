@@ -354,7 +354,7 @@ fn load_markers<'py>(
     names: Option<Vec<String>>,
     fps: Option<f64>,
 ) -> PyResult<(Vec<String>, f64, Bound<'py, PyAny>)> {
-    let set = wingbeat_formats::markers::read(
+    let set = wingbeat_formats::marker_files::read(
         std::path::Path::new(path),
         None,
         &names.unwrap_or_default(),
@@ -378,9 +378,9 @@ fn load_markers<'py>(
 /// result dict per wingbeat.
 #[pyfunction]
 fn markers<'py>(py: Python<'py>, options: &str) -> PyResult<Bound<'py, PyDict>> {
-    let options: wingbeat::markers::MarkersOptions = from_json(options).map_err(api_error)?;
+    let options: wingbeat::motion_capture::MarkersOptions = from_json(options).map_err(api_error)?;
     let run = py
-        .detach(|| wingbeat::markers::run(&options, wingbeat::markers::read_c3d_here, &|_, _| {}))
+        .detach(|| wingbeat::motion_capture::run(&options, wingbeat::motion_capture::read_c3d_here, &|_, _| {}))
         .map_err(api_error)?;
     let out = PyDict::new(py);
     out.set_item("frame_rate_hz", run.summary.frame_rate_hz)?;

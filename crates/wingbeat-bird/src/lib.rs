@@ -22,12 +22,12 @@ pub mod angle_wing;
 pub use wingbeat_core::curves;
 mod error;
 pub mod feather;
-pub mod markers;
 pub mod occlusion;
 pub mod record;
 pub mod rig;
 pub mod scenario;
 pub mod study;
+pub mod virtual_markers;
 pub mod wing;
 
 pub use error::BirdError;

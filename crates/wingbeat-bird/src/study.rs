@@ -6,9 +6,9 @@ use wingbeat_core::{
 };
 
 use crate::error::BirdError;
-use crate::markers::coarse_mesh;
 use crate::occlusion;
 use crate::scenario::{Keys, Scenario};
+use crate::virtual_markers::coarse_mesh;
 use crate::wing::Scan;
 
 /// A case of the study.

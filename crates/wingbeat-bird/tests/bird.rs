@@ -3,8 +3,8 @@
 //! the scenario's TOML round trip and errors, and the study pinned.
 
 use glam::DVec3;
-use wingbeat_bird::markers::{coarse_mesh, markers};
 use wingbeat_bird::rig::JointAngles;
+use wingbeat_bird::virtual_markers::{coarse_mesh, markers};
 use wingbeat_bird::{occlusion, study, Case, Loaded, Scenario};
 use wingbeat_core::geometry::polygon;
 

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use wingbeat::core::{ElementRule, Preset};
-use wingbeat::markers::{Gaps, Layout, MarkerPreset};
+use wingbeat::motion_capture::{Gaps, Layout, MarkerPreset};
 use wingbeat::options::named;
 use wingbeat::{Axes, FlightOptions, InputOptions, ModelOptions, Units};
 
@@ -147,8 +147,8 @@ pub struct MarkersArgs {
 impl MarkersArgs {
     /// The options of the library's markers run these flags give (after
     /// `--config` has filled in what they left).
-    pub fn options(&self) -> anyhow::Result<wingbeat::markers::MarkersOptions> {
-        Ok(wingbeat::markers::MarkersOptions {
+    pub fn options(&self) -> anyhow::Result<wingbeat::motion_capture::MarkersOptions> {
+        Ok(wingbeat::motion_capture::MarkersOptions {
             file: self.file.clone().unwrap_or_default(),
             preset: self.preset,
             format: self.format,

@@ -1,11 +1,11 @@
 //! `wingbeat markers`: marker trajectories to forces. The library's
-//! markers run computes ([`wingbeat::markers::run`]); this writes each
+//! markers run computes ([`wingbeat::motion_capture::run`]); this writes each
 //! wingbeat's files, `markers_summary.json`, and the table.
 
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use wingbeat::markers::{MarkersSummary, WingbeatRun};
+use wingbeat::motion_capture::{MarkersSummary, WingbeatRun};
 
 use crate::analyze::{write_report, write_summary};
 use crate::args::{MarkersArgs, OutputArgs};
@@ -25,7 +25,7 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
         p.step(format!("wingbeat {} of {}", i + 1, n));
     };
     // C3D files are read in a process of their own (see reader_process).
-    let run = wingbeat::markers::run(&options, crate::reader_process::read_c3d, &step)?;
+    let run = wingbeat::motion_capture::run(&options, crate::reader_process::read_c3d, &step)?;
     let source = options.file.display().to_string();
     let mut summary = run.summary;
     for (w, rec) in run.wingbeats.iter().zip(&mut summary.wingbeats) {

@@ -9,7 +9,7 @@ use serde::Deserialize;
 
 use wingbeat::Units;
 
-use wingbeat::markers::{Gaps, MarkerPreset};
+use wingbeat::motion_capture::{Gaps, MarkerPreset};
 
 use crate::args::MarkersArgs;
 

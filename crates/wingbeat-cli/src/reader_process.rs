@@ -144,7 +144,7 @@ pub(crate) fn child(mut args: impl Iterator<Item = OsString>) -> ExitCode {
             usd::read(path, &options).map(|(mesh, info)| usd::wire::encode_result(&mesh, &info))
         }
         Reader::C3d => {
-            wingbeat_formats::markers::read_c3d(path).map(|s| wire::encode_marker_set(&s))
+            wingbeat_formats::marker_files::read_c3d(path).map(|s| wire::encode_marker_set(&s))
         }
     };
     match result {

@@ -2,9 +2,9 @@
 
 use anyhow::{Context, Result};
 use wingbeat_bird::angle_wing::{WingLoaded, WingScenario};
-use wingbeat_bird::markers::markers;
 use wingbeat_bird::record::{cases, markdown, record};
 use wingbeat_bird::study::{self, Loaded};
+use wingbeat_bird::virtual_markers::markers;
 use wingbeat_bird::{Case, CaseResult, Scenario};
 use wingbeat_core::summary::RunInfo;
 use wingbeat_core::DimensionlessInputs;

@@ -20,7 +20,7 @@ mod error;
 pub mod glb;
 pub mod gltf;
 mod guard;
-pub mod markers;
+pub mod marker_files;
 pub mod mdd;
 pub mod memory;
 pub mod npz;

@@ -2,7 +2,7 @@
 
 mod common;
 
-use wingbeat_formats::markers::{read, MarkerFormat};
+use wingbeat_formats::marker_files::{read, MarkerFormat};
 
 #[test]
 fn c3d_points_labels_rate_and_gaps_read_back() {

@@ -7,7 +7,7 @@ mod common;
 
 use std::path::Path;
 
-use wingbeat_formats::{coefficients, markers, mdd, obj, pc2, scenario};
+use wingbeat_formats::{coefficients, marker_files, mdd, obj, pc2, scenario};
 
 /// Every text obtained from `good` by replacing one character with one of a
 /// few that break numbers, separators and lines, and every prefix.
@@ -206,7 +206,7 @@ fn corrupted_marker_csvs() {
                 0.02,0.1,0.25,0.3,0.45,0.5,0.6\n";
     for t in text_variants(good) {
         for fps in [None, Some(100.0)] {
-            match markers::parse_csv(&t, file(), fps) {
+            match marker_files::parse_csv(&t, file(), fps) {
                 Ok(s) => {
                     assert!(s.dt.is_finite() && s.dt > 0.0, "{t:?}");
                     // Untracked samples are NaN by design; the rest finite.
@@ -224,7 +224,7 @@ fn corrupted_dltdv_files() {
         "pt1_X,pt1_Y,pt1_Z,pt2_X,pt2_Y,pt2_Z\n0.1,0.2,0.3,NaN,NaN,NaN\n0.1,0.2,0.3,0.4,0.5,0.6\n";
     let names = vec!["wrist".to_string()];
     for t in text_variants(good) {
-        match markers::parse_dltdv(&t, file(), &names, 100.0) {
+        match marker_files::parse_dltdv(&t, file(), &names, 100.0) {
             Ok(s) => assert!(s.data.iter().all(|p| p.is_finite() || p.is_nan()), "{t:?}"),
             Err(e) => names_file(&e),
         }
@@ -419,7 +419,7 @@ fn corrupted_c3d_files() {
     let mut reader_failed = 0;
     for b in byte_variants(&good) {
         std::fs::write(&bad, &b).unwrap();
-        match markers::read_c3d(&bad) {
+        match marker_files::read_c3d(&bad) {
             Ok(s) => {
                 assert!(s.dt.is_finite() && s.dt > 0.0);
                 assert!(s.data.iter().all(|p| p.is_finite() || p.is_nan()));
@@ -449,14 +449,14 @@ fn a_c3d_header_claiming_more_than_the_file_holds_is_refused() {
         ([k as f32, 1.0, 2.0], 0.5)
     });
     let good = std::fs::read(&path).unwrap();
-    assert_eq!(markers::read_c3d(&path).unwrap().data.len(), 8);
+    assert_eq!(marker_files::read_c3d(&path).unwrap().data.len(), 8);
     let bad = tmp.path().join("corrupt.input");
     for (points, last) in [([0xff, 0xff], [0xff, 0xff]), ([0x00, 0x7f], [0x00, 0x7f])] {
         let mut b = good.clone();
         b[2..4].copy_from_slice(&points);
         b[8..10].copy_from_slice(&last);
         std::fs::write(&bad, &b).unwrap();
-        let e = markers::read_c3d(&bad).unwrap_err().to_string();
+        let e = marker_files::read_c3d(&bad).unwrap_err().to_string();
         names_file(&e);
         assert!(
             e.contains("the C3D header claims") && e.contains("damaged"),

@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 
-use crate::markers::MarkerSet;
+use crate::marker_set::MarkerSet;
 
 /// One gap found in a marker's track.
 #[derive(Debug, Clone, PartialEq, Eq)]

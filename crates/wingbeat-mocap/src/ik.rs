@@ -13,11 +13,11 @@
 //! along the leading edge, as the thesis's solver does.
 
 use glam::DVec3;
-use wingbeat_bird::markers::{MarkerModel, MARKER_NAMES};
 use wingbeat_bird::rig::JointAngles;
+use wingbeat_bird::virtual_markers::{MarkerModel, MARKER_NAMES};
 use wingbeat_bird::BirdWing;
 
-use crate::markers::MarkerSet;
+use crate::marker_set::MarkerSet;
 use crate::MocapError;
 
 /// Which rig marker (index into [`MARKER_NAMES`]) is which data marker.

@@ -1,7 +1,7 @@
 //! # wingbeat-mocap
 //!
 //! From marker trajectories to forces (thesis sections 3.2.4, 4.3, 6.2,
-//! 6.3): [`markers`] (names, axes, units, mirroring), [`clean`] (gap
+//! 6.3): [`marker_set`] (names, axes, units, mirroring), [`clean`] (gap
 //! filling and zero-phase low-pass filtering before differentiation),
 //! [`wingbeats`] (top of upstroke to top of upstroke), [`panels`] (a coarse
 //! mesh of marker panels), [`ik`] (the bird's joint angles fitted to the
@@ -13,13 +13,13 @@
 
 pub mod clean;
 pub mod ik;
-pub mod markers;
+pub mod marker_set;
 pub mod noise;
 pub mod panels;
 pub mod pipeline;
 pub mod wingbeats;
 
-pub use markers::{AxisMap, MarkerSet};
+pub use marker_set::{AxisMap, MarkerSet};
 
 /// Errors of the marker pipeline.
 #[derive(Debug, thiserror::Error)]

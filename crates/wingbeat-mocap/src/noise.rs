@@ -6,7 +6,7 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 
-use crate::markers::MarkerSet;
+use crate::marker_set::MarkerSet;
 
 /// A copy of `set` with Gaussian noise of standard deviation `sigma_m`
 /// (m) on every tracked coordinate, drawn from `seed`.

@@ -4,7 +4,7 @@
 use glam::DVec3;
 use wingbeat_core::{AnimatedMesh, Timing, Topology};
 
-use crate::markers::MarkerSet;
+use crate::marker_set::MarkerSet;
 use crate::MocapError;
 
 /// Parses panels written `A,B,C,D;B,E,C` (marker names, `;` between panels).

@@ -5,7 +5,7 @@
 use wingbeat_core::{AnimatedMesh, Timing};
 
 use crate::clean::{fill_gaps, filter_markers, Gap};
-use crate::markers::MarkerSet;
+use crate::marker_set::MarkerSet;
 use crate::wingbeats::{self, Wingbeat};
 use crate::{panels, MocapError};
 

@@ -2,7 +2,7 @@
 //! and the seeded noise study.
 
 use glam::DVec3;
-use wingbeat_bird::markers::{MarkerModel, MARKER_NAMES};
+use wingbeat_bird::virtual_markers::{MarkerModel, MARKER_NAMES};
 use wingbeat_bird::Scenario;
 use wingbeat_core::Timing;
 use wingbeat_mocap::{ik, noise, panels, MarkerSet};

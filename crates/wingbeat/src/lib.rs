@@ -8,7 +8,7 @@
 //!   once ([`InputOptions`], [`ModelOptions`], [`FlightOptions`]);
 //! - [`input`]: which reader a file needs, from its kind, with the options
 //!   that apply to it, and what each reader assumed ([`Opener`]);
-//! - [`markers`]: motion capture to forces ([`markers::run`]).
+//! - [`motion_capture`]: motion capture to forces ([`motion_capture::run`]).
 //!
 //! The engine itself is [`wingbeat_core`] (re-exported as [`core`]): it
 //! does no file I/O. Units are SI and angles radians; axes x forward, y up,
@@ -48,7 +48,7 @@
 #![warn(missing_docs)]
 
 pub mod input;
-pub mod markers;
+pub mod motion_capture;
 pub mod options;
 
 pub use input::{AnalysedMesh, Input, MeshKind, Opener, Stream};

@@ -14,13 +14,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{anyhow, bail, Context, Result};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
-use wingbeat_bird::markers::MARKER_NAMES;
+use wingbeat_bird::virtual_markers::MARKER_NAMES;
 use wingbeat_bird::Scenario;
 use wingbeat_core::summary::RunInfo;
 use wingbeat_core::{
     analyze, analyze_with, Analysis, AnimatedMesh, FaceMask, ForceModel, SolveOptions, Weight,
 };
-use wingbeat_formats::markers::MarkerFormat;
+use wingbeat_formats::marker_files::MarkerFormat;
 use wingbeat_mocap::pipeline::{self, Cleaning, GapPolicy, Selection};
 use wingbeat_mocap::wingbeats::Wingbeat;
 use wingbeat_mocap::{ik, noise, panels, AxisMap, MarkerSet};
@@ -169,7 +169,7 @@ pub type C3dReader = fn(&Path) -> Result<MarkerSet>;
 
 /// Reads a C3D file in this process.
 pub fn read_c3d_here(path: &Path) -> Result<MarkerSet> {
-    Ok(wingbeat_formats::markers::read(
+    Ok(wingbeat_formats::marker_files::read(
         path,
         Some(MarkerFormat::C3d),
         &[],
@@ -268,10 +268,10 @@ pub fn settings(a: &MarkersOptions) -> Result<Settings> {
 /// mirrored if asked.
 fn load(a: &MarkersOptions, st: &Settings, read_c3d: C3dReader) -> Result<MarkerSet> {
     let format = a.format.format();
-    let raw = if wingbeat_formats::markers::is_c3d(&a.file, format) {
+    let raw = if wingbeat_formats::marker_files::is_c3d(&a.file, format) {
         read_c3d(&a.file)?
     } else {
-        wingbeat_formats::markers::read(&a.file, format, &a.names, a.fps)?
+        wingbeat_formats::marker_files::read(&a.file, format, &a.names, a.fps)?
     };
     let set = raw.to_analysis(st.scale, st.axes);
     Ok(if a.mirror { set.mirrored() } else { set })
