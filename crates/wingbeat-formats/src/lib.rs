@@ -18,7 +18,9 @@ pub mod coefficients;
 pub mod columns;
 mod error;
 pub mod glb;
+#[cfg(feature = "gltf")]
 pub mod gltf;
+#[cfg(any(feature = "gltf", feature = "usd", feature = "c3d"))]
 mod guard;
 pub mod marker_files;
 pub mod mdd;
@@ -31,6 +33,7 @@ pub mod results;
 pub mod scenario;
 pub mod sequence;
 pub mod study;
+#[cfg(feature = "usd")]
 pub mod usd;
 pub mod wire;
 

@@ -260,6 +260,7 @@ pub fn parse_dltdv(
     MarkerSet::new(names, 1.0 / fps, data).map_err(|e| FormatError::content(path, e.to_string()))
 }
 
+#[cfg(feature = "c3d")]
 /// Refuses a C3D file whose header claims more frames of points than the
 /// file could hold. c3dio sizes its grid of points from the header's point
 /// count and frame range (words 2, 4 and 5) before it reads any data, and an
@@ -296,7 +297,18 @@ fn check_c3d_size(path: &Path, len: u64) -> Result<(), FormatError> {
     Ok(())
 }
 
+/// Reads a C3D file's points: without the `c3d` feature, an error saying
+/// this build reads no C3D.
+#[cfg(not(feature = "c3d"))]
+pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
+    Err(FormatError::content(
+        path,
+        "this build of wingbeat reads no C3D files (its `c3d` feature is off)",
+    ))
+}
+
 /// Reads a C3D file's points (a negative residual marks an untracked sample).
+#[cfg(feature = "c3d")]
 pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
     let len = std::fs::metadata(path)
         .map_err(|e| FormatError::io(path, e))?

@@ -10,6 +10,8 @@ use wingbeat_mocap::MarkerSet;
 #[derive(Default)]
 pub(crate) struct Writer(Vec<u8>);
 
+// Some primitives serve only the USD mesh's encoding.
+#[cfg_attr(not(feature = "usd"), allow(dead_code))]
 impl Writer {
     pub(crate) fn byte(&mut self, b: u8) {
         self.0.push(b);
@@ -62,6 +64,8 @@ impl Writer {
 /// not one that [`Writer`] writes.
 pub(crate) struct Reader<'a>(&'a [u8]);
 
+// Some primitives serve only the USD mesh's encoding.
+#[cfg_attr(not(feature = "usd"), allow(dead_code))]
 impl<'a> Reader<'a> {
     pub(crate) fn new(bytes: &'a [u8]) -> Self {
         Reader(bytes)

@@ -8,19 +8,25 @@ use std::path::Path;
 use anyhow::{bail, Result};
 use wingbeat_core::{AnimatedMesh, MeshFrames, Timing, Topology};
 use wingbeat_formats::cache::CacheFile;
+#[cfg(any(feature = "gltf", feature = "usd"))]
 use wingbeat_formats::period::PeriodEnd;
 use wingbeat_formats::sequence::{open_obj_sequence, read_obj_sequence, LoadOptions, ObjFrames};
+#[cfg(feature = "usd")]
 use wingbeat_formats::usd::{UsdInfo, UsdOptions};
 
-use crate::options::{option_error, positive, InputOptions, Units};
+#[cfg(feature = "usd")]
+use crate::options::Units;
+use crate::options::{option_error, positive, InputOptions};
 
 /// Reads a USD stage: in this process by default ([`read_usd_here`]); the
 /// command line gives one that reads it in a process of its own, since a
 /// damaged crate file can make the USD library ask for more memory than
 /// there is, which ends the process.
+#[cfg(feature = "usd")]
 pub type UsdReader = fn(&Path, &UsdOptions) -> Result<(AnimatedMesh, UsdInfo)>;
 
 /// Reads a USD stage in this process.
+#[cfg(feature = "usd")]
 pub fn read_usd_here(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdInfo)> {
     Ok(wingbeat_formats::usd::read(path, options)?)
 }
@@ -29,13 +35,28 @@ pub fn read_usd_here(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh,
 #[derive(Debug, Clone, Copy)]
 pub struct Opener {
     /// How USD stages are read.
+    #[cfg(feature = "usd")]
     pub usd: UsdReader,
 }
 
+// Derivable only where the `usd` feature, and with it the reader, is off.
+#[allow(clippy::derivable_impls)]
 impl Default for Opener {
     fn default() -> Self {
-        Opener { usd: read_usd_here }
+        Opener {
+            #[cfg(feature = "usd")]
+            usd: read_usd_here,
+        }
     }
+}
+
+/// The error for a file whose reader this build leaves out (`feature`).
+#[cfg(not(all(feature = "gltf", feature = "usd")))]
+fn not_built(path: &Path, what: &str, feature: &str) -> anyhow::Error {
+    anyhow::anyhow!(
+        "{}: this build of wingbeat reads no {what} (its `{feature}` feature is off)",
+        path.display()
+    )
 }
 
 /// The mesh's file kind, from its extension.
@@ -106,6 +127,7 @@ fn base_obj<'a>(mesh: &Path, base: Option<&'a Path>) -> Result<&'a Path> {
 
 /// How to read a USD stage, from the options: the stage's own units unless
 /// `cm` or `mm`, its own axes unless given.
+#[cfg(feature = "usd")]
 pub fn usd_options(a: &InputOptions) -> Result<UsdOptions> {
     Ok(UsdOptions {
         mesh_name: a.mesh_name.clone(),
@@ -122,7 +144,14 @@ pub fn usd_options(a: &InputOptions) -> Result<UsdOptions> {
 }
 
 impl Opener {
+    /// Reads a USD stage: not in this build.
+    #[cfg(not(feature = "usd"))]
+    fn read_usd(&self, path: &Path, _: &InputOptions, _: &mut Vec<String>) -> Result<AnimatedMesh> {
+        Err(not_built(path, "USD stages", "usd"))
+    }
+
     /// Reads a USD stage as the options say, noting what it assumed.
+    #[cfg(feature = "usd")]
     fn read_usd(
         &self,
         path: &Path,
@@ -377,7 +406,14 @@ fn kind_and_interval(path: &Path, a: &InputOptions) -> Result<(MeshKind, Option<
     Ok((kind, frame_interval(kind, a)?))
 }
 
+/// Reads a glTF animation: not in this build.
+#[cfg(not(feature = "gltf"))]
+fn read_gltf(path: &Path, _: &InputOptions, _: &mut Vec<String>) -> Result<AnimatedMesh> {
+    Err(not_built(path, "glTF animations", "gltf"))
+}
+
 /// Reads a glTF animation as `a` says, noting what it assumed.
+#[cfg(feature = "gltf")]
 fn read_gltf(path: &Path, a: &InputOptions, notes: &mut Vec<String>) -> Result<AnimatedMesh> {
     let options = wingbeat_formats::gltf::GltfOptions {
         animation: a
