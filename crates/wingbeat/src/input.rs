@@ -253,6 +253,32 @@ fn mdd_note(a: &InputOptions, dt: Option<f64>, info: &wingbeat_formats::mdd::Mdd
 impl Opener {
     /// The mesh at `path`, read as `a` says and cut to the face groups it
     /// names, with what was assumed in reading it added to `notes`.
+    /// Positions come back in metres, in wingbeat's axes (x forward, y up,
+    /// z side).
+    ///
+    /// ```
+    /// use wingbeat::{InputOptions, Opener};
+    ///
+    /// // The example wing: 42 OBJ frames at 500 frames/s.
+    /// let options = InputOptions {
+    ///     fps: Some(500.0),
+    ///     ..InputOptions::default()
+    /// };
+    /// let mut notes = Vec::new();
+    /// let mesh = Opener::default().read_mesh(
+    ///     std::path::Path::new("../../examples/flapping_wing"),
+    ///     &options,
+    ///     &mut notes,
+    /// )?;
+    /// assert_eq!(mesh.frame_count(), 42);
+    /// assert!((mesh.timing.dt - 0.002).abs() < 1e-15);
+    /// // Without a rate an OBJ sequence is refused, naming the options.
+    /// let e = Opener::default()
+    ///     .read_mesh(std::path::Path::new("../../examples/flapping_wing"), &InputOptions::default(), &mut notes)
+    ///     .unwrap_err();
+    /// assert!(e.to_string().contains("--fps"));
+    /// # Ok::<(), anyhow::Error>(())
+    /// ```
     pub fn read_mesh(
         &self,
         path: &Path,

@@ -599,6 +599,23 @@ pub struct UncertaintyRecord {
 
 /// Runs the markers pipeline as `a` says, reading C3D files with
 /// `read_c3d`; `progress(done, of)` is called before each wingbeat.
+///
+/// ```
+/// use wingbeat::motion_capture::{run, read_c3d_here, MarkerPreset, MarkersOptions};
+///
+/// // The pigeon trial with its preset (mm, its axes, its panels; the
+/// // flight speed and mass are assumed, and the record says so).
+/// let options = MarkersOptions {
+///     file: "../../examples/pigeon/pigeon_M15Deg_43424-43636.csv".into(),
+///     preset: Some(MarkerPreset::Pigeon),
+///     ..MarkersOptions::default()
+/// };
+/// let r = run(&options, read_c3d_here, &|_, _| {})?;
+/// assert_eq!(r.summary.frames, 213);
+/// assert!(!r.wingbeats.is_empty());
+/// assert!(r.summary.assumptions.iter().any(|a| a.contains("ASSUMED")));
+/// # Ok::<(), anyhow::Error>(())
+/// ```
 pub fn run(
     a: &MarkersOptions,
     read_c3d: C3dReader,
@@ -692,6 +709,56 @@ pub fn run(
         Some(mm) => Some(uncertainty(a, &st, &raw, &used, &kept, &options, mm)?),
         None => None,
     };
+    let summary = summary(Whole {
+        st: &st,
+        raw: &raw,
+        set: &set,
+        used: &used,
+        gaps: &gaps,
+        kept: &kept,
+        dropped: &dropped,
+        wingbeats: &wingbeats,
+        source,
+        uncertainty,
+    });
+    Ok(MarkersRun {
+        model,
+        settings: st,
+        wingbeats,
+        gaps,
+        summary,
+    })
+}
+
+/// What the record of a whole run is made from.
+struct Whole<'a> {
+    st: &'a Settings,
+    raw: &'a MarkerSet,
+    set: &'a MarkerSet,
+    used: &'a [usize],
+    gaps: &'a [wingbeat_mocap::clean::Gap],
+    kept: &'a [Wingbeat],
+    dropped: &'a [(Wingbeat, String, usize)],
+    wingbeats: &'a [WingbeatRun],
+    source: String,
+    uncertainty: Option<UncertaintyRecord>,
+}
+
+/// The record of the whole run, `markers_summary.json`, its wingbeats'
+/// folders left empty.
+fn summary(w: Whole<'_>) -> MarkersSummary {
+    let Whole {
+        st,
+        raw,
+        set,
+        used,
+        gaps,
+        kept,
+        dropped,
+        wingbeats,
+        source,
+        uncertainty,
+    } = w;
     let gap = |g: &wingbeat_mocap::clean::Gap| GapRecord {
         frames: g.len,
         marker: g.marker.clone(),
@@ -699,7 +766,7 @@ pub fn run(
     };
     let periods: Vec<f64> = kept.iter().map(|b| b.frames() as f64 * set.dt).collect();
     let (mean_t, sd_t) = noise::mean_sd(&periods);
-    let summary = MarkersSummary {
+    MarkersSummary {
         assumptions: st.assumptions.clone(),
         cleaning: CleaningRecord {
             filter: st.filter_hz.map(|_| "2nd-order Butterworth, forward and backward (zero phase, 4th order overall), cutoff corrected for the two passes"),
@@ -727,14 +794,7 @@ pub fn run(
                 missing_marker: m.clone(),
             })
             .collect(),
-    };
-    Ok(MarkersRun {
-        model,
-        settings: st,
-        wingbeats,
-        gaps,
-        summary,
-    })
+    }
 }
 
 /// One wingbeat's record, its folder left empty.
