@@ -172,93 +172,13 @@ fn parse_checked(
     check_accessors(&g.document, &buffers, path)?;
     let doc = &g.document;
 
-    // The scene's node tree.
-    let scene = doc
-        .default_scene()
-        .or_else(|| doc.scenes().next())
-        .ok_or_else(|| bad(path, "has no scene"))?;
-    let n_nodes = doc.nodes().count();
-    let mut parent: Vec<Option<usize>> = vec![None; n_nodes];
-    let mut order: Vec<usize> = Vec::new();
-    let mut stack: Vec<gltf::Node> = scene.nodes().collect();
-    let mut seen = vec![false; n_nodes];
-    while let Some(n) = stack.pop() {
-        if std::mem::replace(&mut seen[n.index()], true) {
-            return Err(bad(
-                path,
-                format!("node {} appears twice in the scene's tree", n.index()),
-            ));
-        }
-        order.push(n.index());
-        for c in n.children() {
-            parent[c.index()] = Some(n.index());
-            stack.push(c);
-        }
-    }
-    let rest: Vec<(DVec3, DQuat, DVec3)> = doc
-        .nodes()
-        .map(|n| {
-            let (t, r, s) = n.transform().decomposed();
-            (
-                DVec3::from_array(t.map(f64::from)),
-                DQuat::from_array(r.map(f64::from)).normalize(),
-                DVec3::from_array(s.map(f64::from)),
-            )
-        })
-        .collect();
-
-    // The primitives.
-    let mut parts = Vec::new();
-    let mut group_names = Vec::new();
-    for &ni in &order {
-        let node = doc.nodes().nth(ni).expect("node index from the document");
-        let Some(mesh) = node.mesh() else { continue };
-        let mesh_name = mesh
-            .name()
-            .map_or_else(|| format!("mesh{}", mesh.index()), str::to_string);
-        let node_name = node
-            .name()
-            .map_or_else(|| format!("node{ni}"), str::to_string);
-        if let Some(want) = &options.mesh_name {
-            if want != &mesh_name && want != &node_name {
-                continue;
-            }
-        }
-        let prims: Vec<gltf::Primitive> = mesh.primitives().collect();
-        for (pi, prim) in prims.iter().enumerate() {
-            let label = if prims.len() > 1 {
-                format!("{mesh_name}/{node_name}#{pi}")
-            } else {
-                format!("{mesh_name}/{node_name}")
-            };
-            parts.push(read_part(&node, &mesh, prim, &buffers, path, &label)?);
-            group_names.push(label);
-        }
-    }
-    if parts.is_empty() {
-        return Err(bad(
-            path,
-            match &options.mesh_name {
-                Some(n) => format!("has no mesh or node named `{n}` in its scene"),
-                None => "has no mesh in its scene".to_string(),
-            },
-        ));
-    }
-
-    // The time range and rate come from the channels that move what is
-    // read: the meshes' nodes, their skins' joints, and their ancestors (a
-    // camera's longer animation, say, does not stretch the wingbeat).
-    let mut moving = HashSet::new();
-    for part in &parts {
-        for mut n in part.nodes() {
-            while moving.insert(n) {
-                match parent[n] {
-                    Some(p) => n = p,
-                    None => break,
-                }
-            }
-        }
-    }
+    let SceneTree {
+        parent,
+        order,
+        rest,
+    } = scene_tree(doc, path)?;
+    let (parts, group_names) = read_parts(doc, &order, &buffers, path, options)?;
+    let moving = moving_nodes(&parts, &parent);
     // The animation.
     let anims: Vec<gltf::Animation> = doc.animations().collect();
     let names = || {
@@ -466,6 +386,127 @@ fn parse_checked(
             groups: group_names,
         },
     ))
+}
+
+/// The scene's nodes: each one's parent, the order they are met from the
+/// roots (every node once), and each one's rest transform (translation,
+/// rotation, scale).
+struct SceneTree {
+    parent: Vec<Option<usize>>,
+    order: Vec<usize>,
+    rest: Vec<(DVec3, DQuat, DVec3)>,
+}
+
+/// The default scene's (or the first scene's) node tree; a node met twice
+/// is refused.
+fn scene_tree(doc: &gltf::Document, path: &Path) -> Result<SceneTree, FormatError> {
+    let scene = doc
+        .default_scene()
+        .or_else(|| doc.scenes().next())
+        .ok_or_else(|| bad(path, "has no scene"))?;
+    let n_nodes = doc.nodes().count();
+    let mut parent: Vec<Option<usize>> = vec![None; n_nodes];
+    let mut order: Vec<usize> = Vec::new();
+    let mut stack: Vec<gltf::Node> = scene.nodes().collect();
+    let mut seen = vec![false; n_nodes];
+    while let Some(n) = stack.pop() {
+        if std::mem::replace(&mut seen[n.index()], true) {
+            return Err(bad(
+                path,
+                format!("node {} appears twice in the scene's tree", n.index()),
+            ));
+        }
+        order.push(n.index());
+        for c in n.children() {
+            parent[c.index()] = Some(n.index());
+            stack.push(c);
+        }
+    }
+    let rest: Vec<(DVec3, DQuat, DVec3)> = doc
+        .nodes()
+        .map(|n| {
+            let (t, r, s) = n.transform().decomposed();
+            (
+                DVec3::from_array(t.map(f64::from)),
+                DQuat::from_array(r.map(f64::from)).normalize(),
+                DVec3::from_array(s.map(f64::from)),
+            )
+        })
+        .collect();
+
+    Ok(SceneTree {
+        parent,
+        order,
+        rest,
+    })
+}
+
+/// Every primitive of the meshes the scene's nodes place (in the order the
+/// nodes are met), or of the one mesh or node `options` names, with its
+/// face group's name `mesh/node` (`#i` for one of several primitives).
+fn read_parts(
+    doc: &gltf::Document,
+    order: &[usize],
+    buffers: &[Vec<u8>],
+    path: &Path,
+    options: &GltfOptions,
+) -> Result<(Vec<part::Part>, Vec<String>), FormatError> {
+    let mut parts = Vec::new();
+    let mut group_names = Vec::new();
+    for &ni in order {
+        let node = doc.nodes().nth(ni).expect("node index from the document");
+        let Some(mesh) = node.mesh() else { continue };
+        let mesh_name = mesh
+            .name()
+            .map_or_else(|| format!("mesh{}", mesh.index()), str::to_string);
+        let node_name = node
+            .name()
+            .map_or_else(|| format!("node{ni}"), str::to_string);
+        if let Some(want) = &options.mesh_name {
+            if want != &mesh_name && want != &node_name {
+                continue;
+            }
+        }
+        let prims: Vec<gltf::Primitive> = mesh.primitives().collect();
+        for (pi, prim) in prims.iter().enumerate() {
+            let label = if prims.len() > 1 {
+                format!("{mesh_name}/{node_name}#{pi}")
+            } else {
+                format!("{mesh_name}/{node_name}")
+            };
+            parts.push(read_part(&node, &mesh, prim, buffers, path, &label)?);
+            group_names.push(label);
+        }
+    }
+    if parts.is_empty() {
+        return Err(bad(
+            path,
+            match &options.mesh_name {
+                Some(n) => format!("has no mesh or node named `{n}` in its scene"),
+                None => "has no mesh in its scene".to_string(),
+            },
+        ));
+    }
+
+    Ok((parts, group_names))
+}
+
+/// The nodes whose animation moves what is read: the meshes' nodes, their
+/// skins' joints, and their ancestors (a camera's longer animation, say,
+/// does not stretch the wingbeat), which the time range and rate come from.
+fn moving_nodes(parts: &[part::Part], parent: &[Option<usize>]) -> HashSet<usize> {
+    let mut moving = HashSet::new();
+    for part in parts {
+        for mut n in part.nodes() {
+            while moving.insert(n) {
+                match parent[n] {
+                    Some(p) => n = p,
+                    None => break,
+                }
+            }
+        }
+    }
+    moving
 }
 
 /// Every node's global matrix at time `t`.
