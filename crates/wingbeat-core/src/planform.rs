@@ -365,6 +365,24 @@ mod tests {
     use super::*;
     use crate::geometry::polygon;
 
+    /// A triangle from the hinge, chord 0.03 m at the root falling to zero
+    /// at 0.09 m: `c0 (1 - r/R)`.
+    fn triangle() -> Planform {
+        Planform::outline(vec![
+            OutlineStation {
+                r: 0.0,
+                leading_edge: 0.01,
+                trailing_edge: -0.02,
+            },
+            OutlineStation {
+                r: 0.09,
+                leading_edge: 0.0,
+                trailing_edge: 0.0,
+            },
+        ])
+        .unwrap()
+    }
+
     fn mesh_moments(p: &Planform, nc: usize, ns: usize) -> (f64, f64) {
         let (topo, pos) = p.tessellate(nc, ns).unwrap();
         let (mut s, mut m2) = (0.0, 0.0);
@@ -412,19 +430,7 @@ mod tests {
             "semi-ellipse",
         );
         // A triangle outline, chord c0 (1 - r/R): r_k^k = 2 R^k / ((k + 1)(k + 2)).
-        let tri = Planform::outline(vec![
-            OutlineStation {
-                r: 0.0,
-                leading_edge: 0.01,
-                trailing_edge: -0.02,
-            },
-            OutlineStation {
-                r: 0.09,
-                leading_edge: 0.0,
-                trailing_edge: 0.0,
-            },
-        ])
-        .unwrap();
+        let tri = triangle();
         close(
             tri.moments().radii(),
             [1.0 / 3.0, (1.0f64 / 6.0).sqrt(), 0.1f64.cbrt()],
@@ -490,19 +496,7 @@ mod tests {
         let (a, b) = (o.moments(), rect.moments());
         assert!((a.area - b.area).abs() < 1e-15 && (a.r2 - b.r2).abs() < 1e-14);
         // A triangle, chord c0 (1 - r/R): S = c0 R/2, r2^2 = R^2/6.
-        let tri = Planform::outline(vec![
-            OutlineStation {
-                r: 0.0,
-                leading_edge: 0.01,
-                trailing_edge: -0.02,
-            },
-            OutlineStation {
-                r: 0.09,
-                leading_edge: 0.0,
-                trailing_edge: 0.0,
-            },
-        ])
-        .unwrap();
+        let tri = triangle();
         let m = tri.moments();
         assert!((m.area - 0.03 * 0.09 / 2.0).abs() < 1e-16);
         assert!((m.r2 - 0.09 / 6f64.sqrt()).abs() < 1e-15);
