@@ -715,7 +715,6 @@ pub fn run(
         set: &set,
         used: &used,
         gaps: &gaps,
-        kept: &kept,
         dropped: &dropped,
         wingbeats: &wingbeats,
         source,
@@ -737,7 +736,6 @@ struct Whole<'a> {
     set: &'a MarkerSet,
     used: &'a [usize],
     gaps: &'a [wingbeat_mocap::clean::Gap],
-    kept: &'a [Wingbeat],
     dropped: &'a [(Wingbeat, String, usize)],
     wingbeats: &'a [WingbeatRun],
     source: String,
@@ -753,7 +751,6 @@ fn summary(w: Whole<'_>) -> MarkersSummary {
         set,
         used,
         gaps,
-        kept,
         dropped,
         wingbeats,
         source,
@@ -764,7 +761,7 @@ fn summary(w: Whole<'_>) -> MarkersSummary {
         marker: g.marker.clone(),
         start: g.start,
     };
-    let periods: Vec<f64> = kept.iter().map(|b| b.frames() as f64 * set.dt).collect();
+    let periods: Vec<f64> = wingbeats.iter().map(|w| w.period_s).collect();
     let (mean_t, sd_t) = noise::mean_sd(&periods);
     MarkersSummary {
         assumptions: st.assumptions.clone(),

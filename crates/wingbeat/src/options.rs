@@ -529,15 +529,6 @@ pub fn named<T: serde::de::DeserializeOwned>(s: &str) -> Result<T, String> {
     T::deserialize(d).map_err(|e| e.to_string())
 }
 
-/// The serde name of an enum value (`thin-plate`).
-#[must_use]
-pub fn name_of<T: Serialize>(value: &T) -> String {
-    match serde_json::to_value(value) {
-        Ok(serde_json::Value::String(s)) => s,
-        _ => String::new(),
-    }
-}
-
 /// An error message as Python spells the options it names: `--pitch-axis`
 /// becomes `pitch_axis` (the keyword argument), `--model` `model`.
 #[must_use]
