@@ -9,6 +9,7 @@ use wingbeat_core::summary::{RunInfo, Summary};
 use wingbeat_core::{analyze_with, Analysis, ForceModel, SolveOptions};
 
 use crate::args::{AnalyzeArgs, OutputArgs};
+use crate::output::Output;
 use crate::table;
 
 /// Wings, even a large drone's, span a few metres at most. A mesh read as
@@ -34,18 +35,19 @@ pub(crate) fn per_face_fits(faces: usize, frames: usize) -> Result<()> {
     })
 }
 
-/// Writes the files and prints the summary as the output flags ask.
+/// Writes the files of one analysis into the run's directory, puts them in
+/// place, then prints the summary as the output flags ask.
 pub fn report(
     analysis: &Analysis,
     model: &ForceModel,
     info: RunInfo,
     mesh: AnalysedMesh<'_>,
     mask: Option<&wingbeat_core::FaceMask>,
-    out: &OutputArgs,
+    out: Output<'_>,
     progress: &crate::progress::Progress,
 ) -> Result<Summary> {
     let weight = info.weight;
-    let (summary, mut written) = write_summary(&out.out, analysis, model, info, mesh, out)?;
+    let (summary, mut written) = write_summary(out.dir(), analysis, model, info, mesh, &out)?;
     if !out.no_plots {
         let plots = wingbeat_report::analysis_plots(
             analysis,
@@ -56,17 +58,20 @@ pub fn report(
         )
         .map_err(|e| anyhow::anyhow!("drawing the plots: {e}"))?;
         written.extend(write_report(
-            &out.out,
+            out.dir(),
             &summary.source.clone(),
             Some(&summary),
             None,
             &plots,
         )?);
     }
+    let written: Vec<_> = written.iter().map(|p| out.shown(p)).collect();
+    let (json, quiet) = (out.json, out.quiet);
+    out.commit()?;
     progress.finish();
-    if out.json {
+    if json {
         println!("{}", summary.to_json());
-    } else if !out.quiet {
+    } else if !quiet {
         print!("{}", table::render(&summary, &written));
     }
     Ok(summary)
@@ -183,6 +188,7 @@ pub fn write_report(
 pub fn run(a: AnalyzeArgs) -> Result<()> {
     let model = a.model.force_model()?;
     let mut flight = a.flight.flight(None)?;
+    let out = Output::begin(&a.output, "analyze")?;
     let progress = crate::progress::Progress::new(3, a.output.quiet || a.output.json);
     progress.step("reading frames");
     let periodic = !a.clip;
@@ -241,7 +247,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         info,
         input.analysed(),
         None,
-        &a.output,
+        out,
         &progress,
     );
     printed.map(|_| ())

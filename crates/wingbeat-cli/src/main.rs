@@ -5,6 +5,7 @@ mod analyze;
 mod args;
 mod markers;
 mod markers_config;
+mod output;
 mod progress;
 mod reader_process;
 mod run;
@@ -45,9 +46,16 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            let mut said = e.to_string();
+            eprintln!("error: {said}");
+            // A cause that the message already says word for word is not
+            // repeated.
             for cause in e.chain().skip(1) {
-                eprintln!("  caused by: {cause}");
+                let text = cause.to_string();
+                if !said.contains(&text) {
+                    eprintln!("  caused by: {text}");
+                    said.push_str(&text);
+                }
             }
             ExitCode::from(EXIT_BAD_INPUT)
         }

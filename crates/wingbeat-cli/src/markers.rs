@@ -13,7 +13,7 @@ use crate::args::{MarkersArgs, OutputArgs};
 pub fn run(mut a: MarkersArgs) -> Result<()> {
     crate::markers_config::apply(&mut a)?;
     let options = a.options()?;
-    let out = &a.output;
+    let out = crate::output::Output::begin(&a.output, "markers")?;
     // The progress bar counts the wingbeats, once the run knows how many.
     let progress = std::cell::OnceCell::new();
     let quiet = out.quiet || out.json;
@@ -29,22 +29,23 @@ pub fn run(mut a: MarkersArgs) -> Result<()> {
     let source = options.file.display().to_string();
     let mut summary = run.summary;
     for (w, rec) in run.wingbeats.iter().zip(&mut summary.wingbeats) {
-        let dir = out.out.join(format!("wingbeat_{:02}", w.number));
-        write_wingbeat(w, &run.model, &dir, &source, out)?;
-        rec.folder = dir.display().to_string();
+        let dir = out.dir().join(format!("wingbeat_{:02}", w.number));
+        write_wingbeat(w, &run.model, &dir, &source, &out)?;
+        rec.folder = out.shown(&dir).display().to_string();
     }
     if let Some(p) = progress.get() {
         p.done_step();
         p.finish();
     }
-    std::fs::create_dir_all(&out.out)?;
-    let path = out.out.join("markers_summary.json");
+    let path = out.dir().join("markers_summary.json");
     let text = serde_json::to_string_pretty(&summary)?;
     std::fs::write(&path, text.clone() + "\n")
         .with_context(|| format!("writing {}", path.display()))?;
-    if out.json {
+    let (json, quiet, path) = (out.json, out.quiet, out.shown(&path));
+    out.commit()?;
+    if json {
         println!("{text}");
-    } else if !out.quiet {
+    } else if !quiet {
         print_table(&summary, &path);
     }
     Ok(())

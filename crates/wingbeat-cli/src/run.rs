@@ -116,7 +116,7 @@ pub fn run(a: RunArgs) -> Result<()> {
         ),
     };
     let dims = dimensionless(&s, &loaded).context("measuring the wing")?;
-    let out = &a.output;
+    let out = crate::output::Output::begin(&a.output, "run")?;
     let list = cases(&s);
     if list.is_empty() {
         let r = study::run_scenario(&s, &loaded, out.wants_per_face())?;
@@ -143,9 +143,9 @@ pub fn run(a: RunArgs) -> Result<()> {
         progress.step(case.title());
         let r = study::run_case(&s, case, &loaded, out.wants_per_face())
             .with_context(|| format!("case {}", case.title()))?;
-        let dir = out.out.join(case.key());
+        let dir = out.dir().join(case.key());
         let info = case_info(&s, &source, builtin, dims, case.title());
-        let (summary, _) = write_summary(&dir, &r.analysis, &model, info, (&r.mesh).into(), out)?;
+        let (summary, _) = write_summary(&dir, &r.analysis, &model, info, (&r.mesh).into(), &out)?;
         if !out.no_plots {
             let plots = plots_of(&r, weight, s.flight_velocity())?;
             write_report(
@@ -162,7 +162,7 @@ pub fn run(a: RunArgs) -> Result<()> {
     }
     progress.step("study report");
     let rec = record(&s, &results);
-    write_study(&out.out, &rec)?;
+    write_study(out.dir(), &rec)?;
     if !out.no_plots {
         let named: Vec<(&str, &wingbeat_core::Analysis)> = results
             .iter()
@@ -177,21 +177,23 @@ pub fn run(a: RunArgs) -> Result<()> {
             .unwrap_or(0);
         plots.extend(plots_of(&results[fine], weight, s.flight_velocity())?);
         write_report(
-            &out.out,
+            out.dir(),
             &format!("{} — the thesis's study", s.name),
             Some(&summaries[fine]),
             Some(&rec),
             &plots,
         )?;
     }
+    let (json, quiet, shown) = (out.json, out.quiet, out.out.clone());
+    out.commit()?;
     progress.finish();
-    if out.json {
+    if json {
         println!("{}", serde_json::to_string_pretty(&rec)?);
-    } else if !out.quiet {
+    } else if !quiet {
         print!("{}", markdown(&rec));
         println!(
             "\nwrote {0}/study.json, {0}/study.md, and each case's summary.json and forces.csv in {0}/<case>/",
-            out.out.display()
+            shown.display()
         );
     }
     Ok(())

@@ -104,7 +104,7 @@ pub fn run(
     builtin: bool,
     a: &RunArgs,
 ) -> Result<()> {
-    let out = &a.output;
+    let out = crate::output::Output::begin(&a.output, "run")?;
     let wing = s.wing(loaded).context("building the wing")?;
     let model = s.force_model(loaded.table.clone())?;
     let options = SolveOptions {
@@ -121,8 +121,7 @@ pub fn run(
     let mesh = wing.to_mesh()?;
     let analysis =
         wingbeat_core::analyze(&mesh, &options).with_context(|| format!("analysing {source}"))?;
-    std::fs::create_dir_all(&out.out).with_context(|| format!("creating {}", out.out.display()))?;
-    let p = out.out.join("angles.csv");
+    let p = out.dir().join("angles.csv");
     std::fs::write(&p, angles_csv(&wing)).with_context(|| format!("writing {}", p.display()))?;
     let info = RunInfo {
         source: format!("{source} (scenario `{}`)", s.name),

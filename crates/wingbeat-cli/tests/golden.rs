@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use sha2::{Digest, Sha256};
+use wingbeat_formats::output::{Manifest, MANIFEST};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -30,7 +31,8 @@ fn golden_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
 }
 
-/// Every file below `dir`, relative to it, in sorted order.
+/// Every file below `dir`, relative to it, in sorted order, but the run's
+/// manifest (its run id differs from run to run; [`check`] checks it).
 fn files_below(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
@@ -42,6 +44,7 @@ fn files_below(dir: &Path) -> Vec<PathBuf> {
             } else {
                 out.push(p.strip_prefix(dir).unwrap().to_path_buf());
             }
+            out.retain(|f| f != Path::new(MANIFEST));
         }
     }
     out.sort();
@@ -78,6 +81,12 @@ fn check(name: &str, args: &[&str]) {
     let mut manifest = line("(stdout)", &o.stdout);
     let files = files_below(&out);
     assert!(!files.is_empty(), "{name} wrote nothing");
+    // The run's own manifest names exactly these files, as they are.
+    let run = Manifest::read(&out.join(MANIFEST)).expect("the run wrote its manifest");
+    let named: Vec<PathBuf> = run.files.iter().map(|f| PathBuf::from(&f.path)).collect();
+    assert_eq!(named, files, "{name}: the manifest names other files");
+    run.verify(&out).unwrap();
+    assert_eq!(run.command, args[0]);
     for f in &files {
         let bytes = std::fs::read(out.join(f)).unwrap();
         manifest.push_str(&line(&f.to_string_lossy(), &bytes));

@@ -22,11 +22,13 @@ pub mod glb;
 pub mod gltf;
 #[cfg(any(feature = "gltf", feature = "usd", feature = "c3d"))]
 mod guard;
+pub mod input_file;
 pub mod marker_files;
 pub mod mdd;
 pub mod memory;
 pub mod npz;
 pub mod obj;
+pub mod output;
 pub mod pc2;
 pub mod period;
 pub mod results;
@@ -37,4 +39,4 @@ pub mod study;
 pub mod usd;
 pub mod wire;
 
-pub use error::FormatError;
+pub use error::{io_words, FormatError};
