@@ -18,6 +18,12 @@ use wingbeat::{Axes, FlightOptions, InputOptions, ModelOptions, Units};
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
+    /// The largest input file read, in MiB, for every kind of file
+    /// (instead of each kind's own limit: 16 MiB for a scenario, 2 GiB for
+    /// an OBJ frame or a marker file, 4 GiB for glTF and USD, 16 GiB for a
+    /// point cache).
+    #[arg(long, global = true, value_name = "MIB", value_parser = clap::value_parser!(u64).range(1..=1 << 30))]
+    pub max_input_mib: Option<u64>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -442,6 +448,11 @@ pub struct MeshArgs {
     /// Reverse every polygon's winding (normals must point dorsally).
     #[arg(long)]
     pub flip_normals: bool,
+    /// OBJ sequences: accept holes in the frame numbers (wing_0019.obj,
+    /// wing_0021.obj), taking the frames there are as consecutive; the
+    /// summary then says which are missing. Without it a hole is an error.
+    #[arg(long)]
+    pub allow_frame_gaps: bool,
     #[command(flatten)]
     pub axes: AxesArgs,
 }
@@ -461,6 +472,7 @@ impl MeshArgs {
             animation: self.animation.clone(),
             mesh_name: self.mesh_name.clone(),
             groups: self.groups.clone(),
+            allow_frame_gaps: self.allow_frame_gaps,
         }
     }
 }

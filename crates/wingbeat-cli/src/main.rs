@@ -26,6 +26,7 @@ fn main() -> ExitCode {
         return reader_process::child(argv);
     }
     let cli = args::Cli::parse();
+    wingbeat_formats::input_file::set_limit(cli.max_input_mib.map(|m| m << 20));
     let result = match cli.command {
         args::Command::Analyze(a) => analyze::run(a),
         args::Command::Run(a) => run::run(a),

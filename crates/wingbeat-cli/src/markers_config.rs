@@ -4,8 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use serde::Deserialize;
+use wingbeat_formats::input_file;
 
 use wingbeat::Units;
 
@@ -54,8 +55,7 @@ pub fn apply(a: &mut MarkersArgs) -> Result<()> {
         }
         return Ok(());
     };
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let text = input_file::read_text(&path, input_file::Kind::Markers)?;
     let c: Config =
         toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     // The file's numbers are checked here, so that the error names the file

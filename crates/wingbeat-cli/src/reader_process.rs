@@ -19,11 +19,14 @@ use std::process::{Command, ExitCode, Stdio};
 use anyhow::{bail, Context, Result};
 use wingbeat_core::AnimatedMesh;
 use wingbeat_formats::usd::{self, UsdInfo, UsdOptions};
-use wingbeat_formats::wire;
+use wingbeat_formats::{input_file, wire};
 use wingbeat_mocap::MarkerSet;
 
 /// The first argument that makes `wingbeat` a reading process.
 pub(crate) const CHILD_ARG: &str = "__read-in-own-process";
+
+/// How `--max-input-mib` reaches the reading process (bytes).
+const LIMIT_VAR: &str = "WINGBEAT_READER_MAX_INPUT_BYTES";
 
 /// The reading process's exit code for a file the reader refused (its
 /// message on standard error).
@@ -77,7 +80,11 @@ fn garbled(path: &Path) -> String {
 fn run(reader: Reader, path: &Path, input: &[u8]) -> Result<Vec<u8>> {
     let exe =
         std::env::current_exe().context("finding the wingbeat executable to read a file with")?;
-    let mut child = Command::new(exe)
+    let mut command = Command::new(exe);
+    if let Some(bytes) = input_file::limit_set() {
+        command.env(LIMIT_VAR, bytes.to_string());
+    }
+    let mut child = command
         .arg(CHILD_ARG)
         .arg(reader.arg())
         .arg(path)
@@ -131,6 +138,9 @@ pub(crate) fn child(mut args: impl Iterator<Item = OsString>) -> ExitCode {
         return ExitCode::from(3);
     };
     let path = Path::new(&path);
+    if let Some(bytes) = std::env::var(LIMIT_VAR).ok().and_then(|v| v.parse().ok()) {
+        input_file::set_limit(Some(bytes));
+    }
     let mut input = Vec::new();
     if std::io::stdin().read_to_end(&mut input).is_err() {
         return ExitCode::from(3);

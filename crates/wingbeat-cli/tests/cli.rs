@@ -229,8 +229,9 @@ fn bad_input_gets_a_message_naming_what_is_wrong() {
     );
     // Mismatched vertex count: the message names the file.
     let d = t.join("mismatch");
-    write(&d.join("f1.obj"), TRI);
-    write(&d.join("f2.obj"), TRI);
+    // (f10 after f9 in natural order, and no hole in the numbering).
+    write(&d.join("f8.obj"), TRI);
+    write(&d.join("f9.obj"), TRI);
     write(&d.join("f10.obj"), &format!("{TRI}v 1 1 1\n"));
     bad(
         &["analyze", d.to_str().unwrap(), "--fps", "500", "--out", o],

@@ -47,6 +47,7 @@ fn run_without_a_file_is_the_blackbird_study_and_equals_the_library() {
                 scale: 1.0,
                 flip_normals: false,
                 axes: wingbeat_core::AxisMap::IDENTITY,
+                allow_gaps: false,
                 timing: Timing {
                     dt: lib.mesh.timing.dt,
                     periodic: true,

@@ -38,6 +38,7 @@ fn example_stage(frame_range: bool) -> String {
             scale: 1.0,
             flip_normals: false,
             axes: wingbeat_core::AxisMap::IDENTITY,
+            allow_gaps: false,
             timing: wingbeat_core::Timing {
                 dt: 0.002,
                 periodic: true,

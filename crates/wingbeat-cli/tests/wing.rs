@@ -97,6 +97,7 @@ fn the_printed_hover_scenario_runs_to_the_library_numbers() {
             scale: 1.0,
             flip_normals: false,
             axes: wingbeat_core::AxisMap::IDENTITY,
+            allow_gaps: false,
             timing: lib.timing,
         },
     )

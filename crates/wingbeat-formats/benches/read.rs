@@ -21,6 +21,7 @@ fn read(c: &mut Criterion) {
         scale: 1.0,
         flip_normals: false,
         axes: AxisMap::IDENTITY,
+        allow_gaps: false,
         timing: Timing {
             dt: mesh.timing.dt,
             periodic: true,

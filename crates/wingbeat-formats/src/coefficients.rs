@@ -73,7 +73,7 @@ pub fn parse_table(text: &str, path: &Path) -> Result<CoefficientTable, FormatEr
 
 /// Reads a coefficient table from a CSV file.
 pub fn read_table(path: &Path) -> Result<CoefficientTable, FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let text = crate::input_file::read_text(path, crate::input_file::Kind::Coefficients)?;
     parse_table(&text, path)
 }
 

@@ -89,6 +89,15 @@ impl Kind {
 /// 0: each kind's default.
 static LIMIT: AtomicU64 = AtomicU64::new(0);
 
+/// The limit [`set_limit`] set (bytes), if any.
+#[must_use]
+pub fn limit_set() -> Option<u64> {
+    match LIMIT.load(Ordering::Relaxed) {
+        0 => None,
+        n => Some(n),
+    }
+}
+
 /// Sets one size limit (bytes) for every kind of input in this process,
 /// instead of each kind's default; `None` restores the defaults.
 pub fn set_limit(bytes: Option<u64>) {

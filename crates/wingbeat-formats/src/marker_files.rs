@@ -273,7 +273,7 @@ pub fn parse_dltdv(
 fn check_c3d_size(path: &Path, len: u64) -> Result<(), FormatError> {
     use std::io::Read;
     let mut head = [0u8; 10];
-    let file = std::fs::File::open(path).map_err(|e| FormatError::io(path, e))?;
+    let (file, _) = crate::input_file::open(path, crate::input_file::Kind::C3d)?;
     if file.take(10).read_exact(&mut head).is_err() {
         return Ok(()); // Too short to hold a header: c3dio says so.
     }
@@ -310,9 +310,7 @@ pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
 /// Reads a C3D file's points (a negative residual marks an untracked sample).
 #[cfg(feature = "c3d")]
 pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
-    let len = std::fs::metadata(path)
-        .map_err(|e| FormatError::io(path, e))?
-        .len();
+    let len = crate::input_file::check(path, crate::input_file::Kind::C3d)?;
     check_c3d_size(path, len)?;
     // c3dio indexes some of a file's fields without checking them. (Its
     // `from_bytes` refuses files that `load_path` reads.)
@@ -380,7 +378,7 @@ pub fn read(
     if is_c3d(path, format) {
         return read_c3d(path);
     }
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let text = crate::input_file::read_text(path, crate::input_file::Kind::Markers)?;
     match format.unwrap_or_else(|| detect(path, &text)) {
         MarkerFormat::Csv => parse_csv(&text, path, fps),
         MarkerFormat::Dltdv => parse_dltdv(

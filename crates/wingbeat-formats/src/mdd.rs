@@ -149,8 +149,7 @@ pub fn open(
     options: &MddOptions,
 ) -> Result<(Topology, CacheFile, Timing, MddInfo), FormatError> {
     let io = |e| FormatError::io(mdd, e);
-    let file = std::fs::File::open(mdd).map_err(io)?;
-    let len = file.metadata().map_err(io)?.len();
+    let (file, len) = crate::input_file::open(mdd, crate::input_file::Kind::PointCache)?;
     let mut read = |at: u64, n: usize| crate::cache::read_at(&file, at, n).map_err(io);
     let Header {
         frames,

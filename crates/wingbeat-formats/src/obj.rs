@@ -50,7 +50,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ObjFrame, FormatError> {
 
 /// Reads and parses one OBJ file.
 pub fn read(path: &Path) -> Result<ObjFrame, FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let text = crate::input_file::read_text(path, crate::input_file::Kind::Obj)?;
     parse(&text, path)
 }
 
@@ -60,7 +60,7 @@ pub fn read(path: &Path) -> Result<ObjFrame, FormatError> {
 /// `Ok(None)` if they differ, for [`read`] to describe; an error the file
 /// has is the error [`read`] would give.
 pub fn read_matching(path: &Path, reference: &ObjFrame) -> Result<Option<Vec<DVec3>>, FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let text = crate::input_file::read_text(path, crate::input_file::Kind::Obj)?;
     let mut m = Match {
         reference: &reference.faces,
         seen: 0,

@@ -163,8 +163,7 @@ pub fn open(
     options: &LoadOptions,
 ) -> Result<(Topology, CacheFile), FormatError> {
     let io = |e| FormatError::io(pc2, e);
-    let file = std::fs::File::open(pc2).map_err(io)?;
-    let len = file.metadata().map_err(io)?.len();
+    let (file, len) = crate::input_file::open(pc2, crate::input_file::Kind::PointCache)?;
     let head = crate::cache::read_at(&file, 0, len.min(HEADER as u64) as usize).map_err(io)?;
     let (frames, points) = header(&head, len, pc2)?;
     let topology = base_topology(pc2, base, points, options.flip_normals)?;

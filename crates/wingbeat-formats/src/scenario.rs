@@ -23,7 +23,7 @@ pub enum AnyScenario {
 /// Reads a scenario, telling the kinds apart by their sections: `[wing]`
 /// or `[motion]` make an angle-driven wing, anything else a bird.
 pub fn read_any(path: &Path) -> Result<AnyScenario, FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let text = crate::input_file::read_text(path, crate::input_file::Kind::Scenario)?;
     let table: toml::Table = toml::from_str(&text)
         .map_err(|e| FormatError::content(path, format!("not valid TOML: {e}")))?;
     if table.contains_key("wing") || table.contains_key("motion") {
@@ -37,7 +37,7 @@ pub fn read_any(path: &Path) -> Result<AnyScenario, FormatError> {
 
 /// Reads an angle-driven wing scenario and the files it names.
 pub fn read_wing_scenario(path: &Path) -> Result<(WingScenario, WingLoaded), FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let text = crate::input_file::read_text(path, crate::input_file::Kind::Scenario)?;
     wing_from_text(&text, path)
 }
 
@@ -71,7 +71,7 @@ pub fn load_wing_references(s: &WingScenario, base: &Path) -> Result<WingLoaded,
 /// `trailing_edge_m` (m; r from the hinge, x forward of the pitch axis),
 /// one row per station from root to tip.
 pub fn read_outline(path: &Path) -> Result<Vec<OutlineStation>, FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let text = crate::input_file::read_text(path, crate::input_file::Kind::Scenario)?;
     parse_outline(&text, path)
 }
 
@@ -91,7 +91,7 @@ pub fn parse_outline(text: &str, path: &Path) -> Result<Vec<OutlineStation>, For
 
 /// Reads one angle's time series: columns `time_s` and `column` (degrees).
 pub fn read_angle_series(path: &Path, column: &str) -> Result<Vec<(f64, f64)>, FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let text = crate::input_file::read_text(path, crate::input_file::Kind::Scenario)?;
     let c = numeric_columns(&text, path, &["time_s", column])?;
     Ok(c[0].iter().copied().zip(c[1].iter().copied()).collect())
 }

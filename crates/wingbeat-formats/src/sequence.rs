@@ -29,6 +29,10 @@ pub struct LoadOptions {
     pub axes: wingbeat_core::AxisMap,
     /// The time base.
     pub timing: Timing,
+    /// Accept frame numbers with holes (`wing_0019.obj`, `wing_0021.obj`):
+    /// the frames there are are taken as consecutive. Off, a hole is an
+    /// error naming the missing file.
+    pub allow_gaps: bool,
 }
 
 /// Compares two strings in natural order: digit runs by value.
@@ -72,12 +76,16 @@ pub fn natural_cmp(a: &str, b: &str) -> Ordering {
 
 /// The frame files of `input`: the `.obj` files in a directory, or the
 /// files matching a glob pattern, in natural order.
+///
+/// Every entry named like a frame counts: one that is not a regular file
+/// (a FIFO, a device, a link to nothing) is an error naming it, not a
+/// frame quietly left out.
 pub fn frame_files(input: &Path) -> Result<Vec<PathBuf>, FormatError> {
     let mut files: Vec<PathBuf> = if input.is_dir() {
         std::fs::read_dir(input)
             .map_err(|e| FormatError::io(input, e))?
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_file() && p.extension().is_some_and(|x| x.eq_ignore_ascii_case("obj")))
+            .filter(|p| !p.is_dir() && p.extension().is_some_and(|x| x.eq_ignore_ascii_case("obj")))
             .collect()
     } else {
         let pattern = input.to_string_lossy();
@@ -93,14 +101,142 @@ pub fn frame_files(input: &Path) -> Result<Vec<PathBuf>, FormatError> {
         glob::glob(&pattern)
             .map_err(|e| FormatError::content(input, format!("bad pattern: {e}")))?
             .filter_map(Result::ok)
-            .filter(|p| p.is_file())
+            .filter(|p| !p.is_dir())
             .collect()
     };
     files.sort_by(|a, b| natural_cmp(&a.to_string_lossy(), &b.to_string_lossy()));
     if files.is_empty() {
         return Err(FormatError::content(input, "contains no .obj frames"));
     }
+    for f in &files {
+        crate::input_file::check(f, crate::input_file::Kind::Obj)?;
+    }
     Ok(files)
+}
+
+/// A frame file's name split around its frame number (the last run of
+/// digits): prefix, digits, suffix.
+fn numbered(p: &Path) -> Option<(String, String, String)> {
+    let name = p.file_name()?.to_string_lossy().into_owned();
+    let end = name.rfind(|c: char| c.is_ascii_digit())? + 1;
+    let start = name[..end]
+        .rfind(|c: char| !c.is_ascii_digit())
+        .map_or(0, |i| i + 1);
+    Some((
+        name[..start].to_string(),
+        name[start..end].to_string(),
+        name[end..].to_string(),
+    ))
+}
+
+/// A run of missing frame numbers, `first..=last`, and the file name the
+/// first would have had.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Gap {
+    /// The first missing frame number.
+    pub first: u64,
+    /// The last missing frame number.
+    pub last: u64,
+    /// The file the first missing frame would be.
+    pub file: PathBuf,
+}
+
+impl Gap {
+    /// How many frames are missing.
+    #[must_use]
+    pub fn len(&self) -> u64 {
+        self.last - self.first + 1
+    }
+
+    /// Never: a gap holds a frame at least.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+}
+
+/// The holes in the frame numbers of `files` (in frame order), when all of
+/// them are numbered alike (one folder, one prefix, one suffix); a number
+/// given twice is an error.
+pub fn missing_frames(files: &[PathBuf]) -> Result<Vec<Gap>, FormatError> {
+    let parts: Option<Vec<_>> = files.iter().map(|f| numbered(f)).collect();
+    let Some(parts) = parts else {
+        return Ok(Vec::new());
+    };
+    let alike = parts
+        .windows(2)
+        .zip(files.windows(2))
+        .all(|(p, f)| p[0].0 == p[1].0 && p[0].2 == p[1].2 && f[0].parent() == f[1].parent());
+    if !alike {
+        return Ok(Vec::new());
+    }
+    let mut gaps = Vec::new();
+    for (k, pair) in parts.windows(2).enumerate() {
+        let (Ok(a), Ok(b)) = (pair[0].1.parse::<u64>(), pair[1].1.parse::<u64>()) else {
+            return Ok(Vec::new());
+        };
+        if b == a {
+            return Err(FormatError::content(
+                &files[k + 1],
+                format!(
+                    "is frame {b}, and so is {}: give each frame one file",
+                    files[k].display()
+                ),
+            ));
+        }
+        if b < a {
+            // Not in frame order: nothing to say about holes.
+            return Ok(Vec::new());
+        }
+        if b - a > 1 {
+            let width = pair[0].1.len();
+            let name = format!("{}{:0width$}{}", pair[0].0, a + 1, pair[0].2);
+            gaps.push(Gap {
+                first: a + 1,
+                last: b - 1,
+                file: files[k].with_file_name(name),
+            });
+        }
+    }
+    Ok(gaps)
+}
+
+/// The gaps in words: "wing_0020.obj (frame 20), frames 31 to 33".
+#[must_use]
+pub fn describe_gaps(gaps: &[Gap]) -> String {
+    let mut parts: Vec<String> = gaps
+        .iter()
+        .take(4)
+        .map(|g| {
+            if g.len() == 1 {
+                format!("{} (frame {})", g.file.display(), g.first)
+            } else {
+                format!(
+                    "{} and what follows it (frames {} to {})",
+                    g.file.display(),
+                    g.first,
+                    g.last
+                )
+            }
+        })
+        .collect();
+    if gaps.len() > 4 {
+        parts.push(format!("and {} more gaps", gaps.len() - 4));
+    }
+    parts.join(", ")
+}
+
+/// The error for a sequence with holes.
+fn gaps_error(input: &Path, files: &[PathBuf], gaps: &[Gap]) -> FormatError {
+    let n: u64 = gaps.iter().map(Gap::len).sum();
+    FormatError::content(
+        input,
+        format!(
+            "{n} frame(s) missing from the numbering: {}; restore them, or pass --allow-frame-gaps to analyse the {} frames there are as consecutive frames (the summary then says which are missing)",
+            describe_gaps(gaps),
+            files.len()
+        ),
+    )
 }
 
 /// Reads an OBJ sequence into an animated mesh. The first file fixes the
@@ -119,6 +255,10 @@ pub fn open_obj_sequence(
     options: &LoadOptions,
 ) -> Result<(Topology, ObjFrames), FormatError> {
     let files = frame_files(input)?;
+    let missing = missing_frames(&files)?;
+    if !missing.is_empty() && !options.allow_gaps {
+        return Err(gaps_error(input, &files, &missing));
+    }
     if files.len() < 3 {
         return Err(FormatError::content(
             input,
@@ -149,6 +289,7 @@ pub fn open_obj_sequence(
         scale: options.scale,
         axes: options.axes,
         failure: FrameFailure::default(),
+        gaps: missing,
     };
     Ok((topology, frames))
 }
@@ -169,9 +310,18 @@ pub struct ObjFrames {
     axes: AxisMap,
     /// The frame that could not be read, and why.
     failure: FrameFailure,
+    /// Holes in the files' frame numbers (accepted with `allow_gaps`).
+    gaps: Vec<Gap>,
 }
 
 impl ObjFrames {
+    /// The holes in the files' frame numbers, in order (empty unless
+    /// [`LoadOptions::allow_gaps`] let them through).
+    #[must_use]
+    pub fn gaps(&self) -> &[Gap] {
+        &self.gaps
+    }
+
     /// Bytes that every frame's positions would take in memory (24 per
     /// vertex and frame).
     #[must_use]
@@ -338,5 +488,44 @@ mod tests {
             v,
             vec!["w1.obj", "w2.obj", "w02a.obj", "w002b.obj", "w10.obj"]
         );
+    }
+
+    fn names(v: &[&str]) -> Vec<PathBuf> {
+        v.iter().map(|n| Path::new("f").join(n)).collect()
+    }
+
+    #[test]
+    fn holes_are_found_only_in_a_numbering_shared_by_every_file() {
+        let gaps = missing_frames(&names(&["w_008.obj", "w_009.obj", "w_012.obj"])).unwrap();
+        assert_eq!(
+            gaps,
+            [Gap {
+                first: 10,
+                last: 11,
+                file: Path::new("f").join("w_010.obj")
+            }]
+        );
+        assert_eq!(gaps[0].len(), 2);
+        // No holes: consecutive, unnumbered, or unlike names.
+        assert!(missing_frames(&names(&["a1.obj", "a2.obj", "a3.obj"]))
+            .unwrap()
+            .is_empty());
+        assert!(missing_frames(&names(&["up.obj", "down.obj"]))
+            .unwrap()
+            .is_empty());
+        assert!(missing_frames(&names(&["l1.obj", "r5.obj"]))
+            .unwrap()
+            .is_empty());
+        // Numbers too long for u64, and the largest there is.
+        let huge = [
+            "w99999999999999999999999.obj",
+            "w99999999999999999999999.obj",
+        ];
+        assert!(missing_frames(&names(&huge)).unwrap().is_empty());
+        let max = format!("w{}.obj", u64::MAX);
+        let e = missing_frames(&names(&[&max, &max]))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("and so is"), "{e}");
     }
 }

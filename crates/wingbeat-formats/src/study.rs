@@ -27,7 +27,7 @@ pub fn write_study(dir: &Path, r: &StudyRecord) -> Result<(), FormatError> {
 /// Reads a scenario file and everything it refers to (feather scans and a
 /// coefficient table, relative to the file's folder).
 pub fn read_scenario(path: &Path) -> Result<(Scenario, Loaded), FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
+    let text = crate::input_file::read_text(path, crate::input_file::Kind::Scenario)?;
     let s = Scenario::from_toml(&text).map_err(|e| FormatError::content(path, e.to_string()))?;
     let loaded = load_references(&s, path.parent().unwrap_or(Path::new(".")))?;
     Ok((s, loaded))

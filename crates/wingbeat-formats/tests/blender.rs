@@ -63,6 +63,7 @@ fn load(axes: AxisMap) -> LoadOptions {
         scale: 1.0,
         flip_normals: false,
         axes,
+        allow_gaps: false,
         timing: Timing {
             dt: 1.0 / FPS,
             periodic: true,

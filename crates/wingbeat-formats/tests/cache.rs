@@ -20,6 +20,7 @@ fn load_options(dt: f64) -> LoadOptions {
         flip_normals: false,
         // Not the identity, so that the map is applied frame by frame too.
         axes: AxisMap::from_up_forward("z", "-y").unwrap(),
+        allow_gaps: false,
         timing: Timing { dt, periodic: true },
     }
 }

@@ -303,6 +303,7 @@ fn metres_at_100_fps() -> wingbeat_formats::sequence::LoadOptions {
         scale: 1.0,
         flip_normals: false,
         axes: wingbeat_core::AxisMap::IDENTITY,
+        allow_gaps: false,
         timing: wingbeat_core::Timing {
             dt: 0.01,
             periodic: true,

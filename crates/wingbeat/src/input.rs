@@ -10,7 +10,7 @@ use wingbeat_core::{AnimatedMesh, MeshFrames, Timing, Topology};
 use wingbeat_formats::cache::CacheFile;
 #[cfg(any(feature = "gltf", feature = "usd"))]
 use wingbeat_formats::period::PeriodEnd;
-use wingbeat_formats::sequence::{open_obj_sequence, read_obj_sequence, LoadOptions, ObjFrames};
+use wingbeat_formats::sequence::{open_obj_sequence, LoadOptions, ObjFrames};
 #[cfg(feature = "usd")]
 use wingbeat_formats::usd::{UsdInfo, UsdOptions};
 
@@ -304,7 +304,12 @@ impl Opener {
                 let (topology, cache, timing) = open_cache(path, a, dt, notes)?;
                 cache.load(topology, timing)?
             }
-            MeshKind::ObjSequence => read_obj_sequence(path, &load_options(a, dt)?)?,
+            MeshKind::ObjSequence => {
+                let options = load_options(a, dt)?;
+                let (topology, frames) = open_obj_sequence(path, &options)?;
+                note_gaps(&frames, notes);
+                frames.load(topology, options.timing)?
+            }
         })
     }
 
@@ -335,6 +340,7 @@ impl Opener {
         } else {
             let options = load_options(a, dt)?;
             let (topology, frames) = open_obj_sequence(path, &options)?;
+            note_gaps(&frames, notes);
             let what = "The OBJ sequence's frames were read from their files";
             (topology, StreamedFiles::Obj(frames), options.timing, what)
         };
@@ -485,6 +491,19 @@ fn read_gltf(path: &Path, a: &InputOptions, notes: &mut Vec<String>) -> Result<A
 }
 
 /// How to read an OBJ sequence or a PC2 cache, from the options.
+/// What `--allow-frame-gaps` let through, for the summary's assumptions.
+fn note_gaps(frames: &ObjFrames, notes: &mut Vec<String>) {
+    let gaps = frames.gaps();
+    if !gaps.is_empty() {
+        let n: u64 = gaps.iter().map(|g| g.len()).sum();
+        notes.push(format!(
+            "{n} frame(s) are missing from the OBJ sequence's numbering ({}); its {} files were analysed as consecutive frames (--allow-frame-gaps).",
+            wingbeat_formats::sequence::describe_gaps(gaps),
+            wingbeat_core::FrameSource::frame_count(frames)
+        ));
+    }
+}
+
 fn load_options(a: &InputOptions, dt: Option<f64>) -> Result<LoadOptions> {
     Ok(LoadOptions {
         scale: a.units.scale(),
@@ -494,6 +513,7 @@ fn load_options(a: &InputOptions, dt: Option<f64>) -> Result<LoadOptions> {
             dt: dt.expect("checked for OBJ and PC2 before"),
             periodic: a.periodic,
         },
+        allow_gaps: a.allow_frame_gaps,
     })
 }
 

@@ -119,6 +119,10 @@ pub struct InputOptions {
     pub mesh_name: Option<String>,
     /// Only the faces of these face groups.
     pub groups: Vec<String>,
+    /// OBJ sequences: accept holes in the frame numbers (the frames there
+    /// are taken as consecutive, and the summary says which are missing)
+    /// instead of refusing the sequence.
+    pub allow_frame_gaps: bool,
 }
 
 impl Default for InputOptions {
@@ -134,6 +138,7 @@ impl Default for InputOptions {
             animation: None,
             mesh_name: None,
             groups: Vec::new(),
+            allow_frame_gaps: false,
         }
     }
 }
@@ -148,6 +153,7 @@ impl InputOptions {
             (self.mesh_name.is_some(), "--mesh-name"),
             (self.base.is_some(), "--base"),
             (!self.groups.is_empty(), "--groups"),
+            (self.allow_frame_gaps, "--allow-frame-gaps"),
             (self.fps.is_some(), "--fps"),
             (self.dt.is_some(), "--dt"),
             (self.units != Units::M, "--units"),

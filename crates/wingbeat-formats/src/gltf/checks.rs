@@ -127,7 +127,7 @@ pub(super) fn load_buffers(g: &mut gltf::Gltf, path: &Path) -> Result<Vec<Vec<u8
                         .map_err(|e| bad(path, format!("buffer {}: bad base64: {e}", b.index())))?
                 } else {
                     let file = path.parent().unwrap_or(Path::new(".")).join(uri);
-                    std::fs::read(&file).map_err(|e| FormatError::io(&file, e))?
+                    crate::input_file::read(&file, crate::input_file::Kind::Gltf)?
                 }
             }
         };

@@ -123,7 +123,7 @@ pub(super) fn bad(path: &Path, message: impl Into<String>) -> FormatError {
 
 /// Reads a glTF animation into an animated mesh.
 pub fn read(path: &Path, options: &GltfOptions) -> Result<(AnimatedMesh, GltfInfo), FormatError> {
-    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+    let bytes = crate::input_file::read(path, crate::input_file::Kind::Gltf)?;
     // Handed over, so that the file's bytes are let go once parsed.
     guarded_parse(Cow::Owned(bytes), path, options)
 }

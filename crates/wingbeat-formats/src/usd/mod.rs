@@ -111,9 +111,7 @@ pub fn usd_axes(up_axis: &str) -> AxisMap {
 
 /// Reads a USD stage's animated meshes.
 pub fn read(path: &Path, options: &UsdOptions) -> Result<(AnimatedMesh, UsdInfo), FormatError> {
-    if let Err(e) = std::fs::metadata(path) {
-        return Err(FormatError::io(path, e));
-    }
+    crate::input_file::check(path, crate::input_file::Kind::Usd)?;
     crate::guard::guarded(
         path,
         "not a USD stage that could be read (the USD reader failed on it)",
