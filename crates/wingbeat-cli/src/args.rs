@@ -63,8 +63,22 @@ pub struct ServeArgs {
     #[arg(long, default_value_t = 8000)]
     pub port: u16,
     /// Address to listen on; 127.0.0.1 keeps the viewer on this machine.
+    /// Any other address needs --allow-remote.
     #[arg(long, default_value = "127.0.0.1")]
     pub host: String,
+    /// Listen on an address other machines can reach (--host 0.0.0.0 or a
+    /// network address): anyone who can reach it can use the viewer.
+    #[arg(long)]
+    pub allow_remote: bool,
+    /// Also accept requests for this host name (the `Host` header), beside
+    /// localhost, 127.0.0.1, [::1] and --host: the name other machines use
+    /// for this one. Repeat for several.
+    #[arg(long, value_name = "NAME")]
+    pub allow_host: Vec<String>,
+    /// Computes run at once; up to four times as many more wait, and
+    /// requests beyond those get 503 (try again).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub max_computes: u16,
     #[command(flatten)]
     pub flight: FlightArgs,
 }

@@ -5,7 +5,7 @@ use std::net::{IpAddr, SocketAddr};
 
 use anyhow::{Context, Result};
 use wingbeat_formats::scenario::AnyScenario;
-use wingbeat_viewer::{MeshSource, Source, Viewer};
+use wingbeat_viewer::{MeshSource, ServeOptions, Source, Viewer};
 
 use crate::args::ServeArgs;
 
@@ -32,6 +32,36 @@ fn mesh_source(
 /// A scenario file (.toml), which names its own inputs.
 fn is_scenario(p: &std::path::Path) -> bool {
     p.extension().is_some_and(|e| e == "toml")
+}
+
+/// The server's guards from the flags: the host names it answers, and
+/// the compute limit. An address other machines can reach needs
+/// --allow-remote, and is warned about.
+fn serve_options(a: &ServeArgs, ip: IpAddr) -> Result<ServeOptions> {
+    if !ip.is_loopback() {
+        if !a.allow_remote {
+            anyhow::bail!(
+                "--host {ip} would let other machines use the viewer (it has no password); add --allow-remote to do so, or leave --host out to keep it on this machine"
+            );
+        }
+        eprintln!(
+            "warning: listening on {ip}: anyone who can reach this machine can use the viewer (add the name they use for it with --allow-host)"
+        );
+    }
+    let mut options = ServeOptions::default();
+    let given = match ip {
+        IpAddr::V6(v6) => format!("[{v6}]"),
+        IpAddr::V4(v4) => v4.to_string(),
+    };
+    for h in std::iter::once(&given).chain(&a.allow_host) {
+        let h = h.to_ascii_lowercase();
+        if !options.hosts.contains(&h) {
+            options.hosts.push(h);
+        }
+    }
+    options.computes = usize::from(a.max_computes);
+    options.queue = 4 * options.computes;
+    Ok(options)
 }
 
 pub fn run(a: ServeArgs) -> Result<()> {
@@ -98,12 +128,13 @@ pub fn run(a: ServeArgs) -> Result<()> {
         .parse()
         .with_context(|| format!("--host: `{}` is not an IP address", a.host))?;
     let addr = SocketAddr::new(ip, a.port);
+    let options = serve_options(&a, ip)?;
     let rt = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .context("starting the server")?;
     let viewer = Viewer::new(source).with_notes(notes);
-    rt.block_on(wingbeat_viewer::serve(viewer, addr, |bound| {
+    rt.block_on(wingbeat_viewer::serve(viewer, addr, options, |bound| {
         println!("wingbeat viewer at http://{bound}/  (Ctrl-C to stop)");
         let _ = std::io::stdout().flush();
     }))

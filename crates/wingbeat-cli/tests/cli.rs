@@ -227,6 +227,8 @@ fn bad_input_gets_a_message_naming_what_is_wrong() {
         ],
         "contains no .obj frames",
     );
+    // The viewer on an address other machines reach needs saying so.
+    bad(&["serve", "--host", "0.0.0.0"], "add --allow-remote");
     // Mismatched vertex count: the message names the file.
     let d = t.join("mismatch");
     // (f10 after f9 in natural order, and no hole in the numbering).

@@ -287,9 +287,12 @@ async function recompute() {
   const t = performance.now();
   $('status').textContent = 'computing…';
   try {
-    const r = await fetch('/api/compute', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(params()) });
+    // The server leaves out the positions when the pose is the one held.
+    const body = { ...params(), have_pose: data ? data.pose : undefined };
+    const r = await fetch('/api/compute', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(body) });
     const j = await r.json();
     if (!r.ok) throw new Error(j.error || r.statusText);
+    if (!j.positions) j.positions = data.positions;
     data = j;
     $('error').textContent = '';
     $('status').textContent = `computed in ${(performance.now() - t).toFixed(0)} ms`;

@@ -18,6 +18,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 use axum::extract::rejection::JsonRejection;
@@ -34,6 +35,9 @@ use wingbeat_core::{
     analyze, Analysis, AnimatedMesh, CoefficientModel, ElementRule, FaceMask, ForceModel, Preset,
     SolveOptions, Term, Weight,
 };
+
+mod server;
+pub use server::{serve_on, ServeOptions, ServerCounts};
 
 static INDEX: &str = include_str!("../assets/index.html");
 static APP: &str = include_str!("../assets/app.js");
@@ -124,6 +128,9 @@ pub struct Params {
     pub occlusion: Option<bool>,
     /// The element rule (`square` or `strip`).
     pub element: Option<ElementRule>,
+    /// The [`ComputeReply::pose`] of the positions the page already holds:
+    /// if the answer's pose is the same, its positions are left out.
+    pub have_pose: Option<String>,
 }
 
 /// A parameter's range and the value the page starts from.
@@ -514,8 +521,13 @@ pub struct ComputeReply {
     pub faces: usize,
     /// Frame interval (s).
     pub dt_s: f64,
-    /// Vertex positions of every frame (m, to 1e-6), flat.
-    pub positions: Vec<f64>,
+    /// Vertex positions of every frame (m, to 1e-6), flat; left out when
+    /// the request's `have_pose` is this reply's `pose`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub positions: Option<Vec<f64>>,
+    /// A fingerprint of `positions` (hex), for the page to send back as
+    /// `have_pose`.
+    pub pose: String,
     /// Angle of attack per face-frame (deg, to 1e-3).
     pub alpha_deg: Vec<f64>,
     /// Speed relative to the air per face-frame (m/s, to 1e-4).
@@ -534,6 +546,17 @@ pub struct ComputeReply {
     pub series: Series,
     /// The summary.
     pub summary: SummaryReply,
+}
+
+/// A fingerprint of the positions as sent (their bits), in hex.
+fn pose_of(positions: &[f64]) -> String {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    positions.len().hash(&mut h);
+    for x in positions {
+        x.to_bits().hash(&mut h);
+    }
+    format!("{:016x}", h.finish())
 }
 
 /// The `/api/compute` answer.
@@ -588,7 +611,8 @@ pub fn answer(
         frames: n,
         faces: f,
         dt_s: a.timing.dt,
-        positions,
+        pose: pose_of(&positions),
+        positions: Some(positions),
         alpha_deg: pf.alpha.iter().map(|x| to(x.to_degrees(), 1e-3)).collect(),
         speed_m_s: pf.speed.iter().map(|x| to(*x, 1e-4)).collect(),
         force_per_area_n_m2: force_per_area,
@@ -629,7 +653,7 @@ pub fn answer(
 }
 
 async fn compute(
-    State(v): State<Arc<Viewer>>,
+    State(app): State<Arc<App>>,
     body: Result<Json<Params>, JsonRejection>,
 ) -> Result<Json<ComputeReply>, ApiError> {
     let Json(p) = body.map_err(|e| match e {
@@ -639,23 +663,45 @@ async fn compute(
         ),
         other => bad(format!("bad request: {}", other.body_text())),
     })?;
+    // If the client goes while this waits for a free compute, it never
+    // starts; if it goes while the compute runs, the compute stops at its
+    // next step.
+    let on_drop = server::OnDrop::new(&app.guard);
+    let slot = app.guard.slot().await?;
+    let cancel = on_drop.cancel.clone();
+    let worker = app.clone();
     let out = tokio::task::spawn_blocking(move || {
-        let c = v.compute(&p)?;
-        Ok::<_, ApiError>(answer(
-            &c.mesh,
-            c.mask.as_ref(),
-            &c.analysis,
-            c.weight,
-            c.velocity,
-        ))
+        let _slot = slot;
+        if cancel.is_set() {
+            return Err(client_gone());
+        }
+        worker.guard.started.fetch_add(1, Ordering::SeqCst);
+        let c = worker.viewer.compute(&p)?;
+        if cancel.is_set() {
+            return Err(client_gone());
+        }
+        let mut reply = answer(&c.mesh, c.mask.as_ref(), &c.analysis, c.weight, c.velocity);
+        // The page keeps the positions of the pose it has.
+        if p.have_pose.as_deref() == Some(reply.pose.as_str()) {
+            reply.positions = None;
+        }
+        Ok::<_, ApiError>(reply)
     })
     .await
     .map_err(|e| ApiError(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))??;
+    on_drop.disarm();
     Ok(Json(out))
 }
 
-async fn model(State(v): State<Arc<Viewer>>) -> Result<Json<ModelReply>, ApiError> {
-    tokio::task::spawn_blocking(move || v.model().map(Json))
+fn client_gone() -> ApiError {
+    ApiError(
+        StatusCode::SERVICE_UNAVAILABLE,
+        "the client has gone".into(),
+    )
+}
+
+async fn model(State(app): State<Arc<App>>) -> Result<Json<ModelReply>, ApiError> {
+    tokio::task::spawn_blocking(move || app.viewer.model().map(Json))
         .await
         .map_err(|e| ApiError(StatusCode::INTERNAL_SERVER_ERROR, e.to_string()))?
 }
@@ -670,10 +716,28 @@ fn asset(kind: &'static str, body: &'static str) -> impl IntoResponse {
     )
 }
 
-/// The router: the page, its scripts and the API.
+/// What the handlers share: the viewer and the server's guards.
+struct App {
+    viewer: Viewer,
+    guard: Arc<server::Guard>,
+}
+
+/// The router with [`ServeOptions::default`].
 pub fn router(viewer: Viewer) -> Router {
+    router_with(viewer, ServeOptions::default()).0
+}
+
+/// The router: the page, its scripts and the API, behind the host check,
+/// the request timeout and the compute limit of `options`; and what it
+/// counts of its computes.
+pub fn router_with(viewer: Viewer, options: ServeOptions) -> (Router, ServerCounts) {
+    let guard = Arc::new(server::Guard::new(options));
+    let app = Arc::new(App {
+        viewer,
+        guard: guard.clone(),
+    });
     let js = "text/javascript; charset=utf-8";
-    Router::new()
+    let router = Router::new()
         .route(
             "/",
             get(|| async { asset("text/html; charset=utf-8", INDEX) }),
@@ -695,16 +759,25 @@ pub fn router(viewer: Viewer) -> Router {
         .route("/api/model", get(model))
         .route("/api/compute", post(compute))
         .layer(DefaultBodyLimit::max(BODY_LIMIT))
-        .with_state(Arc::new(viewer))
+        .layer(axum::middleware::from_fn(server::retry_after))
+        .layer(axum::middleware::from_fn_with_state(
+            guard.clone(),
+            server::check_host,
+        ))
+        .with_state(app);
+    (router, ServerCounts(guard))
 }
 
-/// Serves on `addr` until the process ends; calls `ready` with the bound address.
+/// Serves on `addr` until the process ends, guarded as `options` say;
+/// calls `ready` with the bound address.
 pub async fn serve(
     viewer: Viewer,
     addr: std::net::SocketAddr,
+    options: ServeOptions,
     ready: impl FnOnce(std::net::SocketAddr),
 ) -> std::io::Result<()> {
     let listener = tokio::net::TcpListener::bind(addr).await?;
     ready(listener.local_addr()?);
-    axum::serve(listener, router(viewer)).await
+    let (app, _) = router_with(viewer, options.clone());
+    serve_on(listener, app, &options).await
 }

@@ -38,6 +38,7 @@ async fn send(app: axum::Router, method: &str, uri: &str, body: &str) -> (Status
     let req = Request::builder()
         .method(method)
         .uri(uri)
+        .header("host", "localhost:8000")
         .header("content-type", "application/json")
         .body(Body::from(body.to_string()))
         .unwrap();
@@ -173,7 +174,13 @@ async fn the_page_and_its_scripts_are_served_from_the_binary() {
         ("/vendor/OrbitControls.js", "OrbitControls"),
     ] {
         let res = bird()
-            .oneshot(Request::builder().uri(uri).body(Body::empty()).unwrap())
+            .oneshot(
+                Request::builder()
+                    .uri(uri)
+                    .header("host", "127.0.0.1:8000")
+                    .body(Body::empty())
+                    .unwrap(),
+            )
             .await
             .unwrap();
         assert_eq!(res.status(), StatusCode::OK, "{uri}");
@@ -317,4 +324,25 @@ async fn a_page_costs_about_a_hundred_bytes_a_face_frame_and_large_meshes_are_re
         "{e}"
     );
     assert!(wingbeat_viewer::fits_page(usize::MAX, 3).is_err());
+}
+
+#[tokio::test]
+async fn positions_are_sent_only_for_a_pose_the_page_does_not_hold() {
+    let (s, first) = call(bird(), "POST", "/api/compute", "{}").await;
+    assert_eq!(s, StatusCode::OK);
+    let pose = first["pose"].as_str().unwrap().to_string();
+    let n = first["positions"].as_array().unwrap().len();
+    assert!(n > 1000);
+    // Another A: the same pose, so no positions, and the same page otherwise.
+    let body = format!(r#"{{"thesis_a": 1.2, "have_pose": "{pose}"}}"#);
+    let (s, again) = call(bird(), "POST", "/api/compute", &body).await;
+    assert_eq!(s, StatusCode::OK);
+    assert_eq!(again["pose"], pose.as_str());
+    assert!(again.get("positions").is_none());
+    assert_ne!(again["summary"], first["summary"]);
+    // Another twist: another pose, sent whole.
+    let body = format!(r#"{{"twist_deg": 20, "have_pose": "{pose}"}}"#);
+    let (_, twisted) = call(bird(), "POST", "/api/compute", &body).await;
+    assert_ne!(twisted["pose"], pose.as_str());
+    assert_eq!(twisted["positions"].as_array().unwrap().len(), n);
 }
