@@ -24,6 +24,8 @@ impl Progress {
                 .expect("a valid template")
                 .progress_chars("=> "),
         );
+        // The spinner and the elapsed time move during a long step too.
+        bar.enable_steady_tick(std::time::Duration::from_millis(250));
         Progress(bar)
     }
 

@@ -140,9 +140,18 @@ pub fn run(a: RunArgs) -> Result<()> {
     let mut summaries = Vec::new();
     let progress = crate::progress::Progress::new(list.len() as u64 + 1, out.quiet || out.json);
     for case in list {
-        progress.step(case.title());
-        let r = study::run_case(&s, case, &loaded, out.wants_per_face())
+        progress.step(format!("{}: posing the wing", case.title()));
+        let mesh = study::case_mesh(&s, case, &loaded)
             .with_context(|| format!("case {}", case.title()))?;
+        progress.step(format!(
+            "{}: solving {} faces x {} frames",
+            case.title(),
+            mesh.topology.face_count(),
+            mesh.frame_count()
+        ));
+        let r = study::analyse(&s, case, mesh, &loaded, out.wants_per_face())
+            .with_context(|| format!("case {}", case.title()))?;
+        progress.step(format!("{}: writing", case.title()));
         let dir = out.dir().join(case.key());
         let info = case_info(&s, &source, builtin, dims, case.title());
         let (summary, _) = write_summary(&dir, &r.analysis, &model, info, (&r.mesh).into(), &out)?;

@@ -109,7 +109,7 @@ pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet,
     for (i, line) in lines {
         let n = i + 1;
         let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() < cols.len() {
+        if cells.len() != cols.len() {
             return Err(FormatError::syntax(
                 path,
                 n,
@@ -135,6 +135,13 @@ pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet,
             let p = DVec3::new(v[0], v[1], v[2]);
             data.push(if p.is_finite() { p } else { DVec3::NAN });
         }
+    }
+    let rows = data.len() / triples.len().max(1);
+    if rows == 0 {
+        return Err(FormatError::content(
+            path,
+            "has a header but no rows of marker positions",
+        ));
     }
     let dt = match (times.len() >= 2, fps) {
         (true, _) => {
@@ -180,6 +187,12 @@ pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet,
             ))
         }
     };
+    if rows < 3 {
+        return Err(FormatError::content(
+            path,
+            format!("has {rows} row(s) of marker positions; at least 3 frames are needed for velocities"),
+        ));
+    }
     MarkerSet::new(names, dt, data).map_err(|e| FormatError::content(path, e.to_string()))
 }
 
@@ -307,6 +320,34 @@ pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
     ))
 }
 
+/// A C3D reader's error in words: its `Display` prints the debug form
+/// (`C3dParseError: MissingGroup("POINT")`), which reads here as "missing
+/// group POINT".
+#[cfg(feature = "c3d")]
+fn c3d_words(e: &c3dio::C3dParseError) -> String {
+    if let c3dio::C3dParseError::ReadError(io) = e {
+        return crate::io_words(io);
+    }
+    let debug = format!("{e:?}");
+    let (name, payload) = match debug.find('(') {
+        Some(i) => (&debug[..i], debug[i + 1..].trim_end_matches(')')),
+        None => (debug.as_str(), ""),
+    };
+    let mut words = String::new();
+    for (i, c) in name.chars().enumerate() {
+        if c.is_ascii_uppercase() && i > 0 {
+            words.push(' ');
+        }
+        words.push(c.to_ascii_lowercase());
+    }
+    let payload = payload.replace('"', "");
+    if payload.is_empty() {
+        words
+    } else {
+        format!("{words} ({payload})")
+    }
+}
+
 /// Reads a C3D file's points (a negative residual marks an untracked sample).
 #[cfg(feature = "c3d")]
 pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
@@ -318,8 +359,9 @@ pub fn read_c3d(path: &Path) -> Result<MarkerSet, FormatError> {
         path,
         "not a readable C3D file (the C3D reader failed on it)",
         || {
-            c3dio::C3d::load_path(path.to_path_buf())
-                .map_err(|e| FormatError::content(path, format!("not a readable C3D file: {e:?}")))
+            c3dio::C3d::load_path(path.to_path_buf()).map_err(|e| {
+                FormatError::content(path, format!("not a readable C3D file: {}", c3d_words(&e)))
+            })
         },
     )?;
     let pts = &c3d.points;
@@ -425,6 +467,20 @@ mod tests {
             e.to_string().contains("disagrees with the time column"),
             "{e}"
         );
+        // A header and no rows; one row; a row with a field too many.
+        let e = parse_csv("Time,A_x,A_y,A_z\n", p, None).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "m.csv: has a header but no rows of marker positions"
+        );
+        let e = parse_csv("Time,A_x,A_y,A_z\n0,1,2,3\n", p, Some(200.0)).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("has 1 row(s) of marker positions; at least 3"),
+            "{e}"
+        );
+        let e = parse_csv("Time,A_x,A_y,A_z\n0,1,2,3\n0.005,1,2,3,4\n", p, None).unwrap_err();
+        assert_eq!(e.to_string(), "m.csv:3: 5 fields, the header has 4");
         let e = parse_csv("Time,A_x,A_y\n0,1,2\n", p, None).unwrap_err();
         assert!(e.to_string().contains("lacks its _y or _z"), "{e}");
         let e = parse_csv("Time,A_x,A_y,A_z\n0,1,2,3\n0.005,1,zz,3\n", p, None).unwrap_err();
@@ -457,5 +513,21 @@ mod tests {
             parse_dltdv("pt1_X,pt1_Y,pt2_Z\n1,2,3\n", Path::new("x.csv"), &[], 500.0).unwrap_err();
         assert!(e.to_string().contains("expected `pt1_Z`"), "{e}");
         assert_eq!(detect(Path::new("a.csv"), text), MarkerFormat::Dltdv);
+    }
+
+    #[cfg(feature = "c3d")]
+    #[test]
+    fn c3d_errors_read_as_words() {
+        use c3dio::C3dParseError as E;
+        assert_eq!(
+            c3d_words(&E::MissingGroup("POINT".into())),
+            "missing group (POINT)"
+        );
+        assert_eq!(
+            c3d_words(&E::InvalidParameterStartBlock),
+            "invalid parameter start block"
+        );
+        let io = E::ReadError(std::io::Error::from(std::io::ErrorKind::UnexpectedEof));
+        assert_eq!(c3d_words(&io), "the file ends too soon");
     }
 }
