@@ -418,3 +418,15 @@ def test_files_blender_wrote_load_as_one_motion():
     alone, _, _ = wingbeat.load_mesh(str(bird / "shape_keys.glb"), animation="KeyAction")
     np.testing.assert_array_equal(both, named)
     assert np.abs(both - alone).max() > 0.01
+
+
+def test_a_hole_in_an_obj_sequence_is_named_unless_allowed(tmp_path):
+    import shutil
+
+    frames = tmp_path / "frames"
+    shutil.copytree(ROOT / "examples" / "flapping_wing", frames)
+    (frames / "wing_0020.obj").unlink()
+    with pytest.raises(ValueError, match="wing_0020.obj"):
+        wingbeat.load_mesh(str(frames), fps=500)
+    pos, faces, dt = wingbeat.load_mesh(str(frames), fps=500, allow_frame_gaps=True)
+    assert pos.shape[0] == 41

@@ -215,6 +215,7 @@ def load_mesh(
     up: Optional[str] = None,
     forward: Optional[str] = None,
     axes: Optional[str] = None,
+    allow_frame_gaps: bool = False,
 ) -> Tuple[np.ndarray, List[List[int]], float]:
     """Reads an animated mesh of any kind ``wingbeat analyze`` reads, with
     the same options: an OBJ sequence (directory or pattern), a .pc2 or .mdd
@@ -224,7 +225,9 @@ def load_mesh(
     MDD have their own); ``units`` "m" (default), "cm" or "mm"; ``up`` with
     ``forward``, or ``axes`` ("z,y,-x"), map the file's axes to x forward,
     y up, z side (each file kind has its own default); ``groups`` keeps only
-    the named face groups.
+    the named face groups. An OBJ sequence with a hole in its frame numbers
+    is refused (the error names the missing file) unless
+    ``allow_frame_gaps`` takes the frames there are as consecutive.
 
     Returns (positions (frames, vertices, 3) in m, faces, dt in s).
     """
@@ -233,6 +236,7 @@ def load_mesh(
         base=None if base is None else str(base), animation=animation, mesh_name=mesh_name,
         groups=None if groups is None else [str(g) for g in groups],
         axes=_given(up=up, forward=forward, map=axes),
+        allow_frame_gaps=bool(allow_frame_gaps),
     )
     return _wingbeat.load_mesh(str(path), json.dumps(options))
 
