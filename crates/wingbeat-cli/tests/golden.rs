@@ -17,6 +17,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod common;
+
 use sha2::{Digest, Sha256};
 use wingbeat_formats::output::{Manifest, MANIFEST};
 
@@ -31,24 +33,10 @@ fn golden_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
 }
 
-/// Every file below `dir`, relative to it, in sorted order, but the run's
-/// manifest (its run id differs from run to run; [`check`] checks it).
+/// Every file below `dir` but the run's manifest (its run id differs from
+/// run to run; [`check`] checks it).
 fn files_below(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.push(p.strip_prefix(dir).unwrap().to_path_buf());
-            }
-            out.retain(|f| f != Path::new(MANIFEST));
-        }
-    }
-    out.sort();
-    out
+    common::files_below(dir, MANIFEST)
 }
 
 fn line(name: &str, bytes: &[u8]) -> String {

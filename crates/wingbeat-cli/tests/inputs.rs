@@ -9,6 +9,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -204,12 +206,7 @@ fn mesh_files_of_every_kind() {
 #[test]
 fn a_frame_of_an_obj_sequence() {
     let tmp = tempfile::tempdir().unwrap();
-    let frames = tmp.path().join("frames");
-    std::fs::create_dir(&frames).unwrap();
-    for e in std::fs::read_dir(root().join("examples/flapping_wing")).unwrap() {
-        let e = e.unwrap();
-        std::fs::copy(e.path(), frames.join(e.file_name())).unwrap();
-    }
+    let frames = common::example_frames(tmp.path());
     let p = frames.join("wing_0020.obj");
     let out = tmp.path().join("o");
     let args = [
@@ -265,12 +262,7 @@ fn marker_files() {
 #[test]
 fn holes_in_an_obj_sequence_are_named_or_accepted_and_reported() {
     let tmp = tempfile::tempdir().unwrap();
-    let frames = tmp.path().join("frames");
-    std::fs::create_dir(&frames).unwrap();
-    for e in std::fs::read_dir(root().join("examples/flapping_wing")).unwrap() {
-        let e = e.unwrap();
-        std::fs::copy(e.path(), frames.join(e.file_name())).unwrap();
-    }
+    let frames = common::example_frames(tmp.path());
     for k in [20, 31, 32] {
         std::fs::remove_file(frames.join(format!("wing_{k:04}.obj"))).unwrap();
     }

@@ -9,6 +9,8 @@ use std::time::{Duration, Instant};
 
 use wingbeat_formats::output::{Manifest, MANIFEST};
 
+mod common;
+
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -28,23 +30,10 @@ fn analyze(out: &Path, mass: &str, extra: &[&str]) -> Command {
 }
 
 fn files_below(dir: &Path) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
-                if rel != MANIFEST {
-                    out.push(rel);
-                }
-            }
-        }
-    }
-    out.sort();
-    out
+    common::files_below(dir, MANIFEST)
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect()
 }
 
 /// `out` holds one complete run: its manifest names exactly the files

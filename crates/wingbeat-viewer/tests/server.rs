@@ -35,6 +35,17 @@ fn start(options: ServeOptions) -> (SocketAddr, ServerCounts) {
     rx.recv_timeout(Duration::from_secs(10)).unwrap()
 }
 
+/// A server of one compute at a time and `queue` waiting; its address,
+/// counts and `Host`.
+fn start_limited(queue: usize) -> (SocketAddr, ServerCounts, String) {
+    let (addr, counts) = start(ServeOptions {
+        computes: 1,
+        queue,
+        ..ServeOptions::default()
+    });
+    (addr, counts, format!("localhost:{}", addr.port()))
+}
+
 fn connect(addr: SocketAddr) -> TcpStream {
     let s = TcpStream::connect(addr).unwrap();
     s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
@@ -104,13 +115,7 @@ fn only_its_own_host_names_are_served() {
 
 #[test]
 fn a_burst_beyond_the_limit_is_queued_or_refused() {
-    let options = ServeOptions {
-        computes: 1,
-        queue: 2,
-        ..ServeOptions::default()
-    };
-    let (addr, counts) = start(options);
-    let host = format!("localhost:{}", addr.port());
+    let (addr, counts, host) = start_limited(2);
     let before = peak_rss_kib();
     let burst: Vec<_> = (0..24)
         .map(|_| {
@@ -144,13 +149,7 @@ fn a_burst_beyond_the_limit_is_queued_or_refused() {
 
 #[test]
 fn a_client_that_hangs_up_starts_no_compute() {
-    let options = ServeOptions {
-        computes: 1,
-        queue: 4,
-        ..ServeOptions::default()
-    };
-    let (addr, counts) = start(options);
-    let host = format!("localhost:{}", addr.port());
+    let (addr, counts, host) = start_limited(4);
     // One client keeps the only compute busy...
     let first = {
         let req = compute_request(&host);
