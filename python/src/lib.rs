@@ -526,8 +526,8 @@ impl Scenario {
 /// `[wing]` and `[motion]` sections).
 #[pyclass(module = "wingbeat._wingbeat")]
 struct WingScenario {
-    inner: wingbeat_bird::angle_wing::WingScenario,
-    loaded: wingbeat_bird::angle_wing::WingLoaded,
+    inner: wingbeat_wing::WingScenario,
+    loaded: wingbeat_wing::WingLoaded,
 }
 
 #[pymethods]
@@ -536,7 +536,7 @@ impl WingScenario {
     #[staticmethod]
     fn hover() -> WingScenario {
         WingScenario {
-            inner: wingbeat_bird::angle_wing::WingScenario::hover(),
+            inner: wingbeat_wing::WingScenario::hover(),
             loaded: Default::default(),
         }
     }
@@ -545,7 +545,7 @@ impl WingScenario {
     #[staticmethod]
     fn from_toml(text: &str) -> PyResult<WingScenario> {
         Ok(WingScenario {
-            inner: wingbeat_bird::angle_wing::WingScenario::from_toml(text).map_err(value_error)?,
+            inner: wingbeat_wing::WingScenario::from_toml(text).map_err(value_error)?,
             loaded: Default::default(),
         })
     }

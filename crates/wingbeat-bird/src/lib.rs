@@ -6,9 +6,10 @@
 //! keyframed periodic wingbeat, virtual markers and the coarse mesh built
 //! from them, feather occlusion, the scenario file and the thesis's study.
 //!
-//! The scenario format is defined here and shared by every source of wing
-//! motion: [`angle_wing`] extends it to a planform driven by stroke,
-//! deviation and pitch angles.
+//! The bird's scenario is the scenario format of `wingbeat-scenario` (the
+//! version, `[flight]`, `[air]`, `[model]`) with the bird's own sections;
+//! `wingbeat-wing` adds a planform driven by stroke, deviation and pitch
+//! angles to the same format.
 //!
 //! The built-in blackbird ([`Scenario::blackbird`]) is a reconstruction
 //! from published dimensions, not the thesis's scanned bird.
@@ -18,7 +19,6 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod angle_wing;
 pub use wingbeat_core::curves;
 mod error;
 pub mod feather;

@@ -10,19 +10,15 @@
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
-use wingbeat_core::{
-    Air, CoefficientModel, CoefficientTable, ElementRule, FitCoefficients, ForceModel, Preset,
-    Terms,
-};
+use wingbeat_core::{CoefficientTable, ElementRule, ForceModel, Preset, Terms};
+use wingbeat_scenario::{check_flight_and_air, check_version};
+pub use wingbeat_scenario::{AirSection, FlightSection, ModelSection, VERSION};
 
 use crate::curves::Curve;
 use crate::error::BirdError;
 use crate::feather::{Bone, FeatherShape, TipShape};
 use crate::rig::Bones;
 use crate::wing::{deg_keys, ArmSurface, BirdWing, FeatherSpec, Scan, WingModel, Wingbeat};
-
-/// The scenario format's version.
-pub const VERSION: u32 = 1;
 
 /// A curve's keys: `[[phase, degrees], ...]`, phase a fraction of the period in `[0, 1)`.
 pub type Keys = Vec<[f64; 2]>;
@@ -127,92 +123,6 @@ pub struct WingbeatSection {
     pub twist_deg: Keys,
 }
 
-/// `[flight]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FlightSection {
-    /// Flight velocity (m/s, x forward, y up, z side).
-    pub velocity_m_s: [f64; 3],
-    /// Gravitational acceleration (m/s^2).
-    pub g_m_s2: f64,
-}
-
-/// `[air]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AirSection {
-    /// Density (kg/m^3).
-    pub rho_kg_m3: f64,
-    /// Dynamic viscosity (kg/(m s)).
-    pub mu_kg_m_s: f64,
-}
-
-/// `[model]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ModelSection {
-    /// `thesis` or `thin-plate`.
-    pub preset: Preset,
-    /// `thesis`, `dickinson-1999`, `stalled-plate`, `attached-plate`, or a CSV table's path.
-    pub coefficients: String,
-    /// A of the thesis curve.
-    pub thesis_a: f64,
-    /// B of the thesis curve.
-    pub thesis_b: f64,
-    /// `square` or `strip`.
-    pub element: ElementRule,
-    /// Pitch axis (chords from the leading edge).
-    pub pitch_axis: f64,
-    /// Terms summed.
-    pub terms: Terms,
-}
-
-impl ModelSection {
-    /// The force model; `table` is the loaded coefficient table when
-    /// `model.coefficients` names a file.
-    pub fn force_model(
-        &self,
-        air: &AirSection,
-        table: Option<CoefficientTable>,
-    ) -> Result<ForceModel, BirdError> {
-        let m = self;
-        let coefficients = match (m.coefficients.as_str(), table) {
-            ("thesis", _) => CoefficientModel::Thesis {
-                lift_max: m.thesis_a,
-                drag_half_max: m.thesis_b,
-            },
-            ("dickinson-1999", _) => CoefficientModel::Fit(FitCoefficients::dickinson_1999()),
-            ("stalled-plate", _) => CoefficientModel::StalledPlate,
-            ("attached-plate", _) => CoefficientModel::AttachedPlate,
-            (_, Some(t)) => CoefficientModel::Table(t),
-            (other, None) => {
-                return Err(BirdError::field(
-                    "model.coefficients",
-                    format!("`{other}` is not a model name, and no table was loaded for it"),
-                ))
-            }
-        };
-        let fm = ForceModel {
-            preset: m.preset,
-            coefficients,
-            terms: m.terms,
-            element: m.element,
-            pitch_axis: m.pitch_axis,
-            air: Air {
-                density: air.rho_kg_m3,
-                viscosity: air.mu_kg_m_s,
-            },
-        };
-        fm.validate().map_err(|e| match e {
-            wingbeat_core::CoreError::BadParameter { name, message } => {
-                BirdError::field(&format!("model.{name}"), message)
-            }
-            other => BirdError::Core(other),
-        })?;
-        Ok(fm)
-    }
-}
-
 /// `[occlusion]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -233,43 +143,6 @@ pub struct StudySection {
     pub bend_deg: Keys,
     /// The twist curve of the "with feather twist" case (deg at P9).
     pub twist_deg: Keys,
-}
-
-/// The file's version must be this program's.
-pub(crate) fn check_version(version: u32) -> Result<(), BirdError> {
-    if version == VERSION {
-        Ok(())
-    } else {
-        Err(BirdError::field(
-            "version",
-            format!("this wingbeat reads version {VERSION}, the file says {version}"),
-        ))
-    }
-}
-
-/// `[flight]` and `[air]`: a finite velocity, positive g, density and viscosity.
-pub(crate) fn check_flight_and_air(f: &FlightSection, a: &AirSection) -> Result<(), BirdError> {
-    for (i, v) in f.velocity_m_s.iter().enumerate() {
-        if !v.is_finite() {
-            return Err(BirdError::field(
-                "flight.velocity_m_s",
-                format!("component {i} is not a finite number"),
-            ));
-        }
-    }
-    for (name, v) in [
-        ("flight.g_m_s2", f.g_m_s2),
-        ("air.rho_kg_m3", a.rho_kg_m3),
-        ("air.mu_kg_m_s", a.mu_kg_m_s),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(BirdError::field(
-                name,
-                format!("must be a positive number, got {v:?}"),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// Rounds to 6 decimals, so the printed defaults carry no float noise.

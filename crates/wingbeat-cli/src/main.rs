@@ -34,10 +34,7 @@ fn main() -> ExitCode {
         args::Command::Serve(a) => serve::run(a),
         args::Command::Scenario(a) => {
             if a.hover {
-                print!(
-                    "{}",
-                    wingbeat_bird::angle_wing::WingScenario::hover().to_toml()
-                );
+                print!("{}", wingbeat_wing::WingScenario::hover().to_toml());
             } else {
                 print!("{}", wingbeat_bird::Scenario::blackbird().to_toml());
             }

@@ -1,7 +1,6 @@
 //! `wingbeat run`: a scenario, and the thesis's study when it is on.
 
 use anyhow::{Context, Result};
-use wingbeat_bird::angle_wing::{WingLoaded, WingScenario};
 use wingbeat_bird::record::{cases, markdown, record};
 use wingbeat_bird::study::{self, Loaded};
 use wingbeat_bird::virtual_markers::markers;
@@ -10,6 +9,7 @@ use wingbeat_core::summary::RunInfo;
 use wingbeat_core::DimensionlessInputs;
 use wingbeat_formats::scenario::{read_any, AnyScenario};
 use wingbeat_formats::study::write_study;
+use wingbeat_wing::{WingLoaded, WingScenario};
 
 use crate::analyze::{write_report, write_summary};
 use crate::args::RunArgs;

@@ -3,10 +3,10 @@
 use std::fmt::Write as _;
 
 use anyhow::{Context, Result};
-use wingbeat_bird::angle_wing::{PlanformKind, WingLoaded, WingScenario};
 use wingbeat_core::stroke::AngleDrivenWing;
 use wingbeat_core::summary::RunInfo;
 use wingbeat_core::{DVec3, DimensionlessInputs, SolveOptions};
+use wingbeat_wing::{PlanformKind, WingLoaded, WingScenario};
 
 use crate::args::RunArgs;
 

@@ -4,8 +4,8 @@
 
 use std::path::Path;
 
-use wingbeat_bird::angle_wing::{WingLoaded, WingScenario};
 use wingbeat_core::SolveOptions;
+use wingbeat_wing::{WingLoaded, WingScenario};
 
 mod common;
 use common::{json, wingbeat};

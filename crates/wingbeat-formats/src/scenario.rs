@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
-use wingbeat_bird::angle_wing::{Angle, AngleSpec, PlanformKind, WingLoaded, WingScenario};
 use wingbeat_bird::{Loaded, Scenario};
 use wingbeat_core::planform::{OutlineStation, Planform};
+use wingbeat_wing::{Angle, AngleSpec, PlanformKind, WingLoaded, WingScenario};
 
 use crate::columns::numeric_columns;
 use crate::error::FormatError;

@@ -261,7 +261,7 @@ async fn a_mesh_source_refuses_bird_only_controls() {
 
 #[tokio::test]
 async fn a_mesh_source_starts_from_its_own_force_model() {
-    let s = wingbeat_bird::angle_wing::WingScenario::hover();
+    let s = wingbeat_wing::WingScenario::hover();
     let loaded = Default::default();
     let wing = s.wing(&loaded).unwrap();
     let model = s.force_model(None).unwrap();

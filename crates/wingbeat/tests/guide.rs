@@ -241,7 +241,7 @@ fn the_scenario_reference_names_every_key_the_built_in_scenarios_write() {
     let mut keys = BTreeSet::new();
     for text in [
         wingbeat_bird::Scenario::blackbird().to_toml(),
-        wingbeat_bird::angle_wing::WingScenario::hover().to_toml(),
+        wingbeat_wing::WingScenario::hover().to_toml(),
     ] {
         let table: toml::Table = toml::from_str(&text).unwrap();
         toml_keys(&toml::Value::Table(table), &mut keys);

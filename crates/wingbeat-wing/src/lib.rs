@@ -1,6 +1,8 @@
+//! # wingbeat-wing
+//!
 //! The scenario of a wing driven by angles: the scenario format of
-//! [`crate::scenario`] (same version, same `[flight]`, `[air]` and
-//! `[model]` sections) with `[wing]` (a planform) and `[motion]` (stroke,
+//! `wingbeat-scenario` (the same version, `[flight]`, `[air]` and
+//! `[model]` sections as the bird's) with `[wing]` (a planform) and `[motion]` (stroke,
 //! deviation and pitch) in place of the bird's `[bird]` and `[wingbeat]`,
 //! and an optional `[body]` with the mass for the lift ratio. Angles are in
 //! degrees (`_deg`), lengths in metres (`_m`). The rotation order is that of
@@ -10,6 +12,9 @@
 //! wing with Berman & Wang's (2007) kinematics shapes, not any particular
 //! insect's measured wingbeat.
 
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use wingbeat_core::curves::Curve;
@@ -17,9 +22,9 @@ use wingbeat_core::planform::{check_resolution, OutlineStation, Planform, Planfo
 use wingbeat_core::stroke::{AngleDrivenWing, AngleSeries, StrokeKinematics};
 use wingbeat_core::{CoefficientTable, CoreError, ElementRule, ForceModel, Preset, Terms, Weight};
 
-use crate::error::BirdError;
-use crate::scenario::{
-    check_flight_and_air, check_version, AirSection, FlightSection, ModelSection, VERSION,
+use wingbeat_scenario::{
+    check_flight_and_air, check_version, AirSection, FlightSection, ModelSection, ScenarioError,
+    VERSION,
 };
 
 /// A scenario whose wing is a planform moved by angles.
@@ -226,12 +231,12 @@ fn series(
     angle: Angle,
     frequency: f64,
     samples: Option<&Vec<(f64, f64)>>,
-) -> Result<AngleSeries, BirdError> {
+) -> Result<AngleSeries, ScenarioError> {
     let name = format!("motion.{}", angle.key());
     let r = f64::to_radians;
-    let only = |field: &str, given: bool| -> Result<(), BirdError> {
+    let only = |field: &str, given: bool| -> Result<(), ScenarioError> {
         if given {
-            Err(BirdError::field(
+            Err(ScenarioError::field(
                 &format!("{name}.{field}"),
                 format!("Berman & Wang's {} does not take `{field}`", angle.key()),
             ))
@@ -260,7 +265,7 @@ fn series(
             phase_deg,
         } => {
             let need = |field: &str| {
-                BirdError::field(
+                ScenarioError::field(
                     &format!("{name}.{field}"),
                     format!("Berman & Wang's {} needs `{field}`", angle.key()),
                 )
@@ -300,7 +305,7 @@ fn series(
         }
         AngleSpec::Csv { file, .. } => {
             let Some(samples) = samples else {
-                return Err(BirdError::field(
+                return Err(ScenarioError::field(
                     &format!("{name}.file"),
                     format!("{file} was not loaded"),
                 ));
@@ -315,11 +320,11 @@ fn series(
                 _ => keys,
             };
             let curve = Curve::new(&format!("{name} ({file})"), &keys).map_err(|e| match e {
-                CoreError::Field { field, message } => BirdError::field(
+                CoreError::Field { field, message } => ScenarioError::field(
                     &field,
                     format!("{message} (phase = time x motion.frequency_hz; one wingbeat from 0)"),
                 ),
-                other => BirdError::Core(other),
+                other => ScenarioError::Core(other),
             })?;
             AngleSeries::Samples(curve)
         }
@@ -404,8 +409,9 @@ impl WingScenario {
 
     /// Parses and checks the scenario's own fields (the files it names are
     /// checked by [`WingScenario::wing`]).
-    pub fn from_toml(text: &str) -> Result<WingScenario, BirdError> {
-        let s: WingScenario = toml::from_str(text).map_err(|e| BirdError::Toml(e.to_string()))?;
+    pub fn from_toml(text: &str) -> Result<WingScenario, ScenarioError> {
+        let s: WingScenario =
+            toml::from_str(text).map_err(|e| ScenarioError::Toml(e.to_string()))?;
         s.validate()?;
         Ok(s)
     }
@@ -420,12 +426,12 @@ impl WingScenario {
     }
 
     /// Checks the fields that need no file.
-    pub fn validate(&self) -> Result<(), BirdError> {
+    pub fn validate(&self) -> Result<(), ScenarioError> {
         check_version(self.version)?;
         let w = &self.wing;
         match (w.planform, &w.outline) {
             (PlanformKind::Outline, None) => {
-                return Err(BirdError::field(
+                return Err(ScenarioError::field(
                     "wing.outline",
                     "an outline planform needs `outline = \"FILE.csv\"`",
                 ))
@@ -437,7 +443,7 @@ impl WingScenario {
                     ("root_offset_m", w.root_offset_m != 0.0),
                 ] {
                     if given {
-                        return Err(BirdError::field(
+                        return Err(ScenarioError::field(
                             &format!("wing.{field}"),
                             "an outline gives its own size; leave this out",
                         ));
@@ -445,7 +451,7 @@ impl WingScenario {
                 }
             }
             (_, Some(_)) => {
-                return Err(BirdError::field(
+                return Err(ScenarioError::field(
                     "wing.outline",
                     "only an `outline` planform reads an outline file",
                 ))
@@ -457,7 +463,7 @@ impl WingScenario {
         check_resolution(w.chordwise, w.spanwise)?;
         if let Some(b) = &self.body {
             if !(b.mass_kg.is_finite() && b.mass_kg > 0.0) {
-                return Err(BirdError::field(
+                return Err(ScenarioError::field(
                     "body.mass_kg",
                     format!("must be a positive number, got {:?}", b.mass_kg),
                 ));
@@ -475,7 +481,7 @@ impl WingScenario {
         }
         self.kinematics(&loaded)?.validate()?;
         self.force_model(None).or_else(|e| match e {
-            BirdError::Field { ref field, .. } if field == "model.coefficients" => {
+            ScenarioError::Field { ref field, .. } if field == "model.coefficients" => {
                 Ok(ForceModel::default())
             }
             e => Err(e),
@@ -484,10 +490,10 @@ impl WingScenario {
     }
 
     /// The planform; `outline` is the loaded outline for `outline` planforms.
-    pub fn planform(&self, outline: Option<&[OutlineStation]>) -> Result<Planform, BirdError> {
+    pub fn planform(&self, outline: Option<&[OutlineStation]>) -> Result<Planform, ScenarioError> {
         let w = &self.wing;
         let missing = |f: &str| {
-            BirdError::field(
+            ScenarioError::field(
                 &format!("wing.{f}"),
                 "a rectangle or semi-ellipse needs its length and mean chord (m)",
             )
@@ -497,7 +503,7 @@ impl WingScenario {
             PlanformKind::SemiEllipse => PlanformShape::SemiEllipse,
             PlanformKind::Outline => {
                 let st = outline.ok_or_else(|| {
-                    BirdError::field("wing.outline", "the outline file was not loaded")
+                    ScenarioError::field("wing.outline", "the outline file was not loaded")
                 })?;
                 return Ok(Planform::outline(st.to_vec())?);
             }
@@ -512,7 +518,7 @@ impl WingScenario {
     }
 
     /// The kinematics, with the loaded time series.
-    pub fn kinematics(&self, loaded: &WingLoaded) -> Result<StrokeKinematics, BirdError> {
+    pub fn kinematics(&self, loaded: &WingLoaded) -> Result<StrokeKinematics, ScenarioError> {
         let m = &self.motion;
         let [stroke, deviation, pitch] = [0, 1, 2].map(|i| {
             series(
@@ -534,7 +540,7 @@ impl WingScenario {
     }
 
     /// The posed-on-demand wing.
-    pub fn wing(&self, loaded: &WingLoaded) -> Result<AngleDrivenWing, BirdError> {
+    pub fn wing(&self, loaded: &WingLoaded) -> Result<AngleDrivenWing, ScenarioError> {
         let planform = self.planform(loaded.outline.as_deref())?;
         let k = self.kinematics(loaded)?;
         Ok(AngleDrivenWing::new(
@@ -546,7 +552,10 @@ impl WingScenario {
     }
 
     /// The force model (the loaded table when `model.coefficients` names a file).
-    pub fn force_model(&self, table: Option<CoefficientTable>) -> Result<ForceModel, BirdError> {
+    pub fn force_model(
+        &self,
+        table: Option<CoefficientTable>,
+    ) -> Result<ForceModel, ScenarioError> {
         self.model.force_model(&self.air, table)
     }
 
