@@ -179,6 +179,132 @@ fn parse_checked(
     } = scene_tree(doc, path)?;
     let (parts, group_names) = read_parts(doc, &order, &buffers, path, options)?;
     let moving = moving_nodes(&parts, &parent);
+    let Played {
+        channels,
+        name: anim_name,
+        left_out,
+    } = play(doc, &moving, &buffers, options, path)?;
+    let KeyTimes {
+        t0,
+        t1,
+        duration,
+        key_step,
+        fps,
+        from_keys,
+    } = key_times(&channels, &moving, &anim_name, options.fps, path)?;
+    let (topology, offset) = joined_topology(&parts, &group_names, options.flip_normals, path)?;
+
+    // The whole mesh posed at time `t` (s), in the file's axes and units.
+    let pose_into = |t: f64, posed: &mut Vec<DVec3>| {
+        let global = globals(t, &order, &parent, &rest, &channels);
+        posed.clear();
+        for part in &parts {
+            pose_part(part, t, &global, &channels, posed);
+        }
+    };
+    let pose = |t: f64| {
+        let mut posed = Vec::new();
+        pose_into(t, &mut posed);
+        posed
+    };
+    // A periodic animation's period: its keys' span, or one key interval
+    // more when its last pose is not its first again.
+    let ends = options
+        .periodic
+        .then(|| Ends::find(t0, t1, key_step, |t| Ok::<_, FormatError>(pose(t))))
+        .transpose()?;
+    let span = ends.as_ref().map_or(duration, Ends::period);
+    let (frames, dt) = frame_count(span, fps, from_keys, options.periodic, &anim_name, path)?;
+
+    // Pose every frame.
+    // Straight into the one array the mesh keeps, a frame per chunk.
+    let (scale, axes) = (options.scale, options.axes);
+    let nv = offset as usize;
+    crate::memory::positions_fit(nv, frames).map_err(|e| bad(path, e))?;
+    let mut positions = vec![DVec3::ZERO; frames * nv];
+    positions
+        .par_chunks_mut(nv.max(1))
+        .enumerate()
+        .for_each_init(Vec::new, |posed, (k, frame)| {
+            let t = t0 + k as f64 * dt;
+            match ends.as_ref().and_then(|e| e.past_last(t)) {
+                Some(p) => *posed = p,
+                None => pose_into(t, posed),
+            }
+            for (slot, p) in frame.iter_mut().zip(posed.iter()) {
+                *slot = axes.apply(*p * scale);
+            }
+        });
+    let mesh = AnimatedMesh::from_flat(
+        topology,
+        positions,
+        frames,
+        Timing {
+            dt,
+            periodic: options.periodic,
+        },
+    )
+    .map_err(|e| FormatError::core(path, e))?;
+    Ok((
+        mesh,
+        GltfInfo {
+            animation: anim_name,
+            left_out,
+            fps: 1.0 / dt,
+            fps_from_keys: from_keys,
+            duration,
+            key_step,
+            period_end: ends.map(|e| e.kind),
+            groups: group_names,
+        },
+    ))
+}
+
+/// Frames and frame interval (s) for `span` seconds at `fps`: a periodic
+/// animation's frames cover the period, an open clip's include its end.
+fn frame_count(
+    span: f64,
+    fps: f64,
+    from_keys: bool,
+    periodic: bool,
+    anim_name: &str,
+    path: &Path,
+) -> Result<(usize, f64), FormatError> {
+    let intervals_f = (span * fps).round().max(1.0);
+    let frames_f = intervals_f + if periodic { 0.0 } else { 1.0 };
+    if !(3.0..=1_000_000.0).contains(&frames_f) {
+        let frames = frames_f;
+        return Err(bad(
+            path,
+            format!(
+                "animation `{anim_name}` {} {span} s, which at {fps:.3} frames/s {} gives {frames} frames; give --fps for 3 to 1000000",
+                if periodic { "has a period of" } else { "lasts" },
+                if from_keys { "(the rate of its keys)" } else { "" }
+            ),
+        ));
+    }
+    Ok((frames_f as usize, span / intervals_f))
+}
+
+/// The channels an analysis plays, the animations they come from and
+/// those left out.
+struct Played {
+    channels: HashMap<usize, NodeChannels>,
+    /// The animations played, joined by " + ".
+    name: String,
+    left_out: Vec<String>,
+}
+
+/// Chooses the animations to play (`--animation`, or by default those that
+/// move what is read, the first of them when they animate the same thing)
+/// and reads their channels.
+fn play(
+    doc: &gltf::Document,
+    moving: &HashSet<usize>,
+    buffers: &[Vec<u8>],
+    options: &GltfOptions,
+    path: &Path,
+) -> Result<Played, FormatError> {
     // The animation.
     let anims: Vec<gltf::Animation> = doc.animations().collect();
     let names = || {
@@ -231,14 +357,14 @@ fn parse_checked(
                 )
             })?],
     };
-    let merged = read_channels(&chosen, &label, &buffers, path);
+    let merged = read_channels(&chosen, &label, buffers, path);
     let (channels, played) = match (merged, &options.animation) {
         (Ok(c), _) => (c, chosen),
         // By default, animations that animate the same thing are
         // alternatives (a walk and a run): the first is played.
         (Err(Clash::Same(_)), None) => {
             let first = vec![candidates[0].clone()];
-            match read_channels(&first, &label, &buffers, path) {
+            match read_channels(&first, &label, buffers, path) {
                 Ok(c) => (c, first),
                 Err(e) => return Err(e.into_error()),
             }
@@ -251,6 +377,32 @@ fn parse_checked(
         .filter(|a| played.iter().all(|p| p.index() != a.index()))
         .map(label)
         .collect();
+    Ok(Played {
+        channels,
+        name: anim_name,
+        left_out,
+    })
+}
+
+/// When the keys of what is read begin and end (s), the smallest interval
+/// between them (s), and the rate to sample at (frames/s): `--fps`, or
+/// the keys' own.
+struct KeyTimes {
+    t0: f64,
+    t1: f64,
+    duration: f64,
+    key_step: f64,
+    fps: f64,
+    from_keys: bool,
+}
+
+fn key_times(
+    channels: &HashMap<usize, NodeChannels>,
+    moving: &HashSet<usize>,
+    anim_name: &str,
+    fps: Option<f64>,
+    path: &Path,
+) -> Result<KeyTimes, FormatError> {
     let all = || {
         channels
             .iter()
@@ -283,21 +435,38 @@ fn parse_checked(
     let key_step = all()
         .flat_map(|s| s.times.windows(2).map(|w| w[1] - w[0]))
         .fold(f64::INFINITY, f64::min);
-    let (fps, from_keys) = match options.fps {
+    let (fps, from_keys) = match fps {
         Some(f) if f.is_finite() && f > 0.0 => (f, false),
         Some(f) => return Err(bad(path, format!("--fps must be positive, got {f:?}"))),
         None => (1.0 / key_step, true),
     };
 
-    // Topology: parts one after another.
+    Ok(KeyTimes {
+        t0,
+        t1,
+        duration,
+        key_step,
+        fps,
+        from_keys,
+    })
+}
+
+/// The parts' polygons one after another, each part a face group (reversed
+/// with `flip`); and the vertex count.
+fn joined_topology(
+    parts: &[part::Part],
+    group_names: &[String],
+    flip: bool,
+    path: &Path,
+) -> Result<(Topology, u32), FormatError> {
     let mut polygons = Vec::new();
     let mut groups = Vec::new();
     let mut offset = 0u32;
-    for (part, name) in parts.iter().zip(&group_names) {
+    for (part, name) in parts.iter().zip(group_names) {
         let first = polygons.len() as u32;
         for t in &part.triangles {
             let mut f = vec![t[0] + offset, t[1] + offset, t[2] + offset];
-            if options.flip_normals {
+            if flip {
                 f.reverse();
             }
             polygons.push(f);
@@ -308,84 +477,7 @@ fn parse_checked(
     let topology = Topology::with_groups(offset as usize, &polygons, groups)
         .map_err(|e| FormatError::core(path, e))?;
 
-    // The whole mesh posed at time `t` (s), in the file's axes and units.
-    let pose_into = |t: f64, posed: &mut Vec<DVec3>| {
-        let global = globals(t, &order, &parent, &rest, &channels);
-        posed.clear();
-        for part in &parts {
-            pose_part(part, t, &global, &channels, posed);
-        }
-    };
-    let pose = |t: f64| {
-        let mut posed = Vec::new();
-        pose_into(t, &mut posed);
-        posed
-    };
-    // A periodic animation's period: its keys' span, or one key interval
-    // more when its last pose is not its first again.
-    let ends = options
-        .periodic
-        .then(|| Ends::find(t0, t1, key_step, |t| Ok::<_, FormatError>(pose(t))))
-        .transpose()?;
-    let span = ends.as_ref().map_or(duration, Ends::period);
-    let intervals_f = (span * fps).round().max(1.0);
-    let frames_f = intervals_f + if options.periodic { 0.0 } else { 1.0 };
-    if !(3.0..=1_000_000.0).contains(&frames_f) {
-        let frames = frames_f;
-        return Err(bad(
-            path,
-            format!(
-                "animation `{anim_name}` {} {span} s, which at {fps:.3} frames/s {} gives {frames} frames; give --fps for 3 to 1000000",
-                if options.periodic { "has a period of" } else { "lasts" },
-                if from_keys { "(the rate of its keys)" } else { "" }
-            ),
-        ));
-    }
-    let (intervals, frames) = (intervals_f as usize, frames_f as usize);
-    let dt = span / intervals as f64;
-
-    // Pose every frame.
-    // Straight into the one array the mesh keeps, a frame per chunk.
-    let (scale, axes) = (options.scale, options.axes);
-    let nv = offset as usize;
-    crate::memory::positions_fit(nv, frames).map_err(|e| bad(path, e))?;
-    let mut positions = vec![DVec3::ZERO; frames * nv];
-    positions
-        .par_chunks_mut(nv.max(1))
-        .enumerate()
-        .for_each_init(Vec::new, |posed, (k, frame)| {
-            let t = t0 + k as f64 * dt;
-            match ends.as_ref().and_then(|e| e.past_last(t)) {
-                Some(p) => *posed = p,
-                None => pose_into(t, posed),
-            }
-            for (slot, p) in frame.iter_mut().zip(posed.iter()) {
-                *slot = axes.apply(*p * scale);
-            }
-        });
-    let mesh = AnimatedMesh::from_flat(
-        topology,
-        positions,
-        frames,
-        Timing {
-            dt,
-            periodic: options.periodic,
-        },
-    )
-    .map_err(|e| FormatError::core(path, e))?;
-    Ok((
-        mesh,
-        GltfInfo {
-            animation: anim_name,
-            left_out,
-            fps: 1.0 / dt,
-            fps_from_keys: from_keys,
-            duration,
-            key_step,
-            period_end: ends.map(|e| e.kind),
-            groups: group_names,
-        },
-    ))
+    Ok((topology, offset))
 }
 
 /// The scene's nodes: each one's parent, the order they are met from the

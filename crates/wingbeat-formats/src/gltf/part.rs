@@ -110,77 +110,128 @@ pub(super) fn read_part(
         || vec![0.0; targets.len()],
         |w| w.iter().map(|&x| f64::from(x)).collect(),
     );
-    let mut joint_list = Vec::new();
-    let skin = match node.skin() {
-        None => None,
-        Some(sk) => {
-            let joints: Vec<usize> = sk.joints().map(|j| j.index()).collect();
-            if let Some(a) = sk.inverse_bind_matrices() {
-                if a.data_type() != gltf::accessor::DataType::F32
-                    || a.dimensions() != gltf::accessor::Dimensions::Mat4
-                {
+    let (skin, joint_list) = read_skin(node, &r, buffers, n, &at)?;
+    let (remap, keep) = weld(&raw, &targets, skin.as_deref());
+    let triangles = indices
+        .chunks(3)
+        .map(|t| {
+            [
+                remap[t[0] as usize],
+                remap[t[1] as usize],
+                remap[t[2] as usize],
+            ]
+        })
+        .collect();
+    Ok(Part {
+        node: node.index(),
+        base: keep.iter().map(|&v| raw[v]).collect(),
+        // Nothing welded (each vertex kept, in order): the targets as they are.
+        targets: if keep.len() == n {
+            targets
+        } else {
+            targets
+                .iter()
+                .map(|t| keep.iter().map(|&v| t[v]).collect())
+                .collect()
+        },
+        default_weights,
+        skin: skin.map(|s| keep.iter().map(|&v| s[v].clone()).collect()),
+        joints: joint_list,
+        triangles,
+    })
+}
+
+/// Per vertex (joint slot, weight) pairs, normalised, and the skin's joints
+/// with their inverse bind matrices; nothing for a node without a skin.
+#[allow(clippy::type_complexity)]
+fn read_skin<'a, 's, F>(
+    node: &gltf::Node,
+    r: &gltf::mesh::Reader<'a, 's, F>,
+    buffers: &'s [Vec<u8>],
+    n: usize,
+    at: &impl Fn(&str) -> FormatError,
+) -> Result<(Option<Vec<Vec<(usize, f64)>>>, Vec<(usize, DMat4)>), FormatError>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let Some(sk) = node.skin() else {
+        return Ok((None, Vec::new()));
+    };
+    let get = |b: gltf::Buffer| buffers.get(b.index()).map(Vec::as_slice);
+    let joints: Vec<usize> = sk.joints().map(|j| j.index()).collect();
+    if let Some(a) = sk.inverse_bind_matrices() {
+        if a.data_type() != gltf::accessor::DataType::F32
+            || a.dimensions() != gltf::accessor::Dimensions::Mat4
+        {
+            return Err(at(&format!(
+                "the skin's inverse bind matrices (accessor {}) are not 4x4 32-bit floats",
+                a.index()
+            )));
+        }
+    }
+    let ibms: Vec<DMat4> = match sk.reader(get).read_inverse_bind_matrices() {
+        Some(it) => it
+            .map(|m| DMat4::from_cols_array_2d(&m.map(|c| c.map(f64::from))))
+            .collect(),
+        None => vec![DMat4::IDENTITY; joints.len()],
+    };
+    if ibms.len() < joints.len() {
+        return Err(at("the skin has fewer inverse bind matrices than joints"));
+    }
+    let joint_list = joints.iter().copied().zip(ibms.iter().copied()).collect();
+    let mut per_vertex: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
+    for set in 0..2 {
+        let (Some(js), Some(ws)) = (r.read_joints(set), r.read_weights(set)) else {
+            if set == 0 {
+                return Err(at("is skinned but has no JOINTS_0/WEIGHTS_0"));
+            }
+            break;
+        };
+        for (v, (j, w)) in js.into_u16().zip(ws.into_f32()).enumerate().take(n) {
+            for c in 0..4 {
+                let w = f64::from(w[c]);
+                if w == 0.0 {
+                    continue;
+                }
+                let slot = j[c] as usize;
+                if slot >= joints.len() {
                     return Err(at(&format!(
-                        "the skin's inverse bind matrices (accessor {}) are not 4x4 32-bit floats",
-                        a.index()
+                        "vertex {v} names joint {slot} of a skin with {}",
+                        joints.len()
                     )));
                 }
-            }
-            let ibms: Vec<DMat4> = match sk.reader(get).read_inverse_bind_matrices() {
-                Some(it) => it
-                    .map(|m| DMat4::from_cols_array_2d(&m.map(|c| c.map(f64::from))))
-                    .collect(),
-                None => vec![DMat4::IDENTITY; joints.len()],
-            };
-            if ibms.len() < joints.len() {
-                return Err(at("the skin has fewer inverse bind matrices than joints"));
-            }
-            joint_list = joints.iter().copied().zip(ibms.iter().copied()).collect();
-            let mut per_vertex: Vec<Vec<(usize, f64)>> = vec![Vec::new(); n];
-            for set in 0..2 {
-                let (Some(js), Some(ws)) = (r.read_joints(set), r.read_weights(set)) else {
-                    if set == 0 {
-                        return Err(at("is skinned but has no JOINTS_0/WEIGHTS_0"));
-                    }
-                    break;
-                };
-                for (v, (j, w)) in js.into_u16().zip(ws.into_f32()).enumerate().take(n) {
-                    for c in 0..4 {
-                        let w = f64::from(w[c]);
-                        if w == 0.0 {
-                            continue;
-                        }
-                        let slot = j[c] as usize;
-                        if slot >= joints.len() {
-                            return Err(at(&format!(
-                                "vertex {v} names joint {slot} of a skin with {}",
-                                joints.len()
-                            )));
-                        }
-                        if !w.is_finite() || w < 0.0 {
-                            return Err(at(&format!("vertex {v} has weight {w}")));
-                        }
-                        per_vertex[v].push((slot, w));
-                    }
+                if !w.is_finite() || w < 0.0 {
+                    return Err(at(&format!("vertex {v} has weight {w}")));
                 }
+                per_vertex[v].push((slot, w));
             }
-            for (v, list) in per_vertex.iter_mut().enumerate() {
-                let total: f64 = list.iter().map(|x| x.1).sum();
-                if !(total > 0.0) {
-                    return Err(at(&format!("vertex {v} has no joint weight")));
-                }
-                // The specification asks for weights that sum to one; small
-                // export rounding is normalised away.
-                for x in list.iter_mut() {
-                    x.1 /= total;
-                }
-            }
-            Some(per_vertex)
         }
-    };
-    // Weld vertices whose inputs (position, every target's offset, skin)
-    // are identical, bit for bit. Vertices are bucketed by a hash of those
-    // bits and compared within a bucket, rather than keyed by the bits
-    // themselves: with hundreds of targets a key is kilobytes a vertex.
+    }
+    for (v, list) in per_vertex.iter_mut().enumerate() {
+        let total: f64 = list.iter().map(|x| x.1).sum();
+        if !(total > 0.0) {
+            return Err(at(&format!("vertex {v} has no joint weight")));
+        }
+        // The specification asks for weights that sum to one; small
+        // export rounding is normalised away.
+        for x in list.iter_mut() {
+            x.1 /= total;
+        }
+    }
+    Ok((Some(per_vertex), joint_list))
+}
+
+/// Welds vertices whose inputs (position, every target's offset, skin)
+/// are identical, bit for bit: each vertex's welded index, and the vertex
+/// kept for each welded one. Vertices are bucketed by a hash of those bits
+/// and compared within a bucket, rather than keyed by the bits themselves:
+/// with hundreds of targets a key is kilobytes a vertex.
+fn weld(
+    raw: &[DVec3],
+    targets: &[Vec<Vec3>],
+    skin: Option<&[Vec<(usize, f64)>]>,
+) -> (Vec<u32>, Vec<usize>) {
+    let n = raw.len();
     let bits = |v: usize| {
         let p = raw[v].to_array().map(f64::to_bits);
         let offsets = targets
@@ -223,33 +274,7 @@ pub(super) fn read_part(
         };
         remap.push(id);
     }
-    let triangles = indices
-        .chunks(3)
-        .map(|t| {
-            [
-                remap[t[0] as usize],
-                remap[t[1] as usize],
-                remap[t[2] as usize],
-            ]
-        })
-        .collect();
-    Ok(Part {
-        node: node.index(),
-        base: keep.iter().map(|&v| raw[v]).collect(),
-        // Nothing welded (each vertex kept, in order): the targets as they are.
-        targets: if keep.len() == n {
-            targets
-        } else {
-            targets
-                .iter()
-                .map(|t| keep.iter().map(|&v| t[v]).collect())
-                .collect()
-        },
-        default_weights,
-        skin: skin.map(|s| keep.iter().map(|&v| s[v].clone()).collect()),
-        joints: joint_list,
-        triangles,
-    })
+    (remap, keep)
 }
 
 /// Appends the part's vertices posed at time `t` (s): morph targets, then
