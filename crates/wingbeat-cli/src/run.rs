@@ -134,64 +134,20 @@ pub fn run(a: RunArgs) -> Result<()> {
         )?;
         return Ok(());
     }
-    let model = s.force_model(loaded.table.clone())?;
-    let weight = study::weight(&s);
-    let mut results = Vec::new();
-    let mut summaries = Vec::new();
+    let bird = Bird {
+        s: &s,
+        loaded: &loaded,
+        source: &source,
+        builtin,
+        dims,
+    };
     let progress = crate::progress::Progress::new(list.len() as u64 + 1, out.quiet || out.json);
-    for case in list {
-        progress.step(format!("{}: posing the wing", case.title()));
-        let mesh = study::case_mesh(&s, case, &loaded)
-            .with_context(|| format!("case {}", case.title()))?;
-        progress.step(format!(
-            "{}: solving {} faces x {} frames",
-            case.title(),
-            mesh.topology.face_count(),
-            mesh.frame_count()
-        ));
-        let r = study::analyse(&s, case, mesh, &loaded, out.wants_per_face())
-            .with_context(|| format!("case {}", case.title()))?;
-        progress.step(format!("{}: writing", case.title()));
-        let dir = out.dir().join(case.key());
-        let info = case_info(&s, &source, builtin, dims, case.title());
-        let (summary, _) = write_summary(&dir, &r.analysis, &model, info, (&r.mesh).into(), &out)?;
-        if !out.no_plots {
-            let plots = plots_of(&r, weight, s.flight_velocity())?;
-            write_report(
-                &dir,
-                &format!("{} — {}", s.name, case.title()),
-                Some(&summary),
-                None,
-                &plots,
-            )?;
-        }
-        summaries.push(summary);
-        results.push(r);
-        progress.done_step();
-    }
+    let (results, summaries) = bird.cases(&list, &out, &progress)?;
     progress.step("study report");
     let rec = record(&s, &results);
     write_study(out.dir(), &rec)?;
     if !out.no_plots {
-        let named: Vec<(&str, &wingbeat_core::Analysis)> = results
-            .iter()
-            .map(|r| (r.case.title(), &r.analysis))
-            .collect();
-        let mut plots = wingbeat_report::study_plots(&named, &rec)
-            .map_err(|e| anyhow::anyhow!("drawing the plots: {e}"))?;
-        // The feathered wing's own figures follow the study's.
-        let fine = results
-            .iter()
-            .position(|r| r.case == Case::FineRigid)
-            .unwrap_or(0);
-        plots.extend(plots_of(&results[fine], weight, s.flight_velocity())?);
-        write_report(
-            out.dir(),
-            &format!("{} — the thesis's study", s.name),
-            Some(&summaries[fine]),
-            Some(&rec),
-            &plots,
-        )?;
+        bird.study_report(&results, &summaries, &rec, out.dir())?;
     }
     let (json, quiet, shown) = (out.json, out.quiet, out.out.clone());
     out.commit()?;
@@ -206,4 +162,96 @@ pub fn run(a: RunArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A bird scenario being run: what its cases' files need.
+struct Bird<'a> {
+    s: &'a Scenario,
+    loaded: &'a Loaded,
+    source: &'a str,
+    builtin: bool,
+    dims: DimensionlessInputs,
+}
+
+impl Bird<'_> {
+    /// Runs each case of `list` and writes its folder; the results and
+    /// their summaries.
+    fn cases(
+        &self,
+        list: &[Case],
+        out: &crate::output::Output<'_>,
+        progress: &crate::progress::Progress,
+    ) -> Result<(Vec<CaseResult>, Vec<wingbeat_core::summary::Summary>)> {
+        let s = self.s;
+        let model = s.force_model(self.loaded.table.clone())?;
+        let weight = study::weight(s);
+        let mut results = Vec::new();
+        let mut summaries = Vec::new();
+        for &case in list {
+            progress.step(format!("{}: posing the wing", case.title()));
+            let mesh = study::case_mesh(s, case, self.loaded)
+                .with_context(|| format!("case {}", case.title()))?;
+            progress.step(format!(
+                "{}: solving {} faces x {} frames",
+                case.title(),
+                mesh.topology.face_count(),
+                mesh.frame_count()
+            ));
+            let r = study::analyse(s, case, mesh, self.loaded, out.wants_per_face())
+                .with_context(|| format!("case {}", case.title()))?;
+            progress.step(format!("{}: writing", case.title()));
+            let dir = out.dir().join(case.key());
+            let info = case_info(s, self.source, self.builtin, self.dims, case.title());
+            let (summary, _) =
+                write_summary(&dir, &r.analysis, &model, info, (&r.mesh).into(), out)?;
+            if !out.no_plots {
+                let plots = plots_of(&r, weight, s.flight_velocity())?;
+                write_report(
+                    &dir,
+                    &format!("{} — {}", s.name, case.title()),
+                    Some(&summary),
+                    None,
+                    &plots,
+                )?;
+            }
+            summaries.push(summary);
+            results.push(r);
+            progress.done_step();
+        }
+        Ok((results, summaries))
+    }
+
+    /// The study's figures, then the feathered wing's, in `dir/report.html`.
+    fn study_report(
+        &self,
+        results: &[CaseResult],
+        summaries: &[wingbeat_core::summary::Summary],
+        rec: &wingbeat_bird::record::StudyRecord,
+        dir: &std::path::Path,
+    ) -> Result<()> {
+        let s = self.s;
+        let named: Vec<(&str, &wingbeat_core::Analysis)> = results
+            .iter()
+            .map(|r| (r.case.title(), &r.analysis))
+            .collect();
+        let mut plots = wingbeat_report::study_plots(&named, rec)
+            .map_err(|e| anyhow::anyhow!("drawing the plots: {e}"))?;
+        let fine = results
+            .iter()
+            .position(|r| r.case == Case::FineRigid)
+            .unwrap_or(0);
+        plots.extend(plots_of(
+            &results[fine],
+            study::weight(s),
+            s.flight_velocity(),
+        )?);
+        write_report(
+            dir,
+            &format!("{} — the thesis's study", s.name),
+            Some(&summaries[fine]),
+            Some(rec),
+            &plots,
+        )?;
+        Ok(())
+    }
 }

@@ -63,13 +63,13 @@ fn cell(path: &Path, line: usize, column: &str, s: &str) -> Result<f64, FormatEr
     }
 }
 
-/// Reads a generic marker CSV. `fps` is needed when the file has a frame
-/// column but no time column; with a time column it must agree with it.
-pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet, FormatError> {
-    let (cols, lines) = header_and_rows(text, path)?;
-    let time_col = cols
-        .iter()
-        .position(|c| ["time", "time_s", "t"].contains(&c.to_ascii_lowercase().as_str()));
+/// The marker columns of a header: each marker's name and its x, y and z
+/// columns (`<name>_x`, `_y`, `_z`, in any case).
+#[allow(clippy::type_complexity)]
+fn marker_columns(
+    cols: &[String],
+    path: &Path,
+) -> Result<(Vec<String>, Vec<[usize; 3]>), FormatError> {
     let mut names: Vec<String> = Vec::new();
     let mut triples: Vec<[usize; 3]> = Vec::new();
     for (i, c) in cols.iter().enumerate() {
@@ -104,46 +104,17 @@ pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet,
             "no marker columns: expected <name>_x, <name>_y, <name>_z",
         ));
     }
-    let mut data = Vec::new();
-    let mut times = Vec::new();
-    for (i, line) in lines {
-        let n = i + 1;
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != cols.len() {
-            return Err(FormatError::syntax(
-                path,
-                n,
-                format!("{} fields, the header has {}", cells.len(), cols.len()),
-            ));
-        }
-        if let Some(tc) = time_col {
-            let t = cell(path, n, &cols[tc], cells[tc])?;
-            if t.is_nan() {
-                return Err(FormatError::syntax(
-                    path,
-                    n,
-                    format!("column `{}`: the time is missing", cols[tc]),
-                ));
-            }
-            times.push((n, t));
-        }
-        for t in &triples {
-            let v: Vec<f64> = t
-                .iter()
-                .map(|&c| cell(path, n, &cols[c], cells[c]))
-                .collect::<Result<_, _>>()?;
-            let p = DVec3::new(v[0], v[1], v[2]);
-            data.push(if p.is_finite() { p } else { DVec3::NAN });
-        }
-    }
-    let rows = data.len() / triples.len().max(1);
-    if rows == 0 {
-        return Err(FormatError::content(
-            path,
-            "has a header but no rows of marker positions",
-        ));
-    }
-    let dt = match (times.len() >= 2, fps) {
+    Ok((names, triples))
+}
+
+/// The frame interval (s): from a uniform time column (`times`: line and
+/// time), which `fps` must agree with, or from `fps`.
+fn frame_interval(
+    times: &[(usize, f64)],
+    fps: Option<f64>,
+    path: &Path,
+) -> Result<f64, FormatError> {
+    Ok(match (times.len() >= 2, fps) {
         (true, _) => {
             let dt = times[1].1 - times[0].1;
             if !(dt > 0.0) {
@@ -186,7 +157,57 @@ pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet,
                 "has no time column: give the frame rate with --fps",
             ))
         }
-    };
+    })
+}
+
+/// Reads a generic marker CSV. `fps` is needed when the file has a frame
+/// column but no time column; with a time column it must agree with it.
+pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet, FormatError> {
+    let (cols, lines) = header_and_rows(text, path)?;
+    let time_col = cols
+        .iter()
+        .position(|c| ["time", "time_s", "t"].contains(&c.to_ascii_lowercase().as_str()));
+    let (names, triples) = marker_columns(&cols, path)?;
+    let mut data = Vec::new();
+    let mut times = Vec::new();
+    for (i, line) in lines {
+        let n = i + 1;
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != cols.len() {
+            return Err(FormatError::syntax(
+                path,
+                n,
+                format!("{} fields, the header has {}", cells.len(), cols.len()),
+            ));
+        }
+        if let Some(tc) = time_col {
+            let t = cell(path, n, &cols[tc], cells[tc])?;
+            if t.is_nan() {
+                return Err(FormatError::syntax(
+                    path,
+                    n,
+                    format!("column `{}`: the time is missing", cols[tc]),
+                ));
+            }
+            times.push((n, t));
+        }
+        for t in &triples {
+            let v: Vec<f64> = t
+                .iter()
+                .map(|&c| cell(path, n, &cols[c], cells[c]))
+                .collect::<Result<_, _>>()?;
+            let p = DVec3::new(v[0], v[1], v[2]);
+            data.push(if p.is_finite() { p } else { DVec3::NAN });
+        }
+    }
+    let rows = data.len() / triples.len().max(1);
+    if rows == 0 {
+        return Err(FormatError::content(
+            path,
+            "has a header but no rows of marker positions",
+        ));
+    }
+    let dt = frame_interval(&times, fps, path)?;
     if rows < 3 {
         return Err(FormatError::content(
             path,
