@@ -75,137 +75,8 @@ fn draw<DB: DrawingBackend>(fig: &Figure, root: DrawingArea<DB, Shift>) -> DrawR
     root.fill(&WHITE).map_err(err)?;
     let (y0, y1) = fig.y_range();
     let mut chart = match &fig.kind {
-        Kind::Lines => {
-            let (x0, x1) = fig.x_range();
-            let mut chart = ChartBuilder::on(&root)
-                .caption(&fig.title, ("sans-serif", 22))
-                .margin(14)
-                .x_label_area_size(48)
-                .y_label_area_size(80)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc(&fig.x_label)
-                .y_desc(&fig.y_label)
-                .x_label_formatter(&tick)
-                .y_label_formatter(&tick)
-                .label_style(("sans-serif", 15))
-                .axis_desc_style(("sans-serif", 17))
-                .light_line_style(RGBColor(240, 240, 240))
-                .draw()
-                .map_err(err)?;
-            for (i, &(a, b)) in fig.bands.iter().enumerate() {
-                let drawn = chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(a, y0), (b, y1)],
-                        BAND.filled(),
-                    )))
-                    .map_err(err)?;
-                // One legend entry for all the bands.
-                if i == 0 {
-                    drawn.label("downstroke").legend(|(x, y)| {
-                        Rectangle::new([(x, y - 6), (x + 18, y + 6)], BAND.filled())
-                    });
-                }
-            }
-            // The zero line, where the axis shows zero (a point far off the
-            // chart would overflow the plotting crate's integer pixels).
-            if (y0..=y1).contains(&0.0) {
-                chart
-                    .draw_series(LineSeries::new(
-                        vec![(x0, 0.0), (x1, 0.0)],
-                        RGBColor(150, 150, 150).stroke_width(1),
-                    ))
-                    .map_err(err)?;
-            }
-            for (i, s) in fig.series.iter().enumerate() {
-                let color = PALETTE[i % PALETTE.len()];
-                let width = if s.stroke == Stroke::Bold { 3 } else { 2 };
-                let style = color.stroke_width(width);
-                let anno = match s.stroke {
-                    Stroke::Dashed => chart
-                        .draw_series(DashedLineSeries::new(
-                            s.points.iter().copied(),
-                            10,
-                            6,
-                            style,
-                        ))
-                        .map_err(err)?,
-                    _ => chart
-                        .draw_series(LineSeries::new(s.points.iter().copied(), style))
-                        .map_err(err)?,
-                };
-                anno.label(&s.name).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(width))
-                });
-            }
-            chart
-        }
-        Kind::Bars { categories } => {
-            let n = categories.len() as f64;
-            let mut chart = ChartBuilder::on(&root)
-                .caption(&fig.title, ("sans-serif", 22))
-                .margin(14)
-                .x_label_area_size(48)
-                .y_label_area_size(80)
-                .build_cartesian_2d(-0.5..n - 0.5, y0..y1)
-                .map_err(err)?;
-            let cats = categories.clone();
-            chart
-                .configure_mesh()
-                .x_desc(&fig.x_label)
-                .y_desc(&fig.y_label)
-                .y_label_formatter(&tick)
-                .x_labels(categories.len())
-                .x_label_formatter(&move |x| {
-                    let i = x.round();
-                    if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < cats.len() {
-                        cats[i as usize].clone()
-                    } else {
-                        String::new()
-                    }
-                })
-                .label_style(("sans-serif", 15))
-                .axis_desc_style(("sans-serif", 17))
-                .light_line_style(RGBColor(240, 240, 240))
-                .disable_x_mesh()
-                .draw()
-                .map_err(err)?;
-            let m = fig.series.len().max(1) as f64;
-            let width = 0.7 / m;
-            for (j, s) in fig.series.iter().enumerate() {
-                let color = PALETTE[j % PALETTE.len()];
-                let bars = s.points.iter().map(|&(i, v)| {
-                    let left = i - 0.35 + j as f64 * width;
-                    Rectangle::new([(left, 0.0), (left + width * 0.92, v)], color.filled())
-                });
-                chart
-                    .draw_series(bars)
-                    .map_err(err)?
-                    .label(&s.name)
-                    .legend(move |(x, y)| {
-                        Rectangle::new([(x, y - 6), (x + 18, y + 6)], color.filled())
-                    });
-                // Each bar's value at its end: above a bar that rises, below
-                // one that falls.
-                let values = s.points.iter().map(|&(i, v)| {
-                    let centre = i - 0.35 + (j as f64 + 0.46) * width;
-                    let (vpos, dy) = if v < 0.0 {
-                        (VPos::Top, 3)
-                    } else {
-                        (VPos::Bottom, -3)
-                    };
-                    let style = ("sans-serif", 13)
-                        .into_font()
-                        .color(&RGBColor(60, 60, 60))
-                        .pos(Pos::new(HPos::Center, vpos));
-                    EmptyElement::at((centre, v)) + Text::new(bar_value(v), (0, dy), style)
-                });
-                chart.draw_series(values).map_err(err)?;
-            }
-            chart
-        }
+        Kind::Lines => lines(fig, &root, y0, y1)?,
+        Kind::Bars { categories } => bars(fig, categories, &root, y0, y1)?,
     };
     chart
         .configure_series_labels()
@@ -217,6 +88,157 @@ fn draw<DB: DrawingBackend>(fig: &Figure, root: DrawingArea<DB, Shift>) -> DrawR
         .map_err(err)?;
     root.present().map_err(err)?;
     Ok(())
+}
+
+/// A chart with both axes in f64.
+type Chart<'a, DB> = ChartContext<
+    'a,
+    DB,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A line figure: its axes, downstroke bands, zero line and series.
+fn lines<'a, DB: DrawingBackend>(
+    fig: &Figure,
+    root: &'a DrawingArea<DB, Shift>,
+    y0: f64,
+    y1: f64,
+) -> Result<Chart<'a, DB>, String> {
+    let (x0, x1) = fig.x_range();
+    let mut chart = ChartBuilder::on(root)
+        .caption(&fig.title, ("sans-serif", 22))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(&fig.x_label)
+        .y_desc(&fig.y_label)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(240, 240, 240))
+        .draw()
+        .map_err(err)?;
+    for (i, &(a, b)) in fig.bands.iter().enumerate() {
+        let drawn = chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(a, y0), (b, y1)],
+                BAND.filled(),
+            )))
+            .map_err(err)?;
+        // One legend entry for all the bands.
+        if i == 0 {
+            drawn
+                .label("downstroke")
+                .legend(|(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], BAND.filled()));
+        }
+    }
+    // The zero line, where the axis shows zero (a point far off the
+    // chart would overflow the plotting crate's integer pixels).
+    if (y0..=y1).contains(&0.0) {
+        chart
+            .draw_series(LineSeries::new(
+                vec![(x0, 0.0), (x1, 0.0)],
+                RGBColor(150, 150, 150).stroke_width(1),
+            ))
+            .map_err(err)?;
+    }
+    for (i, s) in fig.series.iter().enumerate() {
+        let color = PALETTE[i % PALETTE.len()];
+        let width = if s.stroke == Stroke::Bold { 3 } else { 2 };
+        let style = color.stroke_width(width);
+        let anno = match s.stroke {
+            Stroke::Dashed => chart
+                .draw_series(DashedLineSeries::new(
+                    s.points.iter().copied(),
+                    10,
+                    6,
+                    style,
+                ))
+                .map_err(err)?,
+            _ => chart
+                .draw_series(LineSeries::new(s.points.iter().copied(), style))
+                .map_err(err)?,
+        };
+        anno.label(&s.name).legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(width))
+        });
+    }
+    Ok(chart)
+}
+
+/// A bar figure: one group of bars per category, each bar's value at its end.
+fn bars<'a, DB: DrawingBackend>(
+    fig: &Figure,
+    categories: &[String],
+    root: &'a DrawingArea<DB, Shift>,
+    y0: f64,
+    y1: f64,
+) -> Result<Chart<'a, DB>, String> {
+    let n = categories.len() as f64;
+    let mut chart = ChartBuilder::on(root)
+        .caption(&fig.title, ("sans-serif", 22))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(80)
+        .build_cartesian_2d(-0.5..n - 0.5, y0..y1)
+        .map_err(err)?;
+    let cats = categories.to_vec();
+    chart
+        .configure_mesh()
+        .x_desc(&fig.x_label)
+        .y_desc(&fig.y_label)
+        .y_label_formatter(&tick)
+        .x_labels(categories.len())
+        .x_label_formatter(&move |x| {
+            let i = x.round();
+            if (x - i).abs() < 1e-6 && i >= 0.0 && (i as usize) < cats.len() {
+                cats[i as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .light_line_style(RGBColor(240, 240, 240))
+        .disable_x_mesh()
+        .draw()
+        .map_err(err)?;
+    let m = fig.series.len().max(1) as f64;
+    let width = 0.7 / m;
+    for (j, s) in fig.series.iter().enumerate() {
+        let color = PALETTE[j % PALETTE.len()];
+        let bars = s.points.iter().map(|&(i, v)| {
+            let left = i - 0.35 + j as f64 * width;
+            Rectangle::new([(left, 0.0), (left + width * 0.92, v)], color.filled())
+        });
+        chart
+            .draw_series(bars)
+            .map_err(err)?
+            .label(&s.name)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 18, y + 6)], color.filled()));
+        // Each bar's value at its end: above a bar that rises, below
+        // one that falls.
+        let values = s.points.iter().map(|&(i, v)| {
+            let centre = i - 0.35 + (j as f64 + 0.46) * width;
+            let (vpos, dy) = if v < 0.0 {
+                (VPos::Top, 3)
+            } else {
+                (VPos::Bottom, -3)
+            };
+            let style = ("sans-serif", 13)
+                .into_font()
+                .color(&RGBColor(60, 60, 60))
+                .pos(Pos::new(HPos::Center, vpos));
+            EmptyElement::at((centre, v)) + Text::new(bar_value(v), (0, dy), style)
+        });
+        chart.draw_series(values).map_err(err)?;
+    }
+    Ok(chart)
 }
 
 /// The figure as SVG text.
