@@ -43,6 +43,98 @@ pub fn parse(spec: &str) -> Result<Vec<Vec<String>>, MocapError> {
 /// The largest `n` for [`mesh`].
 pub const MAX_SUBDIVIDE: usize = 200;
 
+/// Reverses the panels whose normal points down at the frame where the
+/// panels spread widest (so that normals point dorsally); the indices of
+/// those turned.
+fn orient_dorsally(set: &MarkerSet, idx: &mut [Vec<usize>]) -> Vec<usize> {
+    let frames = set.frames();
+    let mut turned = Vec::new();
+    let corners = |k: usize, p: &[usize]| -> Vec<DVec3> {
+        p.iter().map(|&m| set.get(k, m).expect("checked")).collect()
+    };
+    let area_vec = |c: &[DVec3]| {
+        let mut a = DVec3::ZERO;
+        for j in 0..c.len() {
+            a += c[j].cross(c[(j + 1) % c.len()]);
+        }
+        0.5 * a
+    };
+    let k_max = (0..frames)
+        .max_by(|&a, &b| {
+            let s = |k: usize| {
+                idx.iter()
+                    .map(|p| area_vec(&corners(k, p)).length())
+                    .sum::<f64>()
+            };
+            s(a).total_cmp(&s(b))
+        })
+        .unwrap_or(0);
+    for (pi, p) in idx.iter_mut().enumerate() {
+        if area_vec(&corners(k_max, p)).y < 0.0 {
+            p[1..].reverse();
+            turned.push(pi);
+        }
+    }
+    turned
+}
+
+/// Each panel split into `n` x `n` quads (four corners) or `n`^2 triangles
+/// (three): the polygons, a face group per panel, and each point's recipe
+/// (panel, u, v) for interpolating it from the panel's corners.
+#[allow(clippy::type_complexity)]
+fn panel_grids(
+    idx: &[Vec<usize>],
+    n: usize,
+) -> (
+    Vec<Vec<u32>>,
+    Vec<(String, Vec<u32>)>,
+    Vec<(usize, f64, f64)>,
+) {
+    let mut polys: Vec<Vec<u32>> = Vec::new();
+    let mut groups = Vec::new();
+    let mut recipes: Vec<(usize, f64, f64)> = Vec::new(); // (panel, u, v)
+    for (pi, p) in idx.iter().enumerate() {
+        let base = recipes.len() as u32;
+        let mut faces = Vec::new();
+        if p.len() == 4 {
+            for j in 0..=n {
+                for i in 0..=n {
+                    recipes.push((pi, i as f64 / n as f64, j as f64 / n as f64));
+                }
+            }
+            let id = |i: usize, j: usize| base + (j * (n + 1) + i) as u32;
+            for j in 0..n {
+                for i in 0..n {
+                    faces.push(polys.len() as u32);
+                    polys.push(vec![id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+                }
+            }
+        } else {
+            // Barycentric grid: points (i, j) with i + j <= n.
+            let mut at = std::collections::HashMap::new();
+            for j in 0..=n {
+                for i in 0..=n - j {
+                    at.insert((i, j), recipes.len() as u32 - base);
+                    recipes.push((pi, i as f64 / n as f64, j as f64 / n as f64));
+                }
+            }
+            let id = |i: usize, j: usize| base + at[&(i, j)];
+            for j in 0..n {
+                for i in 0..n - j {
+                    faces.push(polys.len() as u32);
+                    polys.push(vec![id(i, j), id(i + 1, j), id(i, j + 1)]);
+                    if i + j + 1 < n {
+                        faces.push(polys.len() as u32);
+                        polys.push(vec![id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
+                    }
+                }
+            }
+        }
+        groups.push((format!("panel_{}", pi + 1), faces));
+    }
+    (polys, groups, recipes)
+}
+
 /// The panels over frames `0..frames` of `set` as a mesh; each panel is
 /// split `n x n`, `1 <= n <=` [`MAX_SUBDIVIDE`] (quads bilinearly,
 /// triangles into `n^2` triangles). Every
@@ -87,78 +179,12 @@ pub fn mesh(
             }
         }
     }
-    let mut turned = Vec::new();
-    if orient && frames > 0 {
-        let corners = |k: usize, p: &[usize]| -> Vec<DVec3> {
-            p.iter().map(|&m| set.get(k, m).expect("checked")).collect()
-        };
-        let area_vec = |c: &[DVec3]| {
-            let mut a = DVec3::ZERO;
-            for j in 0..c.len() {
-                a += c[j].cross(c[(j + 1) % c.len()]);
-            }
-            0.5 * a
-        };
-        let k_max = (0..frames)
-            .max_by(|&a, &b| {
-                let s = |k: usize| {
-                    idx.iter()
-                        .map(|p| area_vec(&corners(k, p)).length())
-                        .sum::<f64>()
-                };
-                s(a).total_cmp(&s(b))
-            })
-            .unwrap_or(0);
-        for (pi, p) in idx.iter_mut().enumerate() {
-            if area_vec(&corners(k_max, p)).y < 0.0 {
-                p[1..].reverse();
-                turned.push(pi);
-            }
-        }
-    }
-    // Parameter points of one panel, and its polygons over them.
-    let mut polys: Vec<Vec<u32>> = Vec::new();
-    let mut groups = Vec::new();
-    let mut recipes: Vec<(usize, f64, f64)> = Vec::new(); // (panel, u, v)
-    for (pi, p) in idx.iter().enumerate() {
-        let base = recipes.len() as u32;
-        let mut faces = Vec::new();
-        if p.len() == 4 {
-            for j in 0..=n {
-                for i in 0..=n {
-                    recipes.push((pi, i as f64 / n as f64, j as f64 / n as f64));
-                }
-            }
-            let id = |i: usize, j: usize| base + (j * (n + 1) + i) as u32;
-            for j in 0..n {
-                for i in 0..n {
-                    faces.push(polys.len() as u32);
-                    polys.push(vec![id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
-                }
-            }
-        } else {
-            // Barycentric grid: points (i, j) with i + j <= n.
-            let mut at = std::collections::HashMap::new();
-            for j in 0..=n {
-                for i in 0..=n - j {
-                    at.insert((i, j), recipes.len() as u32 - base);
-                    recipes.push((pi, i as f64 / n as f64, j as f64 / n as f64));
-                }
-            }
-            let id = |i: usize, j: usize| base + at[&(i, j)];
-            for j in 0..n {
-                for i in 0..n - j {
-                    faces.push(polys.len() as u32);
-                    polys.push(vec![id(i, j), id(i + 1, j), id(i, j + 1)]);
-                    if i + j + 1 < n {
-                        faces.push(polys.len() as u32);
-                        polys.push(vec![id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)]);
-                    }
-                }
-            }
-        }
-        groups.push((format!("panel_{}", pi + 1), faces));
-    }
+    let turned = if orient && frames > 0 {
+        orient_dorsally(set, &mut idx)
+    } else {
+        Vec::new()
+    };
+    let (polys, groups, recipes) = panel_grids(&idx, n);
     let topology = Topology::with_groups(recipes.len(), &polys, groups)?;
     let positions = (0..frames)
         .map(|k| {
