@@ -112,19 +112,18 @@ fn block_len(vertices: usize, per_face: bool, holds: bool) -> usize {
     (BLOCK_BYTES / frame_bytes).clamp(fewest, MAX_BLOCK)
 }
 
-/// [`analyze_with`] on the instruction set `simd`, `block` frames at a time.
-fn solve(
+/// Checks what a solve is given: the timing, the model, at least three
+/// frames, a finite flight velocity, a mask of the mesh's shape. Returns
+/// the frame count `n`.
+fn check_inputs(
     topology: &Topology,
-    source: &dyn FrameSource,
+    n: usize,
     timing: Timing,
     options: &SolveOptions,
     mask: Option<&FaceMask>,
-    simd: Simd,
-    block: usize,
-) -> Result<Analysis, CoreError> {
+) -> Result<usize, CoreError> {
     timing.validate()?;
     options.model.validate()?;
-    let n = source.frame_count();
     if n < 3 {
         return Err(CoreError::TooFewFrames(n));
     }
@@ -146,6 +145,22 @@ fn solve(
             });
         }
     }
+    Ok(n)
+}
+
+/// [`analyze_with`] on the instruction set `simd`, `block` frames at a time.
+fn solve(
+    topology: &Topology,
+    source: &dyn FrameSource,
+    timing: Timing,
+    options: &SolveOptions,
+    mask: Option<&FaceMask>,
+    simd: Simd,
+    block: usize,
+) -> Result<Analysis, CoreError> {
+    let n = check_inputs(topology, source.frame_count(), timing, options, mask)?;
+    let v = options.flight_velocity;
+    let nf = topology.face_count();
     let adjacency = (options.model.element == ElementRule::Strip).then(|| Adjacency::new(topology));
     let ctx = Context {
         topology,
