@@ -122,6 +122,98 @@ pub(super) fn read_channels(
     Ok(channels)
 }
 
+/// One channel's keys and values as a sampler, checked (finite, keys
+/// increasing, as many values as the keys need), and what it animates.
+fn sampler_of(
+    ch: &gltf::animation::Channel,
+    buffers: &[Vec<u8>],
+    at: &impl Fn(&str) -> Clash,
+) -> Result<(Sampler, Property), Clash> {
+    let get = |b: gltf::Buffer| buffers.get(b.index()).map(Vec::as_slice);
+    let r = ch.reader(get);
+    let times: Vec<f64> = r
+        .read_inputs()
+        .ok_or_else(|| at("its key times cannot be read"))?
+        .map(f64::from)
+        .collect();
+    if times.is_empty() || times.iter().any(|t| !t.is_finite()) {
+        return Err(at("key times must be finite and at least one"));
+    }
+    if times.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(at("key times must increase"));
+    }
+    // Translations and scales are floats by the specification; rotations
+    // and weights may also be normalised integers, which the reader casts.
+    let out = ch.sampler().output();
+    if matches!(
+        ch.target().property(),
+        Property::Translation | Property::Scale
+    ) && out.data_type() != gltf::accessor::DataType::F32
+    {
+        return Err(at(&format!(
+            "its values (accessor {}) are {:?}; translations and scales are 32-bit floats",
+            out.index(),
+            out.data_type()
+        )));
+    }
+    let (values, width, property): (Vec<f64>, usize, Property) = match r
+        .read_outputs()
+        .ok_or_else(|| at("its values cannot be read"))?
+    {
+        ReadOutputs::Translations(it) => (
+            it.flatten().map(f64::from).collect(),
+            3,
+            Property::Translation,
+        ),
+        ReadOutputs::Scales(it) => (it.flatten().map(f64::from).collect(), 3, Property::Scale),
+        ReadOutputs::Rotations(it) => (
+            it.into_f32().flatten().map(f64::from).collect(),
+            4,
+            Property::Rotation,
+        ),
+        ReadOutputs::MorphTargetWeights(it) => {
+            let v: Vec<f64> = it.into_f32().map(f64::from).collect();
+            let keys = times.len()
+                * if ch.sampler().interpolation() == Interpolation::CubicSpline {
+                    3
+                } else {
+                    1
+                };
+            if !v.len().is_multiple_of(keys) || v.is_empty() {
+                return Err(at("the number of weights is not a multiple of the keys"));
+            }
+            let w = v.len() / keys;
+            (v, w, Property::MorphTargetWeights)
+        }
+    };
+    let interpolation = ch.sampler().interpolation();
+    let per_key = if interpolation == Interpolation::CubicSpline {
+        3 * width
+    } else {
+        width
+    };
+    if values.len() != times.len() * per_key {
+        return Err(at(&format!(
+            "{} values for {} keys of {} numbers",
+            values.len(),
+            times.len(),
+            per_key
+        )));
+    }
+    if values.iter().any(|v| !v.is_finite()) {
+        return Err(at("a value is not a finite number"));
+    }
+    Ok((
+        Sampler {
+            interpolation,
+            times,
+            values,
+            width,
+        },
+        property,
+    ))
+}
+
 fn read_one(
     anim: &gltf::Animation,
     anim_name: &str,
@@ -130,7 +222,6 @@ fn read_one(
     channels: &mut HashMap<usize, NodeChannels>,
     owner: &mut HashMap<(usize, u8), String>,
 ) -> Result<(), Clash> {
-    let get = |b: gltf::Buffer| buffers.get(b.index()).map(Vec::as_slice);
     for (ci, ch) in anim.channels().enumerate() {
         let at = |m: &str| {
             Clash::Bad(bad(
@@ -138,85 +229,7 @@ fn read_one(
                 format!("animation `{anim_name}`, channel {ci}: {m}"),
             ))
         };
-        let r = ch.reader(get);
-        let times: Vec<f64> = r
-            .read_inputs()
-            .ok_or_else(|| at("its key times cannot be read"))?
-            .map(f64::from)
-            .collect();
-        if times.is_empty() || times.iter().any(|t| !t.is_finite()) {
-            return Err(at("key times must be finite and at least one"));
-        }
-        if times.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(at("key times must increase"));
-        }
-        // Translations and scales are floats by the specification; rotations
-        // and weights may also be normalised integers, which the reader casts.
-        let out = ch.sampler().output();
-        if matches!(
-            ch.target().property(),
-            Property::Translation | Property::Scale
-        ) && out.data_type() != gltf::accessor::DataType::F32
-        {
-            return Err(at(&format!(
-                "its values (accessor {}) are {:?}; translations and scales are 32-bit floats",
-                out.index(),
-                out.data_type()
-            )));
-        }
-        let (values, width, property): (Vec<f64>, usize, Property) = match r
-            .read_outputs()
-            .ok_or_else(|| at("its values cannot be read"))?
-        {
-            ReadOutputs::Translations(it) => (
-                it.flatten().map(f64::from).collect(),
-                3,
-                Property::Translation,
-            ),
-            ReadOutputs::Scales(it) => (it.flatten().map(f64::from).collect(), 3, Property::Scale),
-            ReadOutputs::Rotations(it) => (
-                it.into_f32().flatten().map(f64::from).collect(),
-                4,
-                Property::Rotation,
-            ),
-            ReadOutputs::MorphTargetWeights(it) => {
-                let v: Vec<f64> = it.into_f32().map(f64::from).collect();
-                let keys = times.len()
-                    * if ch.sampler().interpolation() == Interpolation::CubicSpline {
-                        3
-                    } else {
-                        1
-                    };
-                if !v.len().is_multiple_of(keys) || v.is_empty() {
-                    return Err(at("the number of weights is not a multiple of the keys"));
-                }
-                let w = v.len() / keys;
-                (v, w, Property::MorphTargetWeights)
-            }
-        };
-        let interpolation = ch.sampler().interpolation();
-        let per_key = if interpolation == Interpolation::CubicSpline {
-            3 * width
-        } else {
-            width
-        };
-        if values.len() != times.len() * per_key {
-            return Err(at(&format!(
-                "{} values for {} keys of {} numbers",
-                values.len(),
-                times.len(),
-                per_key
-            )));
-        }
-        if values.iter().any(|v| !v.is_finite()) {
-            return Err(at("a value is not a finite number"));
-        }
-        let s = Sampler {
-            interpolation,
-            times,
-            values,
-            width,
-        };
+        let (s, property) = sampler_of(&ch, buffers, &at)?;
         let node = ch.target().node().index();
         let (key, what) = match property {
             Property::Translation => (0, "translation"),
