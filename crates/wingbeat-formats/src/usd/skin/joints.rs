@@ -157,6 +157,85 @@ pub(super) struct Influences {
     rigid: bool,
 }
 
+/// The skeleton's joint number of each of the mesh's joint numbers: through
+/// `skel:joints` when it is authored, else the skeleton's own.
+fn skeleton_numbers(
+    binding: &SkelBindingAPI,
+    joints: &Joints,
+    name: &str,
+    path: &Path,
+) -> Result<Vec<usize>, FormatError> {
+    let skel_name = &joints.skeleton;
+    let subset = binding
+        .joint_subset()
+        .map_err(|e| bad(path, format!("mesh {name}: skel:joints: {e:#}")))?;
+    Ok(if subset.is_empty() {
+        (0..joints.names.len()).collect()
+    } else {
+        let by_name: HashMap<&str, usize> = joints
+            .names
+            .iter()
+            .enumerate()
+            .map(|(i, j)| (j.as_str(), i))
+            .collect();
+        subset
+            .iter()
+            .map(|s| {
+                by_name.get(s.as_str()).copied().ok_or_else(|| {
+                    bad(path, format!("mesh {name}: skel:joints names {s}, which skeleton {skel_name} does not have"))
+                })
+            })
+            .collect::<Result<_, _>>()?
+    })
+}
+
+/// Each point's (skeleton joint, weight) pairs, `stride` of them, the
+/// weights checked and normalised to sum to one.
+fn weighted(
+    indices: &[i32],
+    weights: &[f32],
+    stride: usize,
+    to_skeleton: &[usize],
+    name: &str,
+    path: &Path,
+) -> Result<Vec<(usize, f64)>, FormatError> {
+    let mut influences = Vec::with_capacity(indices.len());
+    for (e, (ids, ws)) in indices
+        .chunks(stride)
+        .zip(weights.chunks(stride))
+        .enumerate()
+    {
+        let mut sum = 0.0;
+        for (&i, &w) in ids.iter().zip(ws) {
+            let w = f64::from(w);
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(bad(
+                    path,
+                    format!("mesh {name}: point {e} has joint weight {w}; weights must be finite and not negative"),
+                ));
+            }
+            let Some(&j) = usize::try_from(i).ok().and_then(|i| to_skeleton.get(i)) else {
+                return Err(bad(
+                    path,
+                    format!(
+                        "mesh {name}: point {e} names joint {i}, but there are {}",
+                        to_skeleton.len()
+                    ),
+                ));
+            };
+            influences.push((j, w));
+            sum += w;
+        }
+        if sum > 0.0 {
+            let n = influences.len();
+            for inf in &mut influences[n - stride..] {
+                inf.1 /= sum;
+            }
+        }
+    }
+    Ok(influences)
+}
+
 /// The joint influences of mesh `name` (with `points` points) bound by
 /// `binding` to a skeleton with `joints`: its `indices` and `weights`,
 /// checked; `None` when it has none.
@@ -216,61 +295,8 @@ pub(super) fn influences(
             ),
         ));
     }
-    // The mesh's joint numbers: into skel:joints when it is authored, else
-    // the skeleton's own.
-    let subset = binding.joint_subset().map_err(err("skel:joints"))?;
-    let to_skeleton: Vec<usize> = if subset.is_empty() {
-        (0..joints.names.len()).collect()
-    } else {
-        let by_name: HashMap<&str, usize> = joints
-            .names
-            .iter()
-            .enumerate()
-            .map(|(i, j)| (j.as_str(), i))
-            .collect();
-        subset
-            .iter()
-            .map(|s| {
-                by_name.get(s.as_str()).copied().ok_or_else(|| {
-                    bad(path, format!("mesh {name}: skel:joints names {s}, which skeleton {skel_name} does not have"))
-                })
-            })
-            .collect::<Result<_, _>>()?
-    };
-    let mut influences = Vec::with_capacity(want);
-    for (e, (ids, ws)) in indices
-        .chunks(stride)
-        .zip(weights.chunks(stride))
-        .enumerate()
-    {
-        let mut sum = 0.0;
-        for (&i, &w) in ids.iter().zip(ws) {
-            let w = f64::from(w);
-            if !(w.is_finite() && w >= 0.0) {
-                return Err(bad(
-                    path,
-                    format!("mesh {name}: point {e} has joint weight {w}; weights must be finite and not negative"),
-                ));
-            }
-            let Some(&j) = usize::try_from(i).ok().and_then(|i| to_skeleton.get(i)) else {
-                return Err(bad(
-                    path,
-                    format!(
-                        "mesh {name}: point {e} names joint {i}, but there are {}",
-                        to_skeleton.len()
-                    ),
-                ));
-            };
-            influences.push((j, w));
-            sum += w;
-        }
-        if sum > 0.0 {
-            let n = influences.len();
-            for inf in &mut influences[n - stride..] {
-                inf.1 /= sum;
-            }
-        }
-    }
+    let to_skeleton = skeleton_numbers(binding, joints, name, path)?;
+    let influences = weighted(indices, weights, stride, &to_skeleton, name, path)?;
     let geom_bind = binding
         .geom_bind_transform()
         .map_err(err("primvars:skel:geomBindTransform"))?
