@@ -188,6 +188,40 @@ pub fn to_glb(mesh: &AnimatedMesh, colouring: Option<&FaceColouring>) -> Result<
     Ok(glb_bytes(&doc, &bin))
 }
 
+/// Each triangle's vertices coloured by its face's value on the ramp (the
+/// values' range, or its middle for a constant field): the colour
+/// accessor, and the `extras` that record the values.
+fn face_colours(
+    c: &FaceColouring,
+    tri_face: &[usize],
+    b: &mut BinBuilder,
+) -> (serde_json::Value, serde_json::Value) {
+    let finite = c.values.iter().copied().filter(|v| v.is_finite());
+    let lo = finite.clone().fold(f64::INFINITY, f64::min);
+    let hi = finite.fold(f64::NEG_INFINITY, f64::max);
+    let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 0.0) };
+    // Values equal to rounding (a constant field) take the ramp's middle
+    // rather than stretching their noise over the whole ramp.
+    let flat = hi - lo <= 1e-9 * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE);
+    let span = if flat { f64::INFINITY } else { hi - lo };
+    let colours: Vec<f32> = tri_face
+        .iter()
+        .flat_map(|&f| {
+            let c = ramp(if flat { 0.5 } else { (c.values[f] - lo) / span });
+            [c, c, c].into_iter().flatten()
+        })
+        .collect();
+    let accessor = json!(b.floats(&colours, "VEC4", 4, false));
+    let extras = json!({"wingbeat": {
+        "quantity": c.quantity,
+        "unit": c.unit,
+        "range": [lo, hi],
+        "face_values": c.values.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect::<Vec<_>>(),
+        "triangle_face": tri_face,
+    }});
+    (accessor, extras)
+}
+
 /// The glTF document of [`to_glb`] and its binary chunk.
 fn document(
     mesh: &AnimatedMesh,
@@ -246,29 +280,9 @@ fn document(
     let mut attributes = json!({"POSITION": pos});
     let mut extras = json!({});
     if let Some(c) = colouring {
-        let finite = c.values.iter().copied().filter(|v| v.is_finite());
-        let lo = finite.clone().fold(f64::INFINITY, f64::min);
-        let hi = finite.fold(f64::NEG_INFINITY, f64::max);
-        let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 0.0) };
-        // Values equal to rounding (a constant field) take the ramp's middle
-        // rather than stretching their noise over the whole ramp.
-        let flat = hi - lo <= 1e-9 * hi.abs().max(lo.abs()).max(f64::MIN_POSITIVE);
-        let span = if flat { f64::INFINITY } else { hi - lo };
-        let colours: Vec<f32> = tri_face
-            .iter()
-            .flat_map(|&f| {
-                let c = ramp(if flat { 0.5 } else { (c.values[f] - lo) / span });
-                [c, c, c].into_iter().flatten()
-            })
-            .collect();
-        attributes["COLOR_0"] = json!(b.floats(&colours, "VEC4", 4, false));
-        extras = json!({"wingbeat": {
-            "quantity": c.quantity,
-            "unit": c.unit,
-            "range": [lo, hi],
-            "face_values": c.values.iter().map(|v| if v.is_finite() { *v } else { 0.0 }).collect::<Vec<_>>(),
-            "triangle_face": tri_face,
-        }});
+        let (accessor, wingbeat) = face_colours(c, &tri_face, &mut b);
+        attributes["COLOR_0"] = accessor;
+        extras = wingbeat;
     }
     // Keys: one per frame, and for a periodic animation one more at T.
     let dt = mesh.timing.dt;
