@@ -296,6 +296,10 @@ impl Scenario {
     }
 
     /// Checks every value, naming the field that is wrong.
+    // About 110 lines, kept whole on purpose: one check per field, in the
+    // file's order, so that it reads against the scenario reference line by
+    // line; split, the list would be spread over functions that each check
+    // a few unrelated numbers.
     pub fn validate(&self) -> Result<(), BirdError> {
         check_version(self.version)?;
         let pos = |name: &str, v: f64| -> Result<(), BirdError> {

@@ -597,6 +597,26 @@ pub struct UncertaintyRecord {
     pub what: &'static str,
 }
 
+/// The marker names the `--ik` map (`shoulder=NAME,elbow=NAME,...`) uses.
+fn ik_markers(ik: Option<&str>) -> Vec<String> {
+    ik.map(|s| {
+        s.split(',')
+            .filter_map(|p| p.split_once('=').map(|(_, d)| d.trim().to_string()))
+            .collect()
+    })
+    .unwrap_or_default()
+}
+
+/// What the summary says of the panels turned over (0-based indices).
+fn turned_note(turned: &[usize]) -> Option<String> {
+    (!turned.is_empty()).then(|| {
+        format!(
+            "panels {} were turned over so that their normals point dorsally (--no-orient keeps the winding as given)",
+            turned.iter().map(|t| (t + 1).to_string()).collect::<Vec<_>>().join(", ")
+        )
+    })
+}
+
 /// Runs the markers pipeline as `a` says, reading C3D files with
 /// `read_c3d`; `progress(done, of)` is called before each wingbeat.
 ///
@@ -624,15 +644,7 @@ pub fn run(
     let st = settings(a)?;
     let model = a.model.force_model()?;
     let raw = load(a, &st, read_c3d)?;
-    let ik_names: Vec<String> =
-        a.ik.as_deref()
-            .map(|s| {
-                s.split(',')
-                    .filter_map(|p| p.split_once('=').map(|(_, d)| d.trim().to_string()))
-                    .collect()
-            })
-            .unwrap_or_default();
-    let used = needed(&raw, &st, &ik_names)?;
+    let used = needed(&raw, &st, &ik_markers(a.ik.as_deref()))?;
     let tip = match &st.tip {
         Some(t) => raw.index(t)?,
         None => pipeline::default_tip(&raw, &st.panels)?,
@@ -668,12 +680,7 @@ pub fn run(
         let (mesh, turned) = pipeline::wingbeat_mesh(&set, b, &st.panels, a.subdivide, a.orient)?;
         let analysis = analyze(&mesh, &options).with_context(|| format!("wingbeat {}", i + 1))?;
         let mut assumptions = st.assumptions.clone();
-        if !turned.is_empty() {
-            assumptions.push(format!(
-                "panels {} were turned over so that their normals point dorsally (--no-orient keeps the winding as given)",
-                turned.iter().map(|t| (t + 1).to_string()).collect::<Vec<_>>().join(", ")
-            ));
-        }
+        assumptions.extend(turned_note(&turned));
         let feathered = match (&ik_map, &bird) {
             (Some(map), Some((scenario, scale))) => Some(feathered(
                 &set,
