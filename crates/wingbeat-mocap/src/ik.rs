@@ -118,6 +118,70 @@ fn solve7(mut a: [[f64; 7]; 7], mut b: [f64; 7]) -> Option<[f64; 7]> {
     Some(x)
 }
 
+/// Levenberg-Marquardt from `x0` on the residuals `residual` gives (a
+/// numerical Jacobian, at most 60 steps, each trying up to 8 dampings):
+/// the joint angles found, their residuals and the sum of their squares.
+fn least_squares(
+    x0: [f64; 7],
+    residual: impl Fn(&[f64; 7]) -> Vec<f64>,
+) -> ([f64; 7], Vec<f64>, f64) {
+    let mut cur = x0;
+    let mut r = residual(&cur);
+    let mut cost: f64 = r.iter().map(|v| v * v).sum();
+    let mut lambda = 1e-3;
+    for _ in 0..60 {
+        // Numerical Jacobian.
+        let h = 1e-7;
+        let mut jac = vec![[0.0; 7]; r.len()];
+        for p in 0..7 {
+            let mut xp = cur;
+            xp[p] += h;
+            let rp = residual(&xp);
+            for (row, (a, b)) in jac.iter_mut().zip(rp.iter().zip(&r)) {
+                row[p] = (a - b) / h;
+            }
+        }
+        let mut jtj = [[0.0; 7]; 7];
+        let mut jtr = [0.0; 7];
+        for (row, rv) in jac.iter().zip(&r) {
+            for a in 0..7 {
+                jtr[a] -= row[a] * rv;
+                for b in 0..7 {
+                    jtj[a][b] += row[a] * row[b];
+                }
+            }
+        }
+        let mut improved = false;
+        for _ in 0..8 {
+            let mut m = jtj;
+            for (d, row) in m.iter_mut().enumerate() {
+                row[d] += lambda * (jtj[d][d] + 1e-12);
+            }
+            let Some(step) = solve7(m, jtr) else { break };
+            let mut next = cur;
+            for (v, s) in next.iter_mut().zip(step) {
+                *v += s;
+            }
+            let rn = residual(&next);
+            let cn: f64 = rn.iter().map(|v| v * v).sum();
+            if cn.is_finite() && cn < cost {
+                cur = next;
+                r = rn;
+                let gain = cost - cn;
+                cost = cn;
+                lambda = (lambda * 0.3).max(1e-12);
+                improved = gain > 1e-18;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    (cur, r, cost)
+}
+
 /// Fits every frame of `set` (all mapped markers must be present).
 pub fn fit(wing: &BirdWing, set: &MarkerSet, map: &MarkerMap) -> Result<IkFit, MocapError> {
     let model = MarkerModel::new(wing)?;
@@ -154,60 +218,8 @@ pub fn fit(wing: &BirdWing, set: &MarkerSet, map: &MarkerMap) -> Result<IkFit, M
                 })
             })
             .collect::<Result<_, _>>()?;
-        let mut cur = x.unwrap_or_else(|| initial_guess(wing, map, &target));
-        let mut r = residual(&cur, &target);
-        let mut cost: f64 = r.iter().map(|v| v * v).sum();
-        let mut lambda = 1e-3;
-        for _ in 0..60 {
-            // Numerical Jacobian.
-            let h = 1e-7;
-            let mut jac = vec![[0.0; 7]; r.len()];
-            for p in 0..7 {
-                let mut xp = cur;
-                xp[p] += h;
-                let rp = residual(&xp, &target);
-                for (row, (a, b)) in jac.iter_mut().zip(rp.iter().zip(&r)) {
-                    row[p] = (a - b) / h;
-                }
-            }
-            let mut jtj = [[0.0; 7]; 7];
-            let mut jtr = [0.0; 7];
-            for (row, rv) in jac.iter().zip(&r) {
-                for a in 0..7 {
-                    jtr[a] -= row[a] * rv;
-                    for b in 0..7 {
-                        jtj[a][b] += row[a] * row[b];
-                    }
-                }
-            }
-            let mut improved = false;
-            for _ in 0..8 {
-                let mut m = jtj;
-                for (d, row) in m.iter_mut().enumerate() {
-                    row[d] += lambda * (jtj[d][d] + 1e-12);
-                }
-                let Some(step) = solve7(m, jtr) else { break };
-                let mut next = cur;
-                for (v, s) in next.iter_mut().zip(step) {
-                    *v += s;
-                }
-                let rn = residual(&next, &target);
-                let cn: f64 = rn.iter().map(|v| v * v).sum();
-                if cn.is_finite() && cn < cost {
-                    cur = next;
-                    r = rn;
-                    let gain = cost - cn;
-                    cost = cn;
-                    lambda = (lambda * 0.3).max(1e-12);
-                    improved = gain > 1e-18;
-                    break;
-                }
-                lambda *= 10.0;
-            }
-            if !improved {
-                break;
-            }
-        }
+        let start = x.unwrap_or_else(|| initial_guess(wing, map, &target));
+        let (cur, r, cost) = least_squares(start, |x| residual(x, &target));
         for (i, sum) in sums.iter_mut().enumerate() {
             *sum += r[3 * i].powi(2) + r[3 * i + 1].powi(2) + r[3 * i + 2].powi(2);
         }
