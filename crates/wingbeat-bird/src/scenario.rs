@@ -156,6 +156,9 @@ fn k(keys: &[(f64, f64)]) -> Keys {
 
 impl Scenario {
     /// The built-in blackbird (a reconstruction; see the module docs).
+    // About 120 lines, kept whole on purpose: it is the built-in bird's data
+    // (every feather, bone, curve and section with its source), one value
+    // after another as the printed scenario lists them.
     #[must_use]
     pub fn blackbird() -> Scenario {
         let secondaries = 9;

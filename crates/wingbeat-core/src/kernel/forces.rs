@@ -10,6 +10,11 @@ use crate::model::Preset;
 
 /// The four terms for every lane at local frame `l` with stencil `st`,
 /// and their sums over the lanes.
+// About 140 lines, kept whole on purpose: it is the innermost loop body,
+// inlined into each instruction-set variant, and its steps (velocity,
+// angle of attack, the four terms, the lane sums) share a dozen per-lane
+// arrays; as separate functions those would be passed back and forth
+// inside the loop the solver spends its time in.
 #[inline(always)]
 pub(crate) fn forces<const FMA: bool, I: super::isa::Isa>(
     isa: I,

@@ -103,6 +103,11 @@ impl Context<'_> {
     /// The chunk's loops, with fused multiply-add when `FMA`, and lane sums
     /// and corner fetches with the intrinsics of `isa` (see
     /// `kernel::sums::lane_sums`).
+    // About 175 lines, kept whole on purpose: the loop over faces and frames
+    // that the solver spends its time in, inlined into each instruction-set
+    // variant; its gathers, kernel calls and stores share the chunk's
+    // buffers and per-lane state, which splitting would pass through calls
+    // in the hot loop. Its stages are marked by comments.
     #[inline(always)]
     fn chunk_impl<const FMA: bool, I: isa::Isa>(
         &self,
