@@ -131,11 +131,9 @@ fn print_table(s: &MarkersSummary, path: &Path) {
     for w in &s.wingbeats {
         println!(
             "{:>8}  {:>4}..{:<4}  {:>11.1}  {:>18.3e}  {:>12.3}  {}",
-            // JSON values, as the table has always printed them: they
-            // ignore the column widths.
-            num(w.wingbeat),
-            num(w.frames[0]),
-            num(w.frames[1]),
+            w.wingbeat,
+            w.frames[0],
+            w.frames[1],
             w.period_s * 1e3,
             w.impulse_y_one_wing_n_s,
             w.mean_force_y_one_wing_n,
@@ -154,10 +152,7 @@ fn print_table(s: &MarkersSummary, path: &Path) {
     for d in &s.wingbeats_left_out {
         println!(
             "left out: frames {}..{} (marker {} missing at frame {})",
-            num(d.frames[0]),
-            num(d.frames[1]),
-            num(d.missing_marker.as_str()),
-            num(d.at_frame)
+            d.frames[0], d.frames[1], d.missing_marker, d.at_frame
         );
     }
     println!("wingbeat frequency: {:.2} Hz", s.frequency_hz);
