@@ -235,3 +235,19 @@ impl ForceModel {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `name()` is what the files and the command line say: the serde name.
+    #[test]
+    fn the_names_are_the_serde_names() {
+        for p in [Preset::Thesis, Preset::ThinPlate] {
+            assert_eq!(serde_json::to_value(p).unwrap(), p.name());
+        }
+        for e in [ElementRule::Square, ElementRule::Strip] {
+            assert_eq!(serde_json::to_value(e).unwrap(), e.name());
+        }
+    }
+}
