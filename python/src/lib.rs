@@ -34,11 +34,9 @@ fn api_error(e: anyhow::Error) -> PyErr {
     }
 }
 
+/// A reader's error for Python, as [`api_error`] words it.
 fn format_error(e: wingbeat_formats::FormatError) -> PyErr {
-    match e {
-        wingbeat_formats::FormatError::Io { .. } => PyOSError::new_err(e.to_string()),
-        other => PyValueError::new_err(other.to_string()),
-    }
+    api_error(e.into())
 }
 
 /// Frames borrowed from a NumPy buffer.

@@ -15,6 +15,10 @@
 //!   removes the files the previous manifest names that this run did not
 //!   write, and renames the manifest into place last.
 //!
+//! When the directory beside `--out` cannot be written to (`--out .` in a
+//! read-only parent), the staging directory is made inside `--out`
+//! (`..wingbeat-RUN.tmp`) and the commit goes file by file.
+//!
 //! While a run holds `--out`, it holds an advisory lock on it; a second run
 //! into the same directory is refused at once. A run that fails or is
 //! interrupted before its commit leaves `--out` as it was; its staging
@@ -61,6 +65,12 @@ impl Staged {
     /// exist, locks it, removes what killed runs left beside it, and makes
     /// the staging directory this run writes into.
     pub fn begin(out: &Path, command: &str) -> Result<Staged, FormatError> {
+        Staged::begin_at(out, command, true)
+    }
+
+    /// [`Staged::begin`], staging beside `out` when `beside` and it can,
+    /// else inside it.
+    fn begin_at(out: &Path, command: &str, beside: bool) -> Result<Staged, FormatError> {
         let created = !out.exists();
         let out = resolve(out)?;
         let lock = lock(&out)?;
@@ -71,18 +81,33 @@ impl Staged {
             .to_string_lossy()
             .into_owned();
         remove_stale(&parent, &name);
+        remove_stale(&out, "");
         let run_id = run_id();
-        let staging = parent.join(format!(".{name}.wingbeat-{run_id}.tmp"));
-        std::fs::create_dir(&staging).map_err(|e| {
-            FormatError::content(
-                &staging,
-                format!(
-                    "cannot make the staging directory for {} beside it: {}",
-                    out.display(),
-                    crate::error::io_words(&e)
-                ),
-            )
-        })?;
+        // Beside `out`, so that the two can be swapped; inside it when its
+        // parent cannot be written to (`--out .` in a read-only parent),
+        // and then the commit goes file by file.
+        let next_to = parent.join(format!(".{name}.wingbeat-{run_id}.tmp"));
+        let inside = out.join(format!("..wingbeat-{run_id}.tmp"));
+        let made = if beside {
+            std::fs::create_dir(&next_to)
+        } else {
+            Err(std::io::ErrorKind::PermissionDenied.into())
+        };
+        let staging = match made {
+            Ok(()) => next_to,
+            Err(_) => match std::fs::create_dir(&inside) {
+                Ok(()) => inside,
+                Err(e) => {
+                    return Err(FormatError::content(
+                        &out,
+                        format!(
+                            "cannot make a staging directory beside it or in it: {}",
+                            crate::error::io_words(&e)
+                        ),
+                    ))
+                }
+            },
+        };
         Ok(Staged {
             out,
             staging,
@@ -123,7 +148,8 @@ impl Staged {
         let manifest = Manifest::of_dir(&self.staging, &self.run_id, &self.command)?;
         manifest.write(&self.staging.join(MANIFEST))?;
         let previous = Manifest::read(&self.out.join(MANIFEST));
-        let kind = if only_previous_outputs(&self.out, previous.as_ref())? {
+        let inside = self.staging.parent() == Some(self.out.as_path());
+        let kind = if !inside && only_previous_outputs(&self.out, previous.as_ref())? {
             swap(&self.staging, &self.out)
         } else {
             None
@@ -241,8 +267,9 @@ fn still_same(_: &File, _: &Path) -> bool {
 }
 
 /// Removes the staging and swapped-out directories of killed runs into
-/// the same `out` (`.NAME.wingbeat-*.tmp`): the lock is ours, so no live
-/// run owns them.
+/// the same `out` (`.NAME.wingbeat-*.tmp` beside it; with `name` empty,
+/// `..wingbeat-*.tmp` inside it): the lock is ours, so no live run owns
+/// them.
 fn remove_stale(parent: &Path, name: &str) {
     let prefix = format!(".{name}.wingbeat-");
     let Ok(entries) = std::fs::read_dir(parent) else {

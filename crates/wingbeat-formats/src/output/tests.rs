@@ -173,3 +173,23 @@ fn shown_paths_are_the_final_ones() {
     assert_eq!(s.shown(&p), s.out().join("case/summary.json"));
     assert!(s.out().ends_with("results"));
 }
+
+#[test]
+fn a_staging_directory_inside_the_output_commits_file_by_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("results");
+    run(&out, &[("summary.json", "one"), ("plots/a.png", "one")]);
+    let s = Staged::begin_at(&out, "test", false).unwrap();
+    assert_eq!(s.dir().parent(), Some(s.out()));
+    write(s.dir(), "summary.json", "two");
+    let (m, kind) = s.commit().unwrap();
+    assert_eq!(kind, CommitKind::FileByFile);
+    assert_eq!(listing(&out), ["summary.json", MANIFEST]);
+    m.verify(&out).unwrap();
+    // What a killed run left inside is cleared by the next.
+    let stale = out.join("..wingbeat-1-000000001-1.tmp");
+    write(&stale, "summary.json", "killed");
+    run(&out, &[("summary.json", "three")]);
+    assert!(!stale.exists());
+    assert_eq!(listing(&out), ["summary.json", MANIFEST]);
+}
