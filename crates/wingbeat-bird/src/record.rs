@@ -68,7 +68,7 @@ pub struct ThesisRecord {
     pub impulse_y_one_wing_n_s: Option<f64>,
     /// Mean vertical force of one wing (N), if reported.
     pub mean_force_y_one_wing_n: Option<f64>,
-    /// Lift ratio.
+    /// Lift ratio `2 I_y / (m g T)` (dimensionless).
     pub lift_ratio: f64,
 }
 

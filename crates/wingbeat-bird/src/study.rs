@@ -31,7 +31,7 @@ pub struct ThesisFigures {
     pub impulse_y_n_s: Option<f64>,
     /// Mean vertical force of one wing (N), where reported.
     pub mean_force_y_n: Option<f64>,
-    /// Lift ratio.
+    /// Lift ratio `2 I_y / (m g T)` (dimensionless).
     pub lift_ratio: f64,
 }
 

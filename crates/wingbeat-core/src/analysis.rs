@@ -11,16 +11,17 @@ use glam::DVec3;
 use crate::mesh::Timing;
 use crate::solver::FaceRecord;
 
-/// One vector per force term (N, or N s for impulses).
+/// One vector per force term (N, or N s for impulses; x forward, y up,
+/// z side).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct TermVectors {
-    /// Translational lift.
+    /// Translational lift (N or N s; x forward, y up, z side).
     pub lift: DVec3,
-    /// Translational drag.
+    /// Translational drag (N or N s; x forward, y up, z side).
     pub drag: DVec3,
-    /// Added mass.
+    /// Added mass (N or N s; x forward, y up, z side).
     pub added_mass: DVec3,
-    /// Rotational lift.
+    /// Rotational lift (N or N s; x forward, y up, z side).
     pub rotational: DVec3,
 }
 
@@ -54,12 +55,12 @@ impl Term {
 }
 
 impl TermVectors {
-    /// Sum of the four terms.
+    /// Sum of the four terms (the terms' unit, N or N s).
     #[must_use]
     pub fn total(&self) -> DVec3 {
         self.lift + self.drag + self.added_mass + self.rotational
     }
-    /// One term.
+    /// One term (N or N s; x forward, y up, z side).
     #[must_use]
     pub fn get(&self, t: Term) -> DVec3 {
         match t {
@@ -429,7 +430,7 @@ impl Analysis {
         w.mass * w.g * self.period()
     }
 
-    /// Lift ratio `r = 2 I_y / I*` (Eq. 5.33): 1 means the two wings carry
+    /// Lift ratio `r = 2 I_y / I*` (Eq. 5.33; dimensionless): 1 means the two wings carry
     /// the weight.
     #[must_use]
     pub fn lift_ratio(&self, w: Weight) -> f64 {
@@ -443,7 +444,8 @@ impl Analysis {
     }
 }
 
-/// Mirror a one-wing vector into a both-wing total.
+/// Mirror a one-wing vector into a both-wing total (same unit, N or N s;
+/// the side components cancel).
 #[must_use]
 pub fn both_wings(v: DVec3) -> DVec3 {
     DVec3::new(2.0 * v.x, 2.0 * v.y, 0.0)

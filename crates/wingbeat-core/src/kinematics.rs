@@ -102,14 +102,14 @@ pub struct BladeElement {
     /// motion, normalized (Eq. 5.6). Lift acts along it. Zero when the face
     /// moves along its normal (alpha = +-90 deg).
     pub y_v: DVec3,
-    /// Chord direction `x_BE`: the motion's part in the face plane (Eq. 5.5).
-    /// Zero when the face moves along its normal.
+    /// Chord direction `x_BE`: the motion's part in the face plane (Eq. 5.5;
+    /// a unit vector, no unit). Zero when the face moves along its normal.
     pub x_be: DVec3,
-    /// Binormal `z_BE = x_v x n`, normalized (Eq. 5.4).
+    /// Binormal `z_BE = x_v x n`, normalized (Eq. 5.4; a unit vector, no unit).
     pub z_be: DVec3,
     /// `sin(alpha) = -n . x_v`.
     pub sin_alpha: f64,
-    /// `cos(alpha) >= 0`.
+    /// `cos(alpha) >= 0` (dimensionless).
     pub cos_alpha: f64,
     /// Angle of attack `alpha = asin(-n . x_v)` (rad), in `[-pi/2, pi/2]`,
     /// positive when the air strikes the ventral side.

@@ -22,7 +22,7 @@ use crate::error::FormatError;
 /// How to read an MDD cache.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MddOptions {
-    /// Metres per file unit.
+    /// Metres per file unit (m).
     pub scale: f64,
     /// Reverse every polygon's winding.
     pub flip_normals: bool,

@@ -136,11 +136,11 @@ pub struct Params {
 /// A parameter's range and the value the page starts from.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Range {
-    /// Smallest value accepted.
+    /// Smallest value accepted (in the parameter's unit, named in its key).
     pub min: f64,
-    /// Largest value accepted.
+    /// Largest value accepted (in the parameter's unit).
     pub max: f64,
-    /// The source's own value.
+    /// The source's own value (in the parameter's unit).
     pub default: f64,
 }
 

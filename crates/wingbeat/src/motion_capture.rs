@@ -190,7 +190,7 @@ pub const PIGEON_MASS: f64 = 0.45;
 pub struct Settings {
     /// Panels, as marker names.
     pub panels: Vec<Vec<String>>,
-    /// Metres per unit of the file.
+    /// Metres per unit of the file (m).
     pub scale: f64,
     /// The data axes that become x, y, z.
     pub axes: AxisMap,
@@ -497,12 +497,13 @@ pub struct MarkersSummary {
     pub wingbeats_left_out: Vec<LeftOut>,
 }
 
-/// A mean and a standard deviation.
+/// A mean and a standard deviation, in the unit of what they describe
+/// (N s for an impulse, dimensionless for a lift ratio).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MeanSd {
-    /// Mean.
+    /// Mean (the quantity's unit).
     pub mean: f64,
-    /// Standard deviation.
+    /// Standard deviation (the quantity's unit).
     pub sd: f64,
 }
 

@@ -101,7 +101,7 @@ pub struct GltfInfo {
     pub animation: String,
     /// The file's other animations, left out (by name or `animation N`).
     pub left_out: Vec<String>,
-    /// Frames per second used.
+    /// Frames per second used (1/s).
     pub fps: f64,
     /// Whether the rate came from the keys rather than the user.
     pub fps_from_keys: bool,

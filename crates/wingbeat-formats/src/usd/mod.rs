@@ -63,17 +63,17 @@ pub struct UsdOptions {
 pub struct UsdInfo {
     /// The meshes' prim paths (the face groups).
     pub meshes: Vec<String>,
-    /// The first time code sampled.
+    /// The first time code sampled (time codes).
     pub start: f64,
-    /// The last time code sampled.
+    /// The last time code sampled (time codes).
     pub end: f64,
-    /// Time codes per second.
+    /// Time codes per second (1/s).
     pub time_codes_per_second: f64,
-    /// Frames per second used.
+    /// Frames per second used (1/s).
     pub fps: f64,
     /// Whether the rate is one frame per time code rather than the user's.
     pub fps_from_stage: bool,
-    /// Metres per file unit used.
+    /// Metres per file unit used (m).
     pub meters_per_unit: f64,
     /// Whether the stage authored `metersPerUnit` (else USD's fallback or
     /// the given scale was used).
