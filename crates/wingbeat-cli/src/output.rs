@@ -41,11 +41,7 @@ impl<'a> Output<'a> {
     /// A path under [`Output::dir`] as it will be after the commit, spelled
     /// from `--out` as the user gave it.
     pub fn shown(&self, p: &Path) -> PathBuf {
-        match p.strip_prefix(self.staged.dir()) {
-            Ok(rel) if rel.as_os_str().is_empty() => self.args.out.clone(),
-            Ok(rel) => self.args.out.join(rel),
-            Err(_) => p.to_path_buf(),
-        }
+        self.staged.shown(p, &self.args.out)
     }
 
     /// Puts the run's files in place.

@@ -129,15 +129,13 @@ impl Staged {
         &self.out
     }
 
-    /// This run's id, as the manifest records it.
-    pub fn run_id(&self) -> &str {
-        &self.run_id
-    }
-
-    /// Where `path` (under [`Staged::dir`]) will be once committed.
-    pub fn shown(&self, path: &Path) -> PathBuf {
+    /// Where `path` (under [`Staged::dir`]) will be once committed, spelled
+    /// from `out`: the output directory as the user gave it, or
+    /// [`Staged::out`]. Other paths are returned as they are.
+    pub fn shown(&self, path: &Path, out: &Path) -> PathBuf {
         match path.strip_prefix(&self.staging) {
-            Ok(rel) => self.out.join(rel),
+            Ok(rel) if rel.as_os_str().is_empty() => out.to_path_buf(),
+            Ok(rel) => out.join(rel),
             Err(_) => path.to_path_buf(),
         }
     }

@@ -170,8 +170,16 @@ fn shown_paths_are_the_final_ones() {
     let out = tmp.path().join("results");
     let s = Staged::begin(&out, "test").unwrap();
     let p = s.dir().join("case/summary.json");
-    assert_eq!(s.shown(&p), s.out().join("case/summary.json"));
+    assert_eq!(s.shown(&p, s.out()), s.out().join("case/summary.json"));
     assert!(s.out().ends_with("results"));
+    // Spelled from the directory as given, which is itself for the staging.
+    let given = Path::new("results");
+    assert_eq!(s.shown(&p, given), given.join("case/summary.json"));
+    assert_eq!(s.shown(s.dir(), given), given);
+    assert_eq!(
+        s.shown(Path::new("elsewhere"), given),
+        Path::new("elsewhere")
+    );
 }
 
 #[test]
