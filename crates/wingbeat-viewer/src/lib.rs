@@ -762,6 +762,10 @@ pub fn router_with(viewer: Viewer, options: ServeOptions) -> (Router, ServerCoun
         .layer(axum::middleware::from_fn(server::retry_after))
         .layer(axum::middleware::from_fn_with_state(
             guard.clone(),
+            server::time_limit,
+        ))
+        .layer(axum::middleware::from_fn_with_state(
+            guard.clone(),
             server::check_host,
         ))
         .with_state(app);

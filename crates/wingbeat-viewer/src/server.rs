@@ -103,6 +103,16 @@ pub(crate) async fn check_host(
             .into_response()
         }
     }
+    next.run(req).await
+}
+
+/// Answers 408 to a request not done within the request timeout; dropping
+/// it cancels its compute.
+pub(crate) async fn time_limit(
+    State(guard): State<Arc<Guard>>,
+    req: Request,
+    next: Next,
+) -> Response {
     match tokio::time::timeout(guard.options.request_timeout, next.run(req)).await {
         Ok(r) => r,
         Err(_) => ApiError(
