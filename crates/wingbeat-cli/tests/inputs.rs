@@ -113,38 +113,27 @@ fn scenarios_and_what_they_name() {
             .stdout,
     )
     .unwrap();
-    let scan = tmp.path().join("feather.obj");
-    let with_scan = text.replacen(
-        "[[bird.feathers]]\n",
-        "[[bird.feathers]]\nobj = \"feather.obj\"\n",
-        1,
-    );
-    let s = tmp.path().join("scan.toml");
-    std::fs::write(&s, with_scan).unwrap();
-    refuses(
-        &scan,
-        &[
-            "run",
-            s.to_str().unwrap(),
-            "--out",
-            tmp.path().join("o").to_str().unwrap(),
-        ],
-        &scan,
-    );
-    let table = tmp.path().join("table.csv");
-    let with_table = text.replace("coefficients = \"thesis\"", "coefficients = \"table.csv\"");
-    let s = tmp.path().join("table.toml");
-    std::fs::write(&s, with_table).unwrap();
-    refuses(
-        &table,
-        &[
-            "run",
-            s.to_str().unwrap(),
-            "--out",
-            tmp.path().join("o").to_str().unwrap(),
-        ],
-        &table,
-    );
+    let out = tmp.path().join("o");
+    for (file, scenario) in [
+        (
+            "feather.obj",
+            text.replacen(
+                "[[bird.feathers]]\n",
+                "[[bird.feathers]]\nobj = \"feather.obj\"\n",
+                1,
+            ),
+        ),
+        (
+            "table.csv",
+            text.replace("coefficients = \"thesis\"", "coefficients = \"table.csv\""),
+        ),
+    ] {
+        let named = tmp.path().join(file);
+        let s = tmp.path().join(format!("{file}.toml"));
+        std::fs::write(&s, scenario).unwrap();
+        let args = ["run", s.to_str().unwrap(), "--out", out.to_str().unwrap()];
+        refuses(&named, &args, &named);
+    }
 }
 
 #[test]

@@ -189,39 +189,32 @@ fn slow_and_idle_connections_are_closed() {
         ..ServeOptions::default()
     };
     let (addr, _) = start(options);
-    // Headers sent a byte at a time, never finished.
-    let t = Instant::now();
-    let mut s = connect(addr);
-    s.write_all(b"GET /api/model HTTP/1.1\r\nHo").unwrap();
-    let mut buf = Vec::new();
-    let _ = s.read_to_end(&mut buf);
-    assert!(
-        t.elapsed() < Duration::from_secs(5),
-        "closed after {:?}",
-        t.elapsed()
-    );
+    // Headers begun and never finished.
+    closed_within_5_s(addr, b"GET /api/model HTTP/1.1\r\nHo");
     // A connection that says nothing.
-    let t = Instant::now();
-    let mut s = connect(addr);
-    let _ = s.read_to_end(&mut buf);
-    assert!(
-        t.elapsed() < Duration::from_secs(5),
-        "closed after {:?}",
-        t.elapsed()
-    );
+    closed_within_5_s(addr, b"");
     // An idle keep-alive connection after one answer.
+    let answer = closed_within_5_s(
+        addr,
+        b"GET /favicon.ico HTTP/1.1\r\nHost: localhost\r\n\r\n",
+    );
+    assert!(String::from_utf8_lossy(&answer).starts_with("HTTP/1.1 204"));
+}
+
+/// Sends `bytes` on a new connection and reads until the server closes it,
+/// which must be within 5 s; what it answered.
+fn closed_within_5_s(addr: SocketAddr, bytes: &[u8]) -> Vec<u8> {
     let t = Instant::now();
     let mut s = connect(addr);
-    s.write_all(b"GET /favicon.ico HTTP/1.1\r\nHost: localhost\r\n\r\n")
-        .unwrap();
-    let mut all = Vec::new();
-    let _ = s.read_to_end(&mut all);
-    assert!(String::from_utf8_lossy(&all).starts_with("HTTP/1.1 204"));
+    s.write_all(bytes).unwrap();
+    let mut answer = Vec::new();
+    let _ = s.read_to_end(&mut answer);
     assert!(
         t.elapsed() < Duration::from_secs(5),
         "closed after {:?}",
         t.elapsed()
     );
+    answer
 }
 
 /// This process's peak resident memory (KiB), where the system says.
