@@ -46,6 +46,30 @@ pub enum Command {
     /// recompute on the server: a scenario (the built-in blackbird when no
     /// file is given), a glTF animation, a USD stage or an OBJ sequence.
     Serve(ServeArgs),
+    /// Run a sweep file: one base scenario at many points (grid, random or
+    /// Latin hypercube), on all cores, into results.csv, results.parquet
+    /// and sweep.json; a sweep stopped part way and started again with the
+    /// same --out runs only the cases it had not done.
+    Sweep(SweepArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The sweep file (TOML; see the guide's sweep page).
+    pub sweep: PathBuf,
+    /// Directory for results.csv, results.parquet and sweep.json.
+    #[arg(long, value_name = "DIR", default_value = "wingbeat-sweep")]
+    pub out: PathBuf,
+    /// Also keep every case's scenario.toml, summary.json and forces.csv
+    /// in cases/NNNNNN/.
+    #[arg(long)]
+    pub keep_cases: bool,
+    /// Worker threads (default: one per core).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Print nothing but errors (and no progress bar).
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Args)]
@@ -225,6 +249,21 @@ pub enum PerFaceArg {
 }
 
 impl OutputArgs {
+    /// The flags of a command that writes only its own files into `out`
+    /// (`sweep`): no per-face output, exports or plots.
+    pub fn only(out: PathBuf, quiet: bool) -> OutputArgs {
+        OutputArgs {
+            out,
+            per_face: None,
+            json: false,
+            quiet,
+            no_plots: true,
+            export_mesh: false,
+            export_glb: false,
+            color_by: ColorBy::None,
+        }
+    }
+
     /// Whether per-face fields are wanted.
     pub fn wants_per_face(&self) -> bool {
         self.per_face.is_some() || (self.export_glb && self.color_by != ColorBy::None)

@@ -3,6 +3,7 @@
 
 mod analyze;
 mod args;
+mod journal;
 mod markers;
 mod markers_config;
 mod output;
@@ -11,6 +12,7 @@ mod reader_process;
 mod run;
 mod run_wing;
 mod serve;
+mod sweep;
 mod table;
 
 use std::process::ExitCode;
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         args::Command::Run(a) => run::run(a),
         args::Command::Markers(a) => markers::run(a),
         args::Command::Serve(a) => serve::run(a),
+        args::Command::Sweep(a) => sweep::run(a),
         args::Command::Scenario(a) => {
             if a.hover {
                 print!("{}", wingbeat_wing::WingScenario::hover().to_toml());

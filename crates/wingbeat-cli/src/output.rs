@@ -38,6 +38,11 @@ impl<'a> Output<'a> {
         self.staged.dir()
     }
 
+    /// Where a resumable command keeps its journal (`Staged::journal`).
+    pub fn journal(&self) -> &Path {
+        self.staged.journal()
+    }
+
     /// A path under [`Output::dir`] as it will be after the commit, spelled
     /// from `--out` as the user gave it.
     pub fn shown(&self, p: &Path) -> PathBuf {

@@ -27,6 +27,8 @@ const GIB: u64 = 1 << 30;
 pub enum Kind {
     /// A scenario (TOML).
     Scenario,
+    /// A sweep file (TOML).
+    Sweep,
     /// One frame of an OBJ sequence, a feather scan or a point cache's base.
     Obj,
     /// A coefficient table (CSV).
@@ -50,7 +52,7 @@ impl Kind {
     #[must_use]
     pub fn default_limit(self) -> u64 {
         match self {
-            Kind::Scenario => 16 * MIB,
+            Kind::Scenario | Kind::Sweep => 16 * MIB,
             Kind::Record => 256 * MIB,
             Kind::Coefficients => 64 * MIB,
             Kind::Obj => 2 * GIB,
@@ -65,6 +67,7 @@ impl Kind {
     pub fn what(self) -> &'static str {
         match self {
             Kind::Scenario => "a scenario",
+            Kind::Sweep => "a sweep file",
             Kind::Obj => "an OBJ file",
             Kind::Coefficients => "a coefficient table",
             Kind::Markers => "a marker file",

@@ -35,6 +35,7 @@ pub mod results;
 pub mod scenario;
 pub mod sequence;
 pub mod study;
+pub mod table;
 #[cfg(feature = "usd")]
 pub mod usd;
 pub mod wire;

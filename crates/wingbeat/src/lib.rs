@@ -8,7 +8,8 @@
 //!   once ([`InputOptions`], [`ModelOptions`], [`FlightOptions`]);
 //! - [`input`]: which reader a file needs, from its kind, with the options
 //!   that apply to it, and what each reader assumed ([`Opener`]);
-//! - [`motion_capture`]: motion capture to forces ([`motion_capture::run`]).
+//! - [`motion_capture`]: motion capture to forces ([`motion_capture::run`]);
+//! - [`sweep`]: parameter sweeps over a scenario's fields ([`sweep::Sweep`]).
 //!
 //! The engine itself is [`wingbeat_core`] (re-exported as [`core`]): it
 //! does no file I/O. Units are SI and angles radians; axes x forward, y up,
@@ -50,6 +51,7 @@
 pub mod input;
 pub mod motion_capture;
 pub mod options;
+pub mod sweep;
 
 pub use input::{AnalysedMesh, Input, MeshKind, Opener, Stream};
 pub use options::{

@@ -48,6 +48,8 @@ pub struct Staged {
     committed: bool,
     /// `out` did not exist before this run: an uncommitted run removes it.
     created: bool,
+    /// Where a resumable command keeps its journal (see [`Staged::journal`]).
+    journal: PathBuf,
 }
 
 /// How a commit put the new files in place.
@@ -93,10 +95,12 @@ impl Staged {
         } else {
             Err(std::io::ErrorKind::PermissionDenied.into())
         };
-        let staging = match made {
-            Ok(()) => next_to,
+        let journal_beside = parent.join(format!(".{name}.wingbeat-{command}.journal"));
+        let journal_inside = out.join(format!("..wingbeat-{command}.journal"));
+        let (staging, journal) = match made {
+            Ok(()) => (next_to, journal_beside),
             Err(_) => match std::fs::create_dir(&inside) {
-                Ok(()) => inside,
+                Ok(()) => (inside, journal_inside),
                 Err(e) => {
                     return Err(FormatError::content(
                         &out,
@@ -116,12 +120,22 @@ impl Staged {
             command: command.to_string(),
             committed: false,
             created,
+            journal,
         })
     }
 
     /// The directory to write this run's files into.
     pub fn dir(&self) -> &Path {
         &self.staging
+    }
+
+    /// Where a command that can be resumed (`sweep`) keeps what it has
+    /// done so far: a directory beside `out` (`.NAME.wingbeat-COMMAND.journal`,
+    /// or inside it when the staging directory is), which outlives a killed
+    /// run, unlike the staging directory. Nothing here creates or removes
+    /// it; the command does, while it holds the lock on `out`.
+    pub fn journal(&self) -> &Path {
+        &self.journal
     }
 
     /// The output directory (resolved if `--out` was a link).
