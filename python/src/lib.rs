@@ -376,9 +376,16 @@ fn load_markers<'py>(
 /// result dict per wingbeat.
 #[pyfunction]
 fn markers<'py>(py: Python<'py>, options: &str) -> PyResult<Bound<'py, PyDict>> {
-    let options: wingbeat::motion_capture::MarkersOptions = from_json(options).map_err(api_error)?;
+    let options: wingbeat::motion_capture::MarkersOptions =
+        from_json(options).map_err(api_error)?;
     let run = py
-        .detach(|| wingbeat::motion_capture::run(&options, wingbeat::motion_capture::read_c3d_here, &|_, _| {}))
+        .detach(|| {
+            wingbeat::motion_capture::run(
+                &options,
+                wingbeat::motion_capture::read_c3d_here,
+                &|_, _| {},
+            )
+        })
         .map_err(api_error)?;
     let out = PyDict::new(py);
     out.set_item("frame_rate_hz", run.summary.frame_rate_hz)?;
@@ -598,12 +605,78 @@ impl WingScenario {
     }
 }
 
+/// Reads and checks a sweep file: its text, where its paths start (made
+/// absolute, so that a worker elsewhere finds the same files on a shared
+/// file system), its number of cases and fingerprint.
+#[pyfunction]
+fn sweep_plan<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
+    let p = std::path::Path::new(path);
+    let (text, dir, sweep) = py
+        .detach(|| -> anyhow::Result<_> {
+            let (text, dir) = wingbeat::sweep::Sweep::read_text(p)?;
+            let dir = std::fs::canonicalize(&dir).unwrap_or(dir);
+            let sweep = wingbeat::sweep::Sweep::from_toml(&text, path, &dir)?;
+            Ok((text, dir, sweep))
+        })
+        .map_err(api_error)?;
+    let out = PyDict::new(py);
+    out.set_item("text", text)?;
+    out.set_item("source", path)?;
+    out.set_item("dir", dir.to_string_lossy().into_owned())?;
+    out.set_item("cases", sweep.len())?;
+    out.set_item("fingerprint", sweep.fingerprint())?;
+    let record = serde_json::to_string(&sweep.record(&[])).expect("serializes");
+    out.set_item("record", record)?;
+    Ok(out)
+}
+
+/// Runs the cases `ids` of a sweep checked by `sweep_plan` (the same text
+/// and directory; `fingerprint` guards against a base that changed since)
+/// on all cores, the GIL released: the results table's columns as
+/// `[(name, kind, values)]`, kind `float`, `int` or `text`.
+#[pyfunction]
+fn sweep_batch<'py>(
+    py: Python<'py>,
+    text: &str,
+    source: &str,
+    dir: &str,
+    fingerprint: &str,
+    ids: Vec<usize>,
+) -> PyResult<Bound<'py, PyList>> {
+    let table = py
+        .detach(|| -> anyhow::Result<_> {
+            let sweep = wingbeat::sweep::Sweep::parse(text, source, std::path::Path::new(dir))?;
+            if sweep.fingerprint() != fingerprint {
+                anyhow::bail!("{source}: the sweep (or its base scenario) changed since it was planned; plan it again");
+            }
+            if let Some(i) = ids.iter().find(|&&i| i >= sweep.len()) {
+                anyhow::bail!("{source}: case {i} is not in the plan, which has {} cases", sweep.len());
+            }
+            let rows = sweep.run(&ids, |_| {});
+            Ok(sweep.table(&rows))
+        })
+        .map_err(api_error)?;
+    let out = PyList::empty(py);
+    for c in table.columns {
+        use wingbeat_formats::table::Cells;
+        let (kind, values) = match c.cells {
+            Cells::Float(v) => ("float", v.into_pyobject(py)?.into_any()),
+            Cells::Int(v) => ("int", v.into_pyobject(py)?.into_any()),
+            Cells::Text(v) => ("text", v.into_pyobject(py)?.into_any()),
+        };
+        out.append((c.name, kind, values))?;
+    }
+    Ok(out)
+}
+
 #[pymodule]
 fn _wingbeat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(load_markers, m)?)?;
     m.add_function(wrap_pyfunction!(markers, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_plan, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_batch, m)?)?;
     m.add_function(wrap_pyfunction!(_reads_in_place, m)?)?;
     m.add_class::<Scenario>()?;
     m.add_class::<WingScenario>()?;

@@ -33,8 +33,9 @@ impl Cells {
 
     fn cell(&self, row: usize) -> String {
         match self {
-            // `{}` prints the shortest decimal that reads back to the same bits.
-            Cells::Float(v) => v[row].map_or(String::new(), |x| format!("{x}")),
+            // `{:?}` prints the shortest decimal that reads back to the same bits,
+            // with an exponent for very large and small numbers.
+            Cells::Float(v) => v[row].map_or(String::new(), |x| format!("{x:?}")),
             Cells::Int(v) => v[row].to_string(),
             Cells::Text(v) => v[row].clone(),
         }

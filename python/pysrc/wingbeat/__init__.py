@@ -20,8 +20,9 @@ import numpy as np
 
 from . import _wingbeat
 from ._wingbeat import load_markers
+from .sweeps import sweep
 
-__all__ = ["analyze", "load_mesh", "load_markers", "markers", "Scenario", "WingScenario", "Result"]
+__all__ = ["analyze", "load_mesh", "load_markers", "markers", "sweep", "Scenario", "WingScenario", "Result"]
 
 _TERMS = ("lift", "drag", "added_mass", "rotational")
 

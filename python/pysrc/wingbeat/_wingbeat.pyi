@@ -17,6 +17,10 @@ def load_mesh(path: str, options: str) -> Tuple[np.ndarray, List[List[int]], flo
 def load_markers(path: str, names: Optional[Sequence[str]] = ..., fps: Optional[float] = ...) -> Tuple[List[str], float, np.ndarray]:
     """Reads markers (CSV, DLTdv, C3D): (names, dt in s, data (frames, markers, 3), NaN where untracked; file units and axes)."""
 
+def sweep_plan(path: str) -> Dict[str, Any]:
+    """A checked sweep file: text, source, dir, cases, fingerprint, record (JSON)."""
+def sweep_batch(text: str, source: str, dir: str, fingerprint: str, ids: List[int]) -> List[Tuple[str, str, List[Any]]]:
+    """The results table's columns for the cases ids: (name, kind, values)."""
 def markers(options: str) -> Dict[str, Any]:
     """The marker pipeline; ``options`` is the JSON of the library's MarkersOptions."""
 

@@ -135,20 +135,35 @@ fn line_of(text: &str, offset: usize) -> usize {
 impl Sweep {
     /// Reads and checks a sweep file (paths in it are relative to it).
     pub fn read(path: &Path) -> Result<Sweep> {
+        let (text, dir) = Sweep::read_text(path)?;
+        Sweep::from_toml(&text, &path.display().to_string(), &dir)
+    }
+
+    /// A sweep file's text and the directory its paths start from.
+    pub fn read_text(path: &Path) -> Result<(String, std::path::PathBuf)> {
         let text = wingbeat_formats::input_file::read_text(
             path,
             wingbeat_formats::input_file::Kind::Sweep,
         )?;
-        Sweep::from_toml(
-            &text,
-            &path.display().to_string(),
-            path.parent().unwrap_or(Path::new(".")),
-        )
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
+        Ok((text, dir))
     }
 
     /// Checks a sweep file's text; `source` names it in messages, `dir` is
     /// where its relative paths start.
     pub fn from_toml(text: &str, source: &str, dir: &Path) -> Result<Sweep> {
+        let sweep = Sweep::parse(text, source, dir)?;
+        sweep.check_cases()?;
+        Ok(sweep)
+    }
+
+    /// [`Sweep::from_toml`] without building every case's scenario first:
+    /// for a batch of a sweep already checked whole (a Dask task), whose
+    /// cases' rows still carry any error of their own.
+    pub fn parse(text: &str, source: &str, dir: &Path) -> Result<Sweep> {
         let file: SweepFile =
             toml::from_str(text).map_err(|e| anyhow!("{source}: not a sweep file: {e}"))?;
         if file.version != VERSION {
@@ -186,16 +201,14 @@ impl Sweep {
             });
         }
         let points = plan_points(&file, &axes, source)?;
-        let sweep = Sweep {
+        Ok(Sweep {
             file,
             source: source.to_string(),
             base,
             axes,
             tree,
             points,
-        };
-        sweep.check_cases()?;
-        Ok(sweep)
+        })
     }
 
     /// Builds every case's scenario, so that a value out of a field's
