@@ -64,6 +64,11 @@ pub struct SweepArgs {
     /// in cases/NNNNNN/.
     #[arg(long)]
     pub keep_cases: bool,
+    /// Also draw how each output responds to each axis (and, for random and
+    /// Latin-hypercube plans, the first-order sensitivity indices) into
+    /// plots/ and report.html.
+    #[arg(long)]
+    pub plot: bool,
     /// Worker threads (default: one per core).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub jobs: Option<u16>,

@@ -6,8 +6,10 @@ use std::fmt::Write as _;
 use std::sync::Mutex;
 
 use anyhow::{Context, Result};
-use wingbeat::sweep::{Built, CaseRow, Outcome, Ran, Sweep};
+use wingbeat::sweep::sensitivity::first_order;
+use wingbeat::sweep::{Built, CaseRow, Outcome, Plan, Ran, Sweep, Values};
 use wingbeat_core::summary::{RunInfo, Summary};
+use wingbeat_report::sweep::{SweepAxis, SweepData, SweepOutput};
 
 use crate::args::{OutputArgs, SweepArgs};
 use crate::journal::Journal;
@@ -62,6 +64,9 @@ pub fn run(a: SweepArgs) -> Result<()> {
     rows.extend(new);
     rows.sort_by_key(|r| r.case_id);
     write_results(&sweep, &rows, out.dir())?;
+    if a.plot {
+        write_report(&sweep, &rows, out.dir())?;
+    }
     if a.keep_cases {
         let to = out.dir().join("cases");
         std::fs::rename(journal.cases_dir(), &to)
@@ -92,6 +97,132 @@ fn write_results(sweep: &Sweep, rows: &[CaseRow], dir: &std::path::Path) -> Resu
     write("results.parquet", &parquet)?;
     let record = serde_json::to_string_pretty(&sweep.record(rows)).expect("serializes") + "\n";
     write("sweep.json", record.as_bytes())
+}
+
+/// The responses and sensitivity indices of a sweep, for its figures.
+fn sweep_data(sweep: &Sweep, rows: &[CaseRow]) -> SweepData {
+    let grid = sweep.file.plan == Plan::Grid;
+    let axes: Vec<SweepAxis> = sweep
+        .axes
+        .iter()
+        .enumerate()
+        .map(|(i, a)| SweepAxis {
+            name: a.spec.field.clone(),
+            label: if a.spec.scale {
+                format!("factor on {}", a.spec.field)
+            } else {
+                a.spec.field.clone()
+            },
+            values: rows.iter().map(|r| r.values[i]).collect(),
+            levels: match (&a.values, grid) {
+                (Values::List(v), true) => Some(v.clone()),
+                _ => None,
+            },
+        })
+        .collect();
+    let metric = |f: &dyn Fn(&wingbeat::sweep::Metrics) -> Option<f64>| -> Vec<Option<f64>> {
+        rows.iter()
+            .map(|r| match &r.outcome {
+                Outcome::Ok(m) => f(m),
+                Outcome::Error(_) => None,
+            })
+            .collect()
+    };
+    let mut outputs = Vec::new();
+    let lift = metric(&|m| m.lift_ratio);
+    if lift.iter().any(Option::is_some) {
+        outputs.push(SweepOutput {
+            name: "lift_ratio".into(),
+            label: "lift ratio 2 I_y / (m g T)".into(),
+            values: lift,
+        });
+    }
+    outputs.push(SweepOutput {
+        name: "impulse_one_wing_y_n_s".into(),
+        label: "vertical impulse, one wing (N s)".into(),
+        values: metric(&|m| Some(m.impulse_one_wing_y_n_s)),
+    });
+    outputs.push(SweepOutput {
+        name: "mean_power_w".into(),
+        label: "mean aerodynamic power, one wing (W)".into(),
+        values: metric(&|m| Some(m.mean_power_w)),
+    });
+    let sensitivity = (!grid).then(|| {
+        outputs
+            .iter()
+            .map(|o| {
+                axes.iter()
+                    .map(|a| first_order(&a.values, &o.values))
+                    .collect()
+            })
+            .collect()
+    });
+    SweepData {
+        axes,
+        outputs,
+        sensitivity,
+    }
+}
+
+/// `plots/` and `report.html` (`--plot`).
+fn write_report(sweep: &Sweep, rows: &[CaseRow], dir: &std::path::Path) -> Result<()> {
+    let data = sweep_data(sweep, rows);
+    let plots = wingbeat_report::sweep::sweep_plots(&data)
+        .map_err(|e| anyhow::anyhow!("drawing the sweep's plots: {e}"))?;
+    for (name, bytes) in wingbeat_report::plot_files(&plots) {
+        let p = dir.join(&name);
+        if let Some(parent) = p.parent() {
+            std::fs::create_dir_all(parent)
+                .with_context(|| format!("making {}", parent.display()))?;
+        }
+        std::fs::write(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
+    }
+    let failed = rows
+        .iter()
+        .filter(|r| matches!(r.outcome, Outcome::Error(_)))
+        .count();
+    let plan = match sweep.file.plan {
+        Plan::Grid => "a grid of every combination of the axes' values".to_string(),
+        Plan::Random => format!(
+            "{} random draws (seed {})",
+            rows.len(),
+            sweep.file.seed.unwrap_or(0)
+        ),
+        Plan::LatinHypercube => format!(
+            "a Latin hypercube of {} points (seed {})",
+            rows.len(),
+            sweep.file.seed.unwrap_or(0)
+        ),
+    };
+    let facts = vec![
+        format!("Sweep file {}: the base scenario `{}` ({}) at {} cases, {plan}; {} ran, {failed} failed (their status in results.csv says why).", sweep.source, sweep.base.name(), sweep.file.base, rows.len(), rows.len() - failed),
+        format!("Axes: {}.", sweep.axes.iter().map(|a| if a.spec.scale { format!("{} (scaled)", a.spec.field) } else { a.spec.field.clone() }).collect::<Vec<_>>().join(", ")),
+        format!("wingbeat {}.", env!("CARGO_PKG_VERSION")),
+    ];
+    let table = (rows.len() <= 60).then(|| {
+        let table = sweep.table(rows);
+        let heads: Vec<String> = table.columns.iter().map(|c| c.name.clone()).collect();
+        // Four significant figures on the page; results.csv has every digit.
+        let short = |c: String| match c.parse::<f64>() {
+            Ok(x) if c.contains('.') || c.contains('e') => wingbeat_report::html::significant(x, 4),
+            _ => c,
+        };
+        let rows: Vec<Vec<String>> = table
+            .text_rows()
+            .into_iter()
+            .map(|r| r.into_iter().map(short).collect())
+            .collect();
+        (heads, rows)
+    });
+    let html = wingbeat_report::html::sweep_report(
+        &format!("wingbeat sweep: {}", sweep.source),
+        &facts,
+        &sweep.assumptions(),
+        table.as_ref().map(|(h, r)| (h.as_slice(), r.as_slice())),
+        &plots,
+    );
+    let p = dir.join("report.html");
+    std::fs::write(&p, html).with_context(|| format!("writing {}", p.display()))
 }
 
 /// A case's own files (`--keep-cases`): its scenario, `summary.json` and

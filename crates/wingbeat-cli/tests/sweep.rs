@@ -259,3 +259,53 @@ fn a_bad_sweep_file_is_refused_before_anything_runs() {
         stderr(&o)
     );
 }
+
+#[test]
+fn plots_show_the_responses_and_a_sampled_plan_its_sensitivity() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write(tmp.path(), "lhs.toml", "version = 1\nbase = \"blackbird\"\ncase = \"coarse_markers\"\nplan = \"latin-hypercube\"\nsamples = 60\nseed = 2\n[[axis]]\nfield = \"flight.velocity_m_s[0]\"\ndistribution = { kind = \"uniform\", low = 3.0, high = 7.0 }\n[[axis]]\nfield = \"bird.mass_kg\"\ndistribution = { kind = \"uniform\", low = 0.035, high = 0.055 }\n");
+    let out = tmp.path().join("out");
+    let o = wingbeat(&[
+        "sweep",
+        &spec,
+        "--plot",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "sweep_sensitivity",
+        "sweep_lift_ratio_by_flight_velocity_m_s_0",
+        "sweep_lift_ratio_by_bird_mass_kg",
+    ] {
+        assert!(out.join(format!("plots/{f}.png")).is_file(), "{f}");
+    }
+    let svg = std::fs::read_to_string(out.join("plots/sweep_sensitivity.svg")).unwrap();
+    assert!(
+        svg.contains("bird.mass_kg") && svg.contains("mean_power_w"),
+        "the bars name the axes and outputs"
+    );
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("a reconstruction from the dimensions published in Kaplan"),
+        "the report says what the bird is"
+    );
+    assert!(html.contains("a Latin hypercube of 60 points (seed 2)"));
+    // A grid of two axes draws heat maps.
+    let spec = write(tmp.path(), "grid.toml", "version = 1\nbase = \"hover\"\n[[axis]]\nfield = \"motion.frequency_hz\"\nvalues = [80.0, 120.0]\n[[axis]]\nfield = \"wing.mean_chord_m\"\nvalues = [0.01, 0.015, 0.02]\n");
+    let o = wingbeat(&[
+        "sweep",
+        &spec,
+        "--plot",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.join("plots/sweep_mean_power_w.png").is_file());
+    assert!(
+        !out.join("plots/sweep_sensitivity.png").exists(),
+        "the previous run's plots are gone"
+    );
+}

@@ -77,6 +77,14 @@ impl Table {
         });
     }
 
+    /// Every row's cells as text, as the CSV writes them.
+    #[must_use]
+    pub fn text_rows(&self) -> Vec<Vec<String>> {
+        (0..self.rows())
+            .map(|r| self.columns.iter().map(|c| c.cells.cell(r)).collect())
+            .collect()
+    }
+
     /// The table as CSV (a header row, then one row per case; text quoted
     /// where it needs to be).
     #[must_use]

@@ -35,6 +35,34 @@ pub enum Kind {
         /// Category names along the x axis.
         categories: Vec<String>,
     },
+    /// Points, unjoined (a sampled sweep's cases against one axis).
+    Points,
+    /// A value over a grid of two axes, as coloured cells (the series are
+    /// not used).
+    Heatmap(Heatmap),
+}
+
+/// A heat map's data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Heatmap {
+    /// The x values (increasing or not; each a column of cells).
+    pub x: Vec<f64>,
+    /// The y values (each a row of cells).
+    pub y: Vec<f64>,
+    /// The value of cell `(i, j)` at `i * y.len() + j`; `None` draws it grey.
+    pub z: Vec<Option<f64>>,
+    /// What the colour shows, with its unit.
+    pub z_label: String,
+}
+
+impl Heatmap {
+    /// The smallest and largest value, or `None` if there is none.
+    #[must_use]
+    pub fn z_range(&self) -> Option<(f64, f64)> {
+        let mut it = self.z.iter().flatten().copied();
+        let first = it.next()?;
+        Some(it.fold((first, first), |(lo, hi), z| (lo.min(z), hi.max(z))))
+    }
 }
 
 /// A figure.
@@ -62,6 +90,9 @@ impl Figure {
     /// The smallest and largest y over all series (and 0 for bars).
     #[must_use]
     pub fn y_range(&self) -> (f64, f64) {
+        if let Kind::Heatmap(h) = &self.kind {
+            return cell_edges(&h.y);
+        }
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
         for s in &self.series {
@@ -101,6 +132,9 @@ impl Figure {
     /// The smallest and largest x over all series.
     #[must_use]
     pub fn x_range(&self) -> (f64, f64) {
+        if let Kind::Heatmap(h) = &self.kind {
+            return cell_edges(&h.x);
+        }
         let mut lo = f64::INFINITY;
         let mut hi = f64::NEG_INFINITY;
         for s in &self.series {
@@ -113,5 +147,40 @@ impl Figure {
             return (0.0, 1.0);
         }
         (lo, hi)
+    }
+}
+
+/// The edges of cells centred on `v` (sorted or not): halfway between
+/// neighbours, and as far again beyond the ends; a unit about a single value.
+#[must_use]
+pub fn cell_bounds(v: &[f64]) -> Vec<(f64, f64)> {
+    let mut sorted: Vec<f64> = v.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.dedup();
+    v.iter()
+        .map(|&x| {
+            let i = sorted.partition_point(|&s| s < x);
+            let below = if i > 0 { Some(sorted[i - 1]) } else { None };
+            let above = sorted.get(i + 1).copied();
+            let half = |o: Option<f64>| o.map(|o| (o - x).abs() / 2.0);
+            let (lo, hi) = match (half(below), half(above)) {
+                (Some(l), Some(h)) => (l, h),
+                (Some(l), None) => (l, l),
+                (None, Some(h)) => (h, h),
+                (None, None) => (0.5 * x.abs().max(1.0), 0.5 * x.abs().max(1.0)),
+            };
+            (x - lo, x + hi)
+        })
+        .collect()
+}
+
+fn cell_edges(v: &[f64]) -> (f64, f64) {
+    let b = cell_bounds(v);
+    let lo = b.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
+    let hi = b.iter().map(|c| c.1).fold(f64::NEG_INFINITY, f64::max);
+    if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else {
+        (0.0, 1.0)
     }
 }

@@ -130,6 +130,18 @@ fn study_table(o: &mut String, r: &StudyRecord) {
     let _ = writeln!(o, "</ul>");
 }
 
+/// The page's head and title heading, shared by the reports.
+fn head(title: &str) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\nbody {{ font-family: 'DejaVu Sans', Helvetica, Arial, sans-serif; max-width: 1120px; margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }}\ntable {{ border-collapse: collapse; margin: 0.8em 0 1.4em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }}\nthead th {{ background: #f1f1f1; }}\n.numbers td + td {{ white-space: nowrap; }}\nfigure {{ margin: 1.5em 0; }}\nfigure svg, figure img {{ max-width: 100%; height: auto; border: 1px solid #eee; }}\nfigcaption {{ color: #555; font-size: 0.92em; }}\n.note {{ background: #fff7e0; border-left: 4px solid #e6a700; padding: 0.6em 1em; }}\n</style>\n</head>\n<body>",
+        esc(title)
+    );
+    let _ = writeln!(o, "<h1>{}</h1>", esc(title));
+    o
+}
+
 /// The report.
 #[must_use]
 pub fn report(
@@ -138,13 +150,7 @@ pub fn report(
     study: Option<&StudyRecord>,
     plots: &[Plot],
 ) -> String {
-    let mut o = String::new();
-    let _ = writeln!(
-        o,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\nbody {{ font-family: 'DejaVu Sans', Helvetica, Arial, sans-serif; max-width: 1120px; margin: 2em auto; padding: 0 1em; color: #222; line-height: 1.45; }}\ntable {{ border-collapse: collapse; margin: 0.8em 0 1.4em; }}\nth, td {{ border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }}\nthead th {{ background: #f1f1f1; }}\n.numbers td + td {{ white-space: nowrap; }}\nfigure {{ margin: 1.5em 0; }}\nfigure svg, figure img {{ max-width: 100%; height: auto; border: 1px solid #eee; }}\nfigcaption {{ color: #555; font-size: 0.92em; }}\n.note {{ background: #fff7e0; border-left: 4px solid #e6a700; padding: 0.6em 1em; }}\n</style>\n</head>\n<body>",
-        esc(title)
-    );
-    let _ = writeln!(o, "<h1>{}</h1>", esc(title));
+    let mut o = head(title);
     if let Some(s) = summary {
         let _ = writeln!(
             o,
@@ -183,6 +189,14 @@ pub fn report(
         summary_table(&mut o, s);
     }
     let _ = writeln!(o, "<h2>Figures</h2><p>Time in milliseconds from the first frame; the downstroke, the frames in which the wing's area moves down, is shaded grey (for a wing that beats up and down; a horizontal stroke has no downstroke to shade). Forces are of one (the right) wing, x forward, y up, z to the side.</p>");
+    figures(&mut o, plots);
+    let _ = writeln!(o, "</body>\n</html>");
+    o
+}
+
+/// Each plot as a figure with its caption: inline SVG, or for a large
+/// drawing its PNG.
+fn figures(o: &mut String, plots: &[Plot]) {
     for p in plots {
         let _ = writeln!(o, "<figure id=\"{}\">", esc(&p.key));
         if p.svg.len() <= MAX_INLINE_SVG {
@@ -207,8 +221,61 @@ pub fn report(
         }
         let _ = writeln!(o, "</figure>");
     }
+}
+
+/// A sweep's report: what it ran (`facts`), what it assumed, its cases as
+/// a table (`heads`, `rows`; none for a large sweep) and its figures.
+#[must_use]
+pub fn sweep_report(
+    title: &str,
+    facts: &[String],
+    assumptions: &[String],
+    table: Option<(&[String], &[Vec<String>])>,
+    plots: &[Plot],
+) -> String {
+    let mut o = head(title);
+    for f in facts {
+        let _ = writeln!(o, "<p>{}</p>", esc(f));
+    }
+    if !assumptions.is_empty() {
+        let _ = writeln!(o, "<div class=\"note\"><b>Inputs and assumptions</b><ul>");
+        for a in assumptions {
+            let _ = writeln!(o, "<li>{}</li>", esc(a));
+        }
+        let _ = writeln!(o, "</ul></div>");
+    }
+    let _ = writeln!(o, "<h2>Figures</h2>");
+    figures(&mut o, plots);
+    if let Some((heads, rows)) = table {
+        let _ = writeln!(o, "<h2>Cases</h2><table class=\"numbers\"><thead><tr>");
+        for h in heads {
+            let _ = write!(o, "<th>{}</th>", esc(h));
+        }
+        let _ = writeln!(o, "</tr></thead><tbody>");
+        for r in rows {
+            let cells: Vec<String> = r.iter().map(|c| esc(c)).collect();
+            let _ = writeln!(o, "<tr><td>{}</td></tr>", cells.join("</td><td>"));
+        }
+        let _ = writeln!(o, "</tbody></table>");
+    }
     let _ = writeln!(o, "</body>\n</html>");
     o
+}
+
+/// `x` to `digits` significant figures, as short as that allows
+/// (`0.3100`, `5.427e-3` for small and large numbers).
+#[must_use]
+pub fn significant(x: f64, digits: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-3..6).contains(&e) {
+        let decimals = (digits as i32 - 1 - e).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.prec$e}", prec = digits - 1)
+    }
 }
 
 /// The largest drawing (bytes of SVG) put in the page as it is; a larger
@@ -220,5 +287,21 @@ fn strip_xml_header(svg: &str) -> &str {
     match svg.find("<svg") {
         Some(i) => &svg[i..],
         None => svg,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::significant;
+
+    #[test]
+    fn numbers_keep_four_significant_figures() {
+        assert_eq!(significant(0.3100245291895561, 4), "0.3100");
+        assert_eq!(significant(1.1631672788397271, 4), "1.163");
+        assert_eq!(significant(0.005427272356643264, 4), "0.005427");
+        assert_eq!(significant(4.36, 4), "4.360");
+        assert_eq!(significant(1.8e89, 4), "1.800e89");
+        assert_eq!(significant(-2.5e-7, 4), "-2.500e-7");
+        assert_eq!(significant(0.0, 4), "0");
     }
 }

@@ -13,6 +13,7 @@ pub mod figures;
 pub mod html;
 pub mod render;
 pub mod snapshots;
+pub mod sweep;
 
 use glam::DVec3;
 use wingbeat_bird::record::StudyRecord;

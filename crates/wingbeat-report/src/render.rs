@@ -75,8 +75,14 @@ fn draw<DB: DrawingBackend>(fig: &Figure, root: DrawingArea<DB, Shift>) -> DrawR
     root.fill(&WHITE).map_err(err)?;
     let (y0, y1) = fig.y_range();
     let mut chart = match &fig.kind {
-        Kind::Lines => lines(fig, &root, y0, y1)?,
+        Kind::Lines => lines(fig, &root, y0, y1, false)?,
+        Kind::Points => lines(fig, &root, y0, y1, true)?,
         Kind::Bars { categories } => bars(fig, categories, &root, y0, y1)?,
+        Kind::Heatmap(h) => {
+            heatmap(fig, h, &root)?;
+            root.present().map_err(err)?;
+            return Ok(());
+        }
     };
     chart
         .configure_series_labels()
@@ -103,8 +109,16 @@ fn lines<'a, DB: DrawingBackend>(
     root: &'a DrawingArea<DB, Shift>,
     y0: f64,
     y1: f64,
+    points: bool,
 ) -> Result<Chart<'a, DB>, String> {
     let (x0, x1) = fig.x_range();
+    // Points at the very edge would be cut in half.
+    let (x0, x1) = if points {
+        let pad = 0.03 * (x1 - x0);
+        (x0 - pad, x1 + pad)
+    } else {
+        (x0, x1)
+    };
     let mut chart = ChartBuilder::on(root)
         .caption(&fig.title, ("sans-serif", 22))
         .margin(14)
@@ -151,6 +165,18 @@ fn lines<'a, DB: DrawingBackend>(
         let color = PALETTE[i % PALETTE.len()];
         let width = if s.stroke == Stroke::Bold { 3 } else { 2 };
         let style = color.stroke_width(width);
+        if points {
+            chart
+                .draw_series(
+                    s.points
+                        .iter()
+                        .map(|&p| Circle::new(p, 3, color.mix(0.75).filled())),
+                )
+                .map_err(err)?
+                .label(&s.name)
+                .legend(move |(x, y)| Circle::new((x + 9, y), 4, color.filled()));
+            continue;
+        }
         let anno = match s.stroke {
             Stroke::Dashed => chart
                 .draw_series(DashedLineSeries::new(
@@ -169,6 +195,82 @@ fn lines<'a, DB: DrawingBackend>(
         });
     }
     Ok(chart)
+}
+
+/// A heat map: coloured cells over the two axes (viridis, grey where a
+/// case has no value) and a colour bar with the value's scale.
+fn heatmap<DB: DrawingBackend>(
+    fig: &Figure,
+    h: &crate::figure::Heatmap,
+    root: &DrawingArea<DB, Shift>,
+) -> DrawResult {
+    use plotters::style::colors::colormaps::{ColorMap, ViridisRGB};
+    let (x0, x1) = fig.x_range();
+    let (y0, y1) = fig.y_range();
+    let (z0, z1) = h.z_range().unwrap_or((0.0, 1.0));
+    let span = if z1 > z0 { z1 - z0 } else { 1.0 };
+    let (left, right) = root.split_horizontally(SIZE.0 - 130);
+    let mut chart = ChartBuilder::on(&left)
+        .caption(&fig.title, ("sans-serif", 22))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(&fig.x_label)
+        .y_desc(&fig.y_label)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .disable_mesh()
+        .draw()
+        .map_err(err)?;
+    let xs = crate::figure::cell_bounds(&h.x);
+    let ys = crate::figure::cell_bounds(&h.y);
+    let colour = |z: Option<f64>| match z {
+        Some(z) => ViridisRGB.get_color_normalized(z, z0, z0 + span),
+        None => RGBColor(200, 200, 200),
+    };
+    let cells = xs.iter().enumerate().flat_map(|(i, &(a, b))| {
+        ys.iter()
+            .enumerate()
+            .map(move |(j, &(c, d))| (i, j, a, b, c, d))
+    });
+    chart
+        .draw_series(cells.map(|(i, j, a, b, c, d)| {
+            Rectangle::new([(a, c), (b, d)], colour(h.z[i * h.y.len() + j]).filled())
+        }))
+        .map_err(err)?;
+    let mut bar = ChartBuilder::on(&right)
+        .margin_top(50)
+        .margin_bottom(62)
+        .margin_right(10)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0.0..1.0, z0..z0 + span)
+        .map_err(err)?;
+    bar.configure_mesh()
+        .disable_x_axis()
+        .disable_mesh()
+        .y_desc(&h.z_label)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()
+        .map_err(err)?;
+    let steps = 100;
+    bar.draw_series((0..steps).map(|k| {
+        let lo = z0 + span * k as f64 / steps as f64;
+        let hi = z0 + span * (k + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, lo), (1.0, hi)],
+            colour(Some(0.5 * (lo + hi))).filled(),
+        )
+    }))
+    .map_err(err)?;
+    Ok(())
 }
 
 /// A bar figure: one group of bars per category, each bar's value at its end.

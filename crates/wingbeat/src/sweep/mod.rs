@@ -12,6 +12,7 @@
 
 mod case;
 mod field;
+pub mod sensitivity;
 mod spec;
 
 use std::path::Path;
