@@ -189,3 +189,18 @@ fn sampled_plans_respect_bounds_and_the_seed() {
     assert_ne!(a.fingerprint(), c.fingerprint());
     assert!((0..20).all(|i| (80.0..120.0).contains(&a.point(i)[0])));
 }
+
+#[test]
+fn the_example_sweeps_are_valid() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sweeps");
+    let mut seen = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let s = Sweep::read(&p).unwrap_or_else(|e| panic!("{}: {e:#}", p.display()));
+            assert!(!s.is_empty());
+            seen += 1;
+        }
+    }
+    assert!(seen >= 3, "{seen} examples in {}", dir.display());
+}
