@@ -671,6 +671,7 @@ fn sweep_batch<'py>(
 
 #[pymodule]
 fn _wingbeat(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    wingbeat_core::limit_instruction_set_from_env().map_err(value_error)?;
     m.add_function(wrap_pyfunction!(analyze, m)?)?;
     m.add_function(wrap_pyfunction!(load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(load_markers, m)?)?;

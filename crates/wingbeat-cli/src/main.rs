@@ -28,6 +28,10 @@ fn main() -> ExitCode {
         return reader_process::child(argv);
     }
     let cli = args::Cli::parse();
+    if let Err(e) = wingbeat_core::limit_instruction_set_from_env() {
+        eprintln!("error: {e}");
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
     wingbeat_formats::input_file::set_limit(cli.max_input_mib.map(|m| m << 20));
     let result = match cli.command {
         args::Command::Analyze(a) => analyze::run(a),

@@ -959,3 +959,18 @@ fn a_mesh_of_both_wings_is_warned_about() {
         "--groups: the mesh has no face group `tail`; it has: right, left",
     );
 }
+
+#[test]
+fn a_wrong_instruction_set_limit_is_refused_by_name() {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_wingbeat"))
+        .args(["scenario"])
+        .env("WINGBEAT_SIMD", "sse4")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("WINGBEAT_SIMD=sse4: not one of baseline, avx2, avx512"),
+        "{e}"
+    );
+}

@@ -2,10 +2,13 @@
 //! synthetic flapping wings, in face-frames per second.
 //!
 //!     cargo bench -p wingbeat-core --bench solver
+//!     WINGBEAT_SIMD=avx2 cargo bench -p wingbeat-core --bench solver   # a narrower path
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use wingbeat_core::synthetic::FlappingWing;
-use wingbeat_core::{analyze, analyze_with, DVec3, ElementRule, ForceModel, Preset, SolveOptions};
+use wingbeat_core::{
+    analyze, analyze_with, instruction_set, DVec3, ElementRule, ForceModel, Preset, SolveOptions,
+};
 
 fn options(preset: Preset, element: ElementRule) -> SolveOptions {
     SolveOptions {
@@ -20,6 +23,8 @@ fn options(preset: Preset, element: ElementRule) -> SolveOptions {
 }
 
 fn solver(c: &mut Criterion) {
+    wingbeat_core::limit_instruction_set_from_env().expect("a valid WINGBEAT_SIMD");
+    eprintln!("instruction set: {}", instruction_set().key());
     let mut g = c.benchmark_group("solve");
     g.sample_size(10);
     // 20,000 faces x 400 frames, in memory.

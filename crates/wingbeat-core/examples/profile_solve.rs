@@ -2,12 +2,21 @@
 //! profiling and memory measurement:
 //!
 //!     cargo run --release -p wingbeat-core --example profile_solve [faces_nc faces_ns frames] [posed|strip]
+//!
+//! `WINGBEAT_SIMD=avx2` (or `baseline`) keeps the solver to that
+//! instruction set (valgrind, which has no AVX-512, needs it on a
+//! processor that has).
 use std::time::Instant;
 
 use wingbeat_core::synthetic::FlappingWing;
 use wingbeat_core::{analyze, analyze_with, DVec3, SolveOptions};
 
 fn main() {
+    wingbeat_core::limit_instruction_set_from_env().expect("a valid WINGBEAT_SIMD");
+    eprintln!(
+        "instruction set: {}",
+        wingbeat_core::instruction_set().key()
+    );
     let a: Vec<String> = std::env::args().collect();
     let num = |i: usize, d: usize| a.get(i).and_then(|s| s.parse().ok()).unwrap_or(d);
     let (nc, ns, frames) = (num(1, 100), num(2, 200), num(3, 400));

@@ -62,6 +62,10 @@ pub use coefficients::{CoefficientModel, CoefficientTable, FitCoefficients, THES
 pub use dimensionless::{Dimensionless, DimensionlessInputs};
 pub use error::CoreError;
 pub use glam::DVec3;
+pub use kernel::{
+    instruction_set, limit_instruction_set, limit_instruction_set_from_env, InstructionSet,
+    INSTRUCTION_SET_VARIABLE,
+};
 pub use mesh::{AnimatedMesh, FaceGroup, FrameSource, MeshFrames, Timing, Topology};
 pub use model::{AddedMassForm, Air, ElementRule, ForceModel, Preset, Terms, DEFAULT_PITCH_AXIS};
 pub use solver::{analyze, analyze_with, FaceMask, SolveOptions};

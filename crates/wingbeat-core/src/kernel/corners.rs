@@ -37,8 +37,9 @@ pub(super) fn gather_corners<I: Isa>(_isa: I, s: &mut Lanes, pos: &[DVec3]) {
                 } else {
                     for c in 0..LANES / 4 {
                         // SAFETY: `I::W == 1` only for `isa::Avx2`, whose
-                        // value exists only where AVX2 was detected.
-                        unsafe { corner_block_avx2(corner, off, c, pos) };
+                        // value exists only where AVX2 was detected; the
+                        // offsets are as for AVX-512.
+                        unsafe { corner_block_avx2(corner, off, c, s.runs4[j][c], pos) };
                     }
                 }
             }
@@ -126,25 +127,57 @@ unsafe fn corner_block_avx512(
     }
 }
 
-/// Lanes `4c..4c + 4` of one corner by three AVX2 gathers (see
-/// [`corner_block_avx512`]).
+/// Lanes `4c..4c + 4` of one corner (see [`corner_block_avx512`]): where
+/// `run` (the four vertices are consecutive), three loads of the 12
+/// coordinates sorted into x, y and z by two lane swaps, two blends and
+/// three shuffles; else three AVX2 gathers.
 ///
 /// # Safety
 /// Only where AVX2 is enabled; every offset is `3 v` for a vertex `v` of
 /// `pos`, and `c < LANES / 4`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn corner_block_avx2(corner: &mut [Lane; 3], off: &[i32; LANES], c: usize, pos: &[DVec3]) {
-    use std::arch::x86_64::{__m128i, _mm256_i32gather_pd, _mm256_storeu_pd, _mm_loadu_si128};
+unsafe fn corner_block_avx2(
+    corner: &mut [Lane; 3],
+    off: &[i32; LANES],
+    c: usize,
+    run: bool,
+    pos: &[DVec3],
+) {
+    use std::arch::x86_64::{
+        __m128i, _mm256_blend_pd, _mm256_i32gather_pd, _mm256_loadu_pd, _mm256_permute2f128_pd,
+        _mm256_shuffle_pd, _mm256_storeu_pd, _mm_loadu_si128,
+    };
     let base = pos.as_ptr().cast::<f64>();
     let lane = 4 * c;
-    // SAFETY: the caller has AVX2; a gather reads `3 v + a`, `a < 3`, of
-    // vertices of `pos`, and the stores write lanes `4c..4c + 4 <= LANES`.
+    // SAFETY: the caller has AVX2. A run's vertices are `v..v + 4`, all in
+    // `pos`, so the 12 `f64`s from `3 v` are inside it; a gather reads
+    // `3 v + a`, `a < 3`, of vertices of `pos`; the stores write lanes
+    // `4c..4c + 4 <= LANES` of each axis.
     unsafe {
-        let o = _mm_loadu_si128(off.as_ptr().add(lane).cast::<__m128i>());
-        for (a, axis) in corner.iter_mut().enumerate() {
-            let v = _mm256_i32gather_pd::<8>(base.add(a), o);
-            _mm256_storeu_pd(axis.as_mut_ptr().add(lane), v);
+        let mut out = |a: usize| corner[a].as_mut_ptr().add(lane);
+        if run {
+            let p = base.add(off[lane] as usize);
+            // a = x0 y0 | z0 x1, b = y1 z1 | x2 y2, e = z2 x3 | y3 z3
+            // (128-bit halves).
+            let (a, b, e) = (
+                _mm256_loadu_pd(p),
+                _mm256_loadu_pd(p.add(4)),
+                _mm256_loadu_pd(p.add(8)),
+            );
+            let u = _mm256_permute2f128_pd::<0x30>(a, e); // x0 y0 | y3 z3
+            let v = _mm256_permute2f128_pd::<0x21>(a, e); // z0 x1 | z2 x3
+            let s = _mm256_blend_pd::<0b1100>(u, b); // x0 y0 | x2 y2
+            let r = _mm256_blend_pd::<0b1100>(b, u); // y1 z1 | y3 z3
+            _mm256_storeu_pd(out(0), _mm256_shuffle_pd::<0b1010>(s, v)); // x0 x1 x2 x3
+            _mm256_storeu_pd(out(1), _mm256_shuffle_pd::<0b0101>(s, r)); // y0 y1 y2 y3
+            _mm256_storeu_pd(out(2), _mm256_shuffle_pd::<0b1010>(v, r)); // z0 z1 z2 z3
+        } else {
+            let o = _mm_loadu_si128(off.as_ptr().add(lane).cast::<__m128i>());
+            for a in 0..3 {
+                let g = _mm256_i32gather_pd::<8>(base.add(a), o);
+                _mm256_storeu_pd(out(a), g);
+            }
         }
     }
 }
@@ -160,11 +193,12 @@ mod tests {
             .map(|v| DVec3::new(v as f64, 1000.0 + v as f64 * 0.5, -(v as f64) * 0.25))
             .collect();
         // Quads whose corners are runs of consecutive vertices in the first
-        // and third blocks of eight, scattered in the second, and a last
-        // block cut short (29 faces).
+        // and third blocks of eight and the first half of the second,
+        // scattered in its second half, and a last block cut short (29
+        // faces).
         let faces: Vec<[u32; 4]> = (0..29u32)
             .map(|i| {
-                let v = if (8..16).contains(&i) {
+                let v = if (12..16).contains(&i) {
                     7 * i + 3
                 } else {
                     i + 10
@@ -178,6 +212,13 @@ mod tests {
         assert!(s.offsets_fit);
         for j in 0..4 {
             assert_eq!(s.runs[j], [true, false, true, false], "corner {j}");
+            // Blocks of four: lanes 8..12 are a run where 8..16 is not,
+            // and 28..32 is cut short.
+            assert_eq!(
+                s.runs4[j],
+                [true, true, true, false, true, true, true, false],
+                "corner {j}"
+            );
         }
         // Stale values in the scratch must not survive a fetch.
         *s.corners = [[[f64::NAN; LANES]; 3]; 4];

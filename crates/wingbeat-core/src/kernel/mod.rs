@@ -21,6 +21,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use glam::DVec3;
+use std::sync::atomic::{AtomicU8, Ordering};
 
 use crate::coefficients::CoefficientModel;
 use crate::kinematics::REST_SPEED;
@@ -121,7 +122,95 @@ pub(crate) mod isa {
     }
 }
 
+/// The vector instruction sets the solver can use, in order of width.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum InstructionSet {
+    /// The target's baseline (SSE2 on x86-64; NEON on AArch64).
+    Baseline,
+    /// AVX2 with FMA (256-bit vectors).
+    Avx2,
+    /// AVX-512F (512-bit vectors).
+    Avx512,
+}
+
+impl InstructionSet {
+    /// Its name as a benchmark or the `WINGBEAT_SIMD` variable spells it
+    /// (`baseline`, `avx2`, `avx512`).
+    #[must_use]
+    pub fn key(self) -> &'static str {
+        match self {
+            InstructionSet::Baseline => "baseline",
+            InstructionSet::Avx2 => "avx2",
+            InstructionSet::Avx512 => "avx512",
+        }
+    }
+
+    /// From [`InstructionSet::key`]'s spelling.
+    #[must_use]
+    pub fn from_key(key: &str) -> Option<InstructionSet> {
+        [
+            InstructionSet::Baseline,
+            InstructionSet::Avx2,
+            InstructionSet::Avx512,
+        ]
+        .into_iter()
+        .find(|s| s.key() == key)
+    }
+}
+
+/// The widest instruction set the solver may use (`u8::MAX`: any).
+static LIMIT: AtomicU8 = AtomicU8::new(u8::MAX);
+
+/// Keeps the solver to `max` and narrower instruction sets from now on
+/// (`None`: the widest the processor has), process-wide; for benchmarks
+/// that measure a narrower processor's path on a wider one. Results do not
+/// change (every path gives the same sums to rounding, and the vector
+/// paths the same bits).
+pub fn limit_instruction_set(max: Option<InstructionSet>) {
+    LIMIT.store(max.map_or(u8::MAX, |s| s as u8), Ordering::Relaxed);
+}
+
+/// The environment variable that limits the solver's instruction set for
+/// a whole process: `baseline`, `avx2` or `avx512` (for benchmarks; the
+/// command line, the Python package, the benchmarks and the profiling
+/// example read it at start).
+pub const INSTRUCTION_SET_VARIABLE: &str = "WINGBEAT_SIMD";
+
+/// Applies [`INSTRUCTION_SET_VARIABLE`] if it is set: the limit applied,
+/// or an error naming the variable and its wrong value.
+pub fn limit_instruction_set_from_env() -> Result<Option<InstructionSet>, String> {
+    match std::env::var(INSTRUCTION_SET_VARIABLE) {
+        Err(_) => Ok(None),
+        Ok(key) => match InstructionSet::from_key(&key) {
+            Some(set) => {
+                limit_instruction_set(Some(set));
+                Ok(Some(set))
+            }
+            None => Err(format!(
+                "{INSTRUCTION_SET_VARIABLE}={key}: not one of baseline, avx2, avx512"
+            )),
+        },
+    }
+}
+
+/// The instruction set the solver uses on this processor, within
+/// [`limit_instruction_set`]'s limit.
+#[must_use]
+pub fn instruction_set() -> InstructionSet {
+    Simd::detect().set()
+}
+
 impl Simd {
+    fn set(self) -> InstructionSet {
+        match self {
+            Simd::Baseline => InstructionSet::Baseline,
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2(_) => InstructionSet::Avx2,
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512(_) => InstructionSet::Avx512,
+        }
+    }
+
     /// Every choice this processor can run, slowest first.
     pub(crate) fn available() -> Vec<Simd> {
         let mut v = vec![Simd::Baseline];
@@ -133,10 +222,12 @@ impl Simd {
         v
     }
 
-    /// The fastest choice this processor can run.
+    /// The fastest choice this processor can run, within the limit.
     pub(crate) fn detect() -> Simd {
+        let limit = LIMIT.load(Ordering::Relaxed);
         *Simd::available()
-            .last()
+            .iter()
+            .rfind(|s| s.set() as u8 <= limit)
             .expect("the baseline is always there")
     }
 }
@@ -204,6 +295,9 @@ pub(crate) struct Lanes {
     /// `[corner][block]`: the block's eight lanes (`8 block..`, all below
     /// `m`) have consecutive vertices, which are fetched by plain loads.
     runs: [[bool; LANES / 8]; 4],
+    /// `[corner][block]`: the same for blocks of four lanes (`4 block..`),
+    /// for AVX2.
+    runs4: [[bool; LANES / 4]; 4],
     /// The largest of `corner_ids` in the first `m` lanes.
     max_id: usize,
     /// Faces in the group (the first `m` lanes).
@@ -239,6 +333,7 @@ impl Lanes {
             corner_offsets: [[0; LANES]; 4],
             offsets_fit: false,
             runs: [[false; LANES / 8]; 4],
+            runs4: [[false; LANES / 4]; 4],
             max_id: 0,
             m: 0,
             small: true,
@@ -271,11 +366,17 @@ impl Lanes {
                     }
                 }
             }
-            for (runs, ids) in self.runs.iter_mut().zip(&self.corner_ids) {
-                for (c, run) in runs.iter_mut().enumerate() {
-                    let block = &ids[8 * c..8 * c + 8];
-                    *run = 8 * c + 8 <= self.m
-                        && block.iter().zip(block[0]..).all(|(&id, want)| id == want);
+            let m = self.m;
+            let run = |ids: &[u32; LANES], start: usize, len: usize| {
+                let block = &ids[start..start + len];
+                start + len <= m && block.iter().zip(block[0]..).all(|(&id, want)| id == want)
+            };
+            for (j, ids) in self.corner_ids.iter().enumerate() {
+                for c in 0..LANES / 8 {
+                    self.runs[j][c] = run(ids, 8 * c, 8);
+                }
+                for c in 0..LANES / 4 {
+                    self.runs4[j][c] = run(ids, 4 * c, 4);
                 }
             }
         }
