@@ -128,7 +128,7 @@ impl Topology {
                 face_group[f as usize] = gi as u32;
             }
         }
-        let (edges, boundary) = boundary_edges(&offsets, &indices);
+        let (edges, boundary) = boundary_edges(&offsets, &indices, vertex_count);
         let closed = edges > 0 && boundary.is_empty();
         let closed_pieces = closed_pieces(
             &in_closed_pieces(&offsets, &indices, vertex_count, &boundary),
@@ -170,7 +170,7 @@ impl Topology {
     /// higher) vertex pairs in ascending order. Empty for a closed surface.
     #[must_use]
     pub fn boundary_edges(&self) -> Vec<(u32, u32)> {
-        boundary_edges(&self.offsets, &self.indices).1
+        boundary_edges(&self.offsets, &self.indices, self.vertex_count).1
     }
 
     /// Number of vertices every frame must have.
@@ -315,25 +315,50 @@ fn in_closed_pieces(
 
 /// How many edges the polygons have (edges between two corners that
 /// coincide are not edges), and those used by one polygon only, as
-/// (lower, higher) vertex pairs in ascending order.
-fn boundary_edges(offsets: &[u32], indices: &[u32]) -> (usize, Vec<(u32, u32)>) {
-    let mut edges: Vec<(u32, u32)> = Vec::with_capacity(indices.len());
-    for w in offsets.windows(2) {
-        let f = &indices[w[0] as usize..w[1] as usize];
-        for j in 0..f.len() {
-            let (a, b) = (f[j], f[(j + 1) % f.len()]);
-            if a != b {
-                edges.push((a.min(b), a.max(b)));
+/// (lower, higher) vertex pairs in ascending order. The edges are
+/// bucketed by their lower vertex (a counting sort, linear in the edges),
+/// then each vertex's few higher ends sorted: a mesh's topology is built
+/// on every call, so this is part of a call's fixed cost.
+fn boundary_edges(
+    offsets: &[u32],
+    indices: &[u32],
+    vertex_count: usize,
+) -> (usize, Vec<(u32, u32)>) {
+    let each_edge = |f: &mut dyn FnMut(u32, u32)| {
+        for w in offsets.windows(2) {
+            let p = &indices[w[0] as usize..w[1] as usize];
+            for j in 0..p.len() {
+                let (a, b) = (p[j], p[(j + 1) % p.len()]);
+                if a != b {
+                    f(a.min(b), a.max(b));
+                }
             }
         }
+    };
+    // start[v]..start[v + 1]: where vertex v's higher ends go.
+    let mut start = vec![0u32; vertex_count + 1];
+    each_edge(&mut |a, _| start[a as usize + 1] += 1);
+    for v in 0..vertex_count {
+        start[v + 1] += start[v];
     }
-    edges.sort_unstable();
-    let once = edges
-        .chunk_by(|a, b| a == b)
-        .filter(|run| run.len() == 1)
-        .map(|run| run[0])
-        .collect();
-    (edges.len(), once)
+    let edges = start[vertex_count] as usize;
+    let mut fill = start.clone();
+    let mut higher = vec![0u32; edges];
+    each_edge(&mut |a, b| {
+        higher[fill[a as usize] as usize] = b;
+        fill[a as usize] += 1;
+    });
+    let mut once = Vec::new();
+    for a in 0..vertex_count {
+        let ends = &mut higher[start[a] as usize..start[a + 1] as usize];
+        ends.sort_unstable();
+        once.extend(
+            ends.chunk_by(|x, y| x == y)
+                .filter(|run| run.len() == 1)
+                .map(|run| (a as u32, run[0])),
+        );
+    }
+    (edges, once)
 }
 
 /// The time base of an animation.
@@ -597,6 +622,45 @@ impl FrameSource for AnimatedMesh {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn boundary_edges_are_those_of_a_plain_sort() {
+        // Quads, triangles, a pentagon, a repeated face, a face with two
+        // coinciding corners, in no particular order.
+        let polys: Vec<Vec<u32>> = vec![
+            vec![0, 1, 5, 4],
+            vec![1, 2, 6, 5],
+            vec![9, 8, 4, 5],
+            vec![2, 3, 7],
+            vec![2, 7, 6],
+            vec![3, 11, 10, 7, 7],
+            vec![6, 7, 10, 9, 5],
+            vec![0, 1, 5, 4],
+        ];
+        let offsets: Vec<u32> = std::iter::once(0)
+            .chain(polys.iter().scan(0, |s, p| {
+                *s += p.len() as u32;
+                Some(*s)
+            }))
+            .collect();
+        let indices: Vec<u32> = polys.concat();
+        let mut all = Vec::new();
+        for p in &polys {
+            for j in 0..p.len() {
+                let (a, b) = (p[j], p[(j + 1) % p.len()]);
+                if a != b {
+                    all.push((a.min(b), a.max(b)));
+                }
+            }
+        }
+        all.sort_unstable();
+        let once: Vec<(u32, u32)> = all
+            .chunk_by(|a, b| a == b)
+            .filter(|r| r.len() == 1)
+            .map(|r| r[0])
+            .collect();
+        assert_eq!(boundary_edges(&offsets, &indices, 12), (all.len(), once));
+    }
 
     #[test]
     fn the_first_non_finite_position_in_order_is_named() {

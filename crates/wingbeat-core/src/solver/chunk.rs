@@ -14,6 +14,10 @@ use crate::mesh::{Timing, Topology};
 use crate::model::ElementRule;
 use crate::strip::{self, Adjacency};
 
+/// Frames in a block below which the next group's vertices are not
+/// prefetched (see the group loop).
+const PREFETCH_MIN_FRAMES: usize = 16;
+
 /// What every chunk of a solve shares.
 pub(super) struct Context<'a> {
     pub(super) topology: &'a Topology,
@@ -145,10 +149,15 @@ impl Context<'_> {
             let m = ids.len();
             // The next group's vertices, to fetch ahead while this one is
             // computed (frames are read in the same order for every group).
+            // Finding their cache lines costs a sort per group, which a
+            // block of a few frames does not repay.
             next_ids.clear();
-            let ahead = g1..(g1 + LANES).min(faces.end);
-            next_ids.extend(ahead.flat_map(|f| self.topology.face(f).iter().copied()));
-            kernel::cache_lines(&next_ids, &mut next_lines);
+            next_lines.clear();
+            if w.len >= PREFETCH_MIN_FRAMES {
+                let ahead = g1..(g1 + LANES).min(faces.end);
+                next_ids.extend(ahead.flat_map(|f| self.topology.face(f).iter().copied()));
+                kernel::cache_lines(&next_ids, &mut next_lines);
+            }
             lanes.begin(&ids);
             // The lanes' face groups, once for all frames; a single group
             // (the usual case) is summed lane-wide.
