@@ -103,6 +103,38 @@ type Chart<'a, DB> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
+/// A chart over `x` and `y` with the figure's title, axis labels and
+/// ticks, and a light grid when `grid`.
+fn framed<'a, DB: DrawingBackend>(
+    fig: &Figure,
+    area: &'a DrawingArea<DB, Shift>,
+    x: (f64, f64),
+    y: (f64, f64),
+    grid: bool,
+) -> Result<Chart<'a, DB>, String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(&fig.title, ("sans-serif", 22))
+        .margin(14)
+        .x_label_area_size(48)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(err)?;
+    let mut mesh = chart.configure_mesh();
+    mesh.x_desc(&fig.x_label)
+        .y_desc(&fig.y_label)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17));
+    if grid {
+        mesh.light_line_style(RGBColor(240, 240, 240));
+    } else {
+        mesh.disable_mesh();
+    }
+    mesh.draw().map_err(err)?;
+    Ok(chart)
+}
+
 /// A line figure: its axes, downstroke bands, zero line and series.
 fn lines<'a, DB: DrawingBackend>(
     fig: &Figure,
@@ -119,24 +151,7 @@ fn lines<'a, DB: DrawingBackend>(
     } else {
         (x0, x1)
     };
-    let mut chart = ChartBuilder::on(root)
-        .caption(&fig.title, ("sans-serif", 22))
-        .margin(14)
-        .x_label_area_size(48)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(&fig.x_label)
-        .y_desc(&fig.y_label)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .light_line_style(RGBColor(240, 240, 240))
-        .draw()
-        .map_err(err)?;
+    let mut chart = framed(fig, root, (x0, x1), (y0, y1), true)?;
     for (i, &(a, b)) in fig.bands.iter().enumerate() {
         let drawn = chart
             .draw_series(std::iter::once(Rectangle::new(
@@ -210,24 +225,7 @@ fn heatmap<DB: DrawingBackend>(
     let (z0, z1) = h.z_range().unwrap_or((0.0, 1.0));
     let span = if z1 > z0 { z1 - z0 } else { 1.0 };
     let (left, right) = root.split_horizontally(SIZE.0 - 130);
-    let mut chart = ChartBuilder::on(&left)
-        .caption(&fig.title, ("sans-serif", 22))
-        .margin(14)
-        .x_label_area_size(48)
-        .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc(&fig.x_label)
-        .y_desc(&fig.y_label)
-        .x_label_formatter(&tick)
-        .y_label_formatter(&tick)
-        .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
-        .disable_mesh()
-        .draw()
-        .map_err(err)?;
+    let mut chart = framed(fig, &left, (x0, x1), (y0, y1), false)?;
     let xs = crate::figure::cell_bounds(&h.x);
     let ys = crate::figure::cell_bounds(&h.y);
     let colour = |z: Option<f64>| match z {

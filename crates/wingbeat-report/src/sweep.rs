@@ -61,6 +61,19 @@ fn figure(
     }
 }
 
+/// `out` against `axis`: one series of `points`.
+fn against(o: &SweepOutput, a: &SweepAxis, series: Series, kind: Kind, caption: String) -> Figure {
+    figure(
+        format!("sweep_{}_by_{}", o.name, key(&a.name)),
+        format!("{} against {}", o.name, a.name),
+        &a.label,
+        &o.label,
+        vec![series],
+        kind,
+        caption,
+    )
+}
+
 /// The mean of `out` at each of `axis`'s levels, over the other axes.
 fn main_effect(axis: &SweepAxis, levels: &[f64], out: &SweepOutput) -> Vec<(f64, f64)> {
     levels
@@ -111,36 +124,30 @@ fn grid_figures(d: &SweepData, figs: &mut Vec<Figure>) {
             continue;
         }
         let others = d.axes.len() > 1;
-        for o in if others {
+        let outputs = if others {
             &d.outputs[..1]
         } else {
             &d.outputs[..]
-        } {
-            let pts = main_effect(a, lv, o);
-            figs.push(figure(
-                format!("sweep_{}_by_{}", o.name, key(&a.name)),
-                format!("{} against {}", o.name, a.name),
-                &a.label,
-                &o.label,
-                vec![Series {
-                    name: if others {
-                        "mean over the other axes".into()
-                    } else {
-                        o.name.clone()
-                    },
-                    points: pts,
-                    stroke: Stroke::Bold,
-                }],
-                Kind::Lines,
-                if others {
-                    format!(
-                        "{} at each value of {}, averaged over the other axes' values.",
-                        o.label, a.name
-                    )
+        };
+        for o in outputs {
+            let series = Series {
+                name: if others {
+                    "mean over the other axes".into()
                 } else {
-                    format!("{} at each value of {}.", o.label, a.name)
+                    o.name.clone()
                 },
-            ));
+                points: main_effect(a, lv, o),
+                stroke: Stroke::Bold,
+            };
+            let caption = if others {
+                format!(
+                    "{} at each value of {}, averaged over the other axes' values.",
+                    o.label, a.name
+                )
+            } else {
+                format!("{} at each value of {}.", o.label, a.name)
+            };
+            figs.push(against(o, a, series, Kind::Lines, caption));
         }
     }
 }
@@ -148,28 +155,21 @@ fn grid_figures(d: &SweepData, figs: &mut Vec<Figure>) {
 fn sampled_figures(d: &SweepData, figs: &mut Vec<Figure>) {
     let o = &d.outputs[0];
     for a in &d.axes {
-        let pts = a
-            .values
-            .iter()
-            .zip(&o.values)
-            .filter_map(|(&x, y)| y.map(|y| (x, y)))
-            .collect();
-        figs.push(figure(
-            format!("sweep_{}_by_{}", o.name, key(&a.name)),
-            format!("{} against {}", o.name, a.name),
-            &a.label,
-            &o.label,
-            vec![Series {
-                name: "cases".into(),
-                points: pts,
-                stroke: Stroke::Normal,
-            }],
-            Kind::Points,
-            format!(
-                "Every case's {} against its {}; the other axes vary too.",
-                o.name, a.name
-            ),
-        ));
+        let series = Series {
+            name: "cases".into(),
+            points: a
+                .values
+                .iter()
+                .zip(&o.values)
+                .filter_map(|(&x, y)| y.map(|y| (x, y)))
+                .collect(),
+            stroke: Stroke::Normal,
+        };
+        let caption = format!(
+            "Every case's {} against its {}; the other axes vary too.",
+            o.name, a.name
+        );
+        figs.push(against(o, a, series, Kind::Points, caption));
     }
     if let Some(s) = &d.sensitivity {
         let series = d
