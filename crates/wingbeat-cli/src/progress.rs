@@ -29,13 +29,13 @@ impl Progress {
         Progress(bar)
     }
 
-    /// A bar of `len` cases with their rate and the time left, shown only
+    /// A bar of `len` cases with the time left, shown only
     /// on a terminal and when not `quiet`.
     pub fn cases(len: u64, quiet: bool) -> Progress {
         let p = Progress::new(len, quiet);
         p.0.set_style(
             ProgressStyle::with_template(
-                "{spinner} [{bar:30}] {pos}/{len} cases, {per_sec}, {eta} left ({elapsed})",
+                "{spinner} [{bar:30}] {pos}/{len} cases, {eta} left ({elapsed})",
             )
             .expect("a valid template")
             .progress_chars("=> "),
