@@ -15,7 +15,8 @@ use crate::args::{OutputArgs, SweepArgs};
 use crate::journal::Journal;
 
 pub fn run(a: SweepArgs) -> Result<()> {
-    let sweep = Sweep::read(&a.sweep)?;
+    // C3D files are read in a process of their own (see reader_process).
+    let sweep = Sweep::read(&a.sweep)?.with_c3d_reader(crate::reader_process::read_c3d);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.jobs.map_or(0, usize::from))
         .build()
@@ -195,7 +196,7 @@ fn write_report(sweep: &Sweep, rows: &[CaseRow], dir: &std::path::Path) -> Resul
         ),
     };
     let facts = vec![
-        format!("Sweep file {}: the base scenario `{}` ({}) at {} cases, {plan}; {} ran, {failed} failed (their status in results.csv says why).", sweep.source, sweep.base.name(), sweep.file.base, rows.len(), rows.len() - failed),
+        format!("Sweep file {}: the base scenario `{}` ({}) at {} cases, {plan}; {} ran, {failed} failed (their status in results.csv says why).", sweep.source, sweep.base.name(), sweep.base_named(), rows.len(), rows.len() - failed),
         format!("Axes: {}.", sweep.axes.iter().map(|a| if a.spec.scale { format!("{} (scaled)", a.spec.field) } else { a.spec.field.clone() }).collect::<Vec<_>>().join(", ")),
         format!("wingbeat {}.", env!("CARGO_PKG_VERSION")),
     ];
@@ -225,27 +226,46 @@ fn write_report(sweep: &Sweep, rows: &[CaseRow], dir: &std::path::Path) -> Resul
     std::fs::write(&p, html).with_context(|| format!("writing {}", p.display()))
 }
 
-/// A case's own files (`--keep-cases`): its scenario, `summary.json` and
-/// `forces.csv`, in the journal until the sweep ends.
+/// A case's own files (`--keep-cases`): its scenario (for a markers base,
+/// its options as `markers.toml`), and each analysis's `summary.json` and
+/// `forces.csv` (a markers base's in `wingbeat_NN/`), in the journal until
+/// the sweep ends.
 fn keep_case(journal: &Journal, sweep: &Sweep, id: usize, built: &Built, ran: &Ran) -> Result<()> {
     let dir = journal.case_dir(id);
-    std::fs::create_dir_all(&dir).with_context(|| format!("making {}", dir.display()))?;
-    let p = dir.join("scenario.toml");
-    std::fs::write(&p, built.to_toml()).with_context(|| format!("writing {}", p.display()))?;
-    let info = RunInfo {
-        source: format!("{} case {id} ({})", sweep.source, sweep.describe(id)),
-        weight: ran.weight,
-        dimensionless: Default::default(),
-        assumptions: sweep.assumptions(),
-        planform: None,
+    let write = |p: std::path::PathBuf, bytes: String| -> Result<()> {
+        if let Some(d) = p.parent() {
+            std::fs::create_dir_all(d).with_context(|| format!("making {}", d.display()))?;
+        }
+        std::fs::write(&p, bytes).with_context(|| format!("writing {}", p.display()))
     };
-    let summary = Summary::new(&ran.analysis, &ran.model, &info);
-    let p = dir.join("summary.json");
-    std::fs::write(&p, summary.to_json() + "\n")
-        .with_context(|| format!("writing {}", p.display()))?;
-    let p = dir.join("forces.csv");
-    std::fs::write(&p, wingbeat_formats::results::forces_csv(&ran.analysis))
-        .with_context(|| format!("writing {}", p.display()))
+    let markers = matches!(built, Built::Markers(_));
+    let name = if markers {
+        "markers.toml"
+    } else {
+        "scenario.toml"
+    };
+    write(dir.join(name), built.to_toml())?;
+    for (i, analysis) in ran.analyses.iter().enumerate() {
+        let at = if markers {
+            dir.join(format!("wingbeat_{:02}", i + 1))
+        } else {
+            dir.clone()
+        };
+        let info = RunInfo {
+            source: format!("{} case {id} ({})", sweep.source, sweep.describe(id)),
+            weight: ran.weight,
+            dimensionless: Default::default(),
+            assumptions: sweep.assumptions(),
+            planform: None,
+        };
+        let summary = Summary::new(analysis, &ran.model, &info);
+        write(at.join("summary.json"), summary.to_json() + "\n")?;
+        write(
+            at.join("forces.csv"),
+            wingbeat_formats::results::forces_csv(analysis),
+        )?;
+    }
+    Ok(())
 }
 
 /// The rows on the terminal: all of them up to 20, else a count.

@@ -309,3 +309,106 @@ fn plots_show_the_responses_and_a_sampled_plan_its_sensitivity() {
         "the previous run's plots are gone"
     );
 }
+
+#[test]
+fn marker_noise_replicates_are_the_markers_commands_samples() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/pigeon/pigeon_M15Deg_43424-43636.csv");
+    let m = tmp.path().join("markers");
+    let o = wingbeat(&[
+        "markers",
+        csv.to_str().unwrap(),
+        "--preset",
+        "pigeon",
+        "--noise-mm",
+        "1",
+        "--samples",
+        "3",
+        "--seed",
+        "9",
+        "--no-plots",
+        "--quiet",
+        "--out",
+        m.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let u = &json(&m.join("markers_summary.json"))["uncertainty"];
+    let spec = write(
+        tmp.path(),
+        "noise.toml",
+        &format!(
+            "version = 1\nreplicates = {{ count = 3, noise_mm = 1.0, seed = 9 }}\n\n[base.markers]\nfile = {:?}\npreset = \"pigeon\"\n\n[base.markers.flight]\nmass = 0.45\nflight_velocity = [6.0, 0.0, 0.0]\n\n[[axis]]\nfield = \"flight.mass\"\nvalues = [0.45, 0.5]\n",
+            csv.to_str().unwrap()
+        ),
+    );
+    let out = tmp.path().join("out");
+    let o = wingbeat(&[
+        "sweep",
+        &spec,
+        "--quiet",
+        "--keep-cases",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r = rows(&out.join("results.csv"));
+    assert_eq!(r.len(), 6);
+    let reps: Vec<&str> = r.iter().map(|x| x["replicate"].as_str()).collect();
+    assert_eq!(reps, ["0", "1", "2", "0", "1", "2"]);
+    let col = |name: &str, from: usize| -> Vec<f64> {
+        r[from..from + 3]
+            .iter()
+            .map(|x| x[name].parse().unwrap())
+            .collect()
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();
+    let lift = col("lift_ratio", 0);
+    assert!(
+        close(mean(&lift), u["lift_ratio"]["mean"].as_f64().unwrap()),
+        "{lift:?} against {u}"
+    );
+    let iy = col("impulse_one_wing_y_n_s", 0);
+    assert!(close(
+        mean(&iy),
+        u["impulse_y_one_wing_n_s"]["mean"].as_f64().unwrap()
+    ));
+    assert!(lift[0] != lift[1], "each replicate has noise of its own");
+    // The heavier bird: the same forces, a lift ratio 0.45 / 0.5 as large.
+    let heavy = col("lift_ratio", 3);
+    assert!(close(heavy[1], lift[1] * 0.45 / 0.5));
+    assert_eq!(col("impulse_one_wing_y_n_s", 3), iy);
+    let record = json(&out.join("sweep.json"));
+    assert!(
+        record["assumptions"]
+            .to_string()
+            .contains("Gaussian noise of 1 mm"),
+        "{}",
+        record["assumptions"]
+    );
+    assert!(out.join("cases/000004/wingbeat_01/summary.json").is_file());
+    assert!(
+        std::fs::read_to_string(out.join("cases/000004/markers.toml"))
+            .unwrap()
+            .contains("mass = 0.5")
+    );
+}
+
+#[test]
+fn replicates_need_a_markers_base() {
+    let tmp = tempfile::tempdir().unwrap();
+    let spec = write(tmp.path(), "r.toml", "version = 1\nbase = \"hover\"\nreplicates = { count = 2, noise_mm = 1.0 }\n[[axis]]\nfield = \"motion.frequency_hz\"\nvalues = [20.0]\n");
+    let o = wingbeat(&[
+        "sweep",
+        &spec,
+        "--out",
+        tmp.path().join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("replicates: only a markers base has marker noise"),
+        "{}",
+        stderr(&o)
+    );
+}

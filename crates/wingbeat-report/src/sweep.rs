@@ -123,7 +123,8 @@ fn grid_figures(d: &SweepData, figs: &mut Vec<Figure>) {
         if lv.len() < 2 {
             continue;
         }
-        let others = d.axes.len() > 1;
+        // More cases than levels with one axis: replicates of each point.
+        let others = d.axes.len() > 1 || a.values.len() > lv.len();
         let outputs = if others {
             &d.outputs[..1]
         } else {
@@ -132,7 +133,7 @@ fn grid_figures(d: &SweepData, figs: &mut Vec<Figure>) {
         for o in outputs {
             let series = Series {
                 name: if others {
-                    "mean over the other axes".into()
+                    "mean over the other cases".into()
                 } else {
                     o.name.clone()
                 },
@@ -141,7 +142,7 @@ fn grid_figures(d: &SweepData, figs: &mut Vec<Figure>) {
             };
             let caption = if others {
                 format!(
-                    "{} at each value of {}, averaged over the other axes' values.",
+                    "{} at each value of {}, averaged over the cases with that value (the other axes' values and any replicates).",
                     o.label, a.name
                 )
             } else {

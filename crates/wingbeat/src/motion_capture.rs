@@ -737,6 +737,54 @@ pub fn run(
     })
 }
 
+/// One replicate of a markers run for a sweep: the trial's wingbeats
+/// found as [`run`] finds them (on the markers as recorded), then, with
+/// `noise` (standard deviation in metres, seed), Gaussian noise added to
+/// every tracked coordinate and the same cleaning, as the uncertainty
+/// study of [`run`] does for its samples; each wingbeat analysed. Returns
+/// the analyses and the weight the lift ratio is of (`None` without a
+/// mass), and what was assumed.
+pub fn replicate(
+    a: &MarkersOptions,
+    read_c3d: C3dReader,
+    noise: Option<(f64, u64)>,
+) -> Result<(Vec<wingbeat_core::Analysis>, Option<Weight>, Vec<String>)> {
+    let st = settings(a)?;
+    let options = SolveOptions {
+        model: a.model.force_model()?,
+        flight_velocity: st.velocity,
+        per_face: false,
+    };
+    let raw = load(a, &st, read_c3d)?;
+    let used = needed(&raw, &st, &[])?;
+    let tip = match &st.tip {
+        Some(t) => raw.index(t)?,
+        None => pipeline::default_tip(&raw, &st.panels)?,
+    };
+    let source = a.file.display().to_string();
+    let prepared = pipeline::prepare(
+        &raw,
+        &used,
+        tip,
+        cleaning(a, &st),
+        Selection::parse(&a.wingbeats)?,
+    )
+    .map_err(|e| anyhow!("{source}: {e}"))?;
+    let set = match noise {
+        None => prepared.set,
+        Some((sigma, seed)) => {
+            let noisy = noise::perturbed(&raw, sigma, seed);
+            pipeline::clean(&noisy, &used, cleaning(a, &st)).0
+        }
+    };
+    let mut analyses = Vec::new();
+    for (i, b) in prepared.kept.iter().enumerate() {
+        let (mesh, _) = pipeline::wingbeat_mesh(&set, b, &st.panels, a.subdivide, a.orient)?;
+        analyses.push(analyze(&mesh, &options).with_context(|| format!("wingbeat {}", i + 1))?);
+    }
+    Ok((analyses, st.weight, st.assumptions))
+}
+
 /// What the record of a whole run is made from.
 struct Whole<'a> {
     st: &'a Settings,

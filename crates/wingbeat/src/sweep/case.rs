@@ -7,6 +7,8 @@ use wingbeat_bird::{Case, Scenario};
 use wingbeat_core::{Analysis, ForceModel, SolveOptions, Term, Weight};
 use wingbeat_wing::{WingLoaded, WingScenario};
 
+use crate::motion_capture::{self, C3dReader, MarkersOptions};
+
 /// What a bird's point runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BirdCase {
@@ -67,6 +69,16 @@ pub enum Base {
         /// Its outline, angle series and coefficient table.
         loaded: WingLoaded,
     },
+    /// A motion-capture trial: the options of a markers run (the marker
+    /// file's path made relative to where the sweep runs), every wingbeat
+    /// of the trial analysed in each case.
+    Markers {
+        /// The options.
+        options: Box<MarkersOptions>,
+        /// How a C3D file is read (the command line reads it in a process
+        /// of its own).
+        read_c3d: C3dReader,
+    },
 }
 
 /// A scenario of the base's kind with a point's values set.
@@ -76,6 +88,8 @@ pub enum Built {
     Bird(Box<Scenario>),
     /// A wing.
     Wing(Box<WingScenario>),
+    /// A markers run's options.
+    Markers(Box<MarkersOptions>),
 }
 
 impl Base {
@@ -85,6 +99,7 @@ impl Base {
         match self {
             Base::Bird { scenario, .. } => toml::Value::try_from(scenario.as_ref()),
             Base::Wing { scenario, .. } => toml::Value::try_from(scenario.as_ref()),
+            Base::Markers { options, .. } => toml::Value::try_from(options.as_ref()),
         }
         .expect("a scenario always serializes")
     }
@@ -95,6 +110,9 @@ impl Base {
         match self {
             Base::Bird { scenario, .. } => scenario.to_toml(),
             Base::Wing { scenario, .. } => scenario.to_toml(),
+            Base::Markers { options, .. } => {
+                toml::to_string(options.as_ref()).expect("the options serialize")
+            }
         }
     }
 
@@ -104,6 +122,7 @@ impl Base {
         match self {
             Base::Bird { scenario, .. } => &scenario.name,
             Base::Wing { scenario, .. } => &scenario.name,
+            Base::Markers { .. } => "markers",
         }
     }
 
@@ -127,12 +146,34 @@ impl Base {
                 s.kinematics(loaded).map_err(|e| e.to_string())?;
                 Ok(Built::Wing(Box::new(s)))
             }
+            Base::Markers { .. } => {
+                let o: MarkersOptions = tree
+                    .try_into()
+                    .map_err(|e: toml::de::Error| e.to_string())?;
+                motion_capture::settings(&o).map_err(|e| e.to_string())?;
+                o.model.force_model().map_err(|e| e.to_string())?;
+                Ok(Built::Markers(Box::new(o)))
+            }
         }
     }
 
-    /// Runs a built scenario as `wingbeat run` runs it.
-    pub fn run(&self, built: &Built) -> Result<Ran, String> {
+    /// Runs a built scenario as `wingbeat run` runs it (a markers base as
+    /// `wingbeat markers` does, with `noise`, a standard deviation (m) and
+    /// seed, added to the markers).
+    pub fn run(&self, built: &Built, noise: Option<(f64, u64)>) -> Result<Ran, String> {
         match (self, built) {
+            (Base::Markers { read_c3d, .. }, Built::Markers(o)) => {
+                let (analyses, weight, _) =
+                    motion_capture::replicate(o, *read_c3d, noise).map_err(|e| format!("{e:#}"))?;
+                if analyses.is_empty() {
+                    return Err("the trial has no whole wingbeat to analyse".into());
+                }
+                Ok(Ran {
+                    analyses,
+                    model: o.model.force_model().map_err(|e| e.to_string())?,
+                    weight,
+                })
+            }
             (Base::Bird { loaded, case, .. }, Built::Bird(s)) => {
                 let r = match case {
                     BirdCase::Study(c) => study::run_case(s, *c, loaded, false),
@@ -140,7 +181,7 @@ impl Base {
                 }
                 .map_err(|e| e.to_string())?;
                 Ok(Ran {
-                    analysis: r.analysis,
+                    analyses: vec![r.analysis],
                     model: s
                         .force_model(loaded.table.clone())
                         .map_err(|e| e.to_string())?,
@@ -160,7 +201,7 @@ impl Base {
                 let analysis =
                     wingbeat_core::analyze(&mesh, &options).map_err(|e| e.to_string())?;
                 Ok(Ran {
-                    analysis,
+                    analyses: vec![analysis],
                     model: options.model,
                     weight: s.weight(),
                 })
@@ -177,16 +218,17 @@ impl Built {
         match self {
             Built::Bird(s) => s.to_toml(),
             Built::Wing(s) => s.to_toml(),
+            Built::Markers(o) => toml::to_string(o.as_ref()).expect("the options serialize"),
         }
     }
 }
 
-/// A case that ran: its analysis, the model it used and the weight the
-/// lift ratio is of.
+/// A case that ran: its analyses (one, or a trial's wingbeats), the
+/// model it used and the weight the lift ratio is of.
 #[derive(Debug, Clone)]
 pub struct Ran {
-    /// The analysis (one wing).
-    pub analysis: Analysis,
+    /// The analyses (one wing each).
+    pub analyses: Vec<Analysis>,
     /// The force model.
     pub model: ForceModel,
     /// The weight, when the scenario gives a mass.
@@ -213,12 +255,26 @@ impl Metrics {
     /// From an analysis and the weight, if any.
     #[must_use]
     pub fn of(a: &Analysis, weight: Option<Weight>) -> Metrics {
+        Metrics::of_all(std::slice::from_ref(a), weight)
+    }
+
+    /// The means over several analyses (a trial's wingbeats, at least
+    /// one), in order: of each one's lift ratio, impulse, mean force and
+    /// power; the shares are of the summed vertical impulse. For one
+    /// analysis, its own values.
+    #[must_use]
+    pub fn of_all(all: &[Analysis], weight: Option<Weight>) -> Metrics {
+        let n = all.len() as f64;
+        let mean = |f: &dyn Fn(&Analysis) -> f64| all.iter().map(f).sum::<f64>() / n;
+        let total: f64 = all.iter().map(|a| a.total_impulse().y).sum();
         Metrics {
-            lift_ratio: weight.map(|w| a.lift_ratio(w)),
-            impulse_one_wing_y_n_s: a.total_impulse().y,
-            mean_force_one_wing_y_n: a.mean_force().total().y,
-            mean_power_w: a.mean_power,
-            vertical_shares: a.vertical_shares(),
+            lift_ratio: weight.map(|w| mean(&|a| a.lift_ratio(w))),
+            impulse_one_wing_y_n_s: mean(&|a| a.total_impulse().y),
+            mean_force_one_wing_y_n: mean(&|a| a.mean_force().total().y),
+            mean_power_w: mean(&|a| a.mean_power),
+            vertical_shares: (total != 0.0).then(|| {
+                Term::ALL.map(|t| all.iter().map(|a| a.impulse.get(t).y).sum::<f64>() / total)
+            }),
         }
     }
 

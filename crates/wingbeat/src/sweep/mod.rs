@@ -25,7 +25,9 @@ use wingbeat_formats::table::{Cells, Table};
 
 pub use case::{Base, BirdCase, Built, Metrics, Ran};
 pub use field::FieldPath;
-pub use spec::{AxisFile, Distribution, Plan, Range, SweepFile, Values, MAX_CASES, VERSION};
+pub use spec::{
+    AxisFile, Distribution, Plan, Range, Replicates, SweepFile, Values, MAX_CASES, VERSION,
+};
 
 use field::Leaf;
 
@@ -56,6 +58,8 @@ pub struct Sweep {
     pub axes: Vec<Axis>,
     tree: toml::Value,
     points: Vec<Vec<f64>>,
+    /// Runs of each point (1 without `replicates`).
+    per_point: usize,
 }
 
 /// One case's result: its point and what the engine made of it.
@@ -65,6 +69,9 @@ pub struct CaseRow {
     pub case_id: usize,
     /// The axes' values (the fields' units, or factors for `scale` axes).
     pub values: Vec<f64>,
+    /// The replicate of its point, with `replicates` (from 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replicate: Option<usize>,
     /// The outputs, or the engine's error for this case.
     pub outcome: Outcome,
 }
@@ -88,8 +95,10 @@ pub struct SweepRecord {
     pub wingbeat_version: &'static str,
     /// The sweep file.
     pub source: String,
-    /// The base as the file names it.
+    /// The base as the file names it (`markers: FILE` for a markers base).
     pub base: String,
+    /// The replicates of each point, for a markers base.
+    pub replicates: Option<Replicates>,
     /// The base scenario's name.
     pub base_name: String,
     /// A bird's case.
@@ -175,8 +184,9 @@ impl Sweep {
         }
         let base = base(&file, source, dir)?;
         let tree = base.tree();
-        if file.axis.is_empty() {
-            bail!("{source}: no [[axis]]: a sweep varies at least one field");
+        let per_point = replicates(&file, &base, source)?;
+        if file.axis.is_empty() && file.replicates.is_none() {
+            bail!("{source}: no [[axis]]: a sweep varies at least one field (or, for a markers base, has `replicates`)");
         }
         let mut axes: Vec<Axis> = Vec::new();
         for a in &file.axis {
@@ -202,6 +212,12 @@ impl Sweep {
             });
         }
         let points = plan_points(&file, &axes, source)?;
+        if points.len().saturating_mul(per_point) > MAX_CASES {
+            bail!(
+                "{source}: {} points x {per_point} replicates is more than {MAX_CASES} cases",
+                points.len()
+            );
+        }
         Ok(Sweep {
             file,
             source: source.to_string(),
@@ -209,28 +225,51 @@ impl Sweep {
             axes,
             tree,
             points,
+            per_point,
         })
     }
 
-    /// Builds every case's scenario, so that a value out of a field's
+    /// Builds every point's scenario, so that a value out of a field's
     /// range is refused before anything runs.
     fn check_cases(&self) -> Result<()> {
-        let bad = (0..self.len())
+        let bad = (0..self.points.len())
             .into_par_iter()
-            .find_first(|&i| self.build(i).is_err());
-        if let Some(i) = bad {
+            .find_first(|&p| self.build(p * self.per_point).is_err());
+        if let Some(p) = bad {
+            let i = p * self.per_point;
             let e = self.build(i).expect_err("it failed");
             bail!("{}: case {i} ({}): {e}", self.source, self.describe(i));
         }
         Ok(())
     }
 
-    /// `field = value, ...` of a case.
+    /// The base as the sweep file names it (`markers: FILE` for a markers
+    /// base).
+    #[must_use]
+    pub fn base_named(&self) -> String {
+        match &self.base {
+            Base::Markers { options, .. } => format!("markers: {}", options.file.display()),
+            _ => self.file.base.as_str().unwrap_or_default().to_string(),
+        }
+    }
+
+    /// A markers base's C3D files read by `read` (the command line reads
+    /// them in a process of its own); nothing for other bases.
+    #[must_use]
+    pub fn with_c3d_reader(mut self, read: crate::motion_capture::C3dReader) -> Sweep {
+        if let Base::Markers { read_c3d, .. } = &mut self.base {
+            *read_c3d = read;
+        }
+        self
+    }
+
+    /// `field = value, ...` of a case (and its replicate).
     #[must_use]
     pub fn describe(&self, id: usize) -> String {
-        self.axes
+        let mut parts: Vec<String> = self
+            .axes
             .iter()
-            .zip(&self.points[id])
+            .zip(self.point(id))
             .map(|(a, v)| {
                 if a.spec.scale {
                     format!("{} x {v}", a.spec.field)
@@ -238,32 +277,49 @@ impl Sweep {
                     format!("{} = {v}", a.spec.field)
                 }
             })
-            .collect::<Vec<_>>()
-            .join(", ")
+            .collect();
+        parts.extend(self.replicate(id).map(|r| format!("replicate {r}")));
+        parts.join(", ")
     }
 
-    /// Cases in the plan.
+    /// Cases in the plan: its points times the replicates of each.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.points.len()
+        self.points.len() * self.per_point
     }
 
     /// Whether the plan has no cases (never, once checked).
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.points.is_empty()
+        self.len() == 0
     }
 
-    /// A case's point: one value per axis.
+    /// A case's point: one value per axis (a point's replicates follow
+    /// one another: case `p r + i` is replicate `i` of point `p`).
     #[must_use]
     pub fn point(&self, id: usize) -> &[f64] {
-        &self.points[id]
+        &self.points[id / self.per_point]
+    }
+
+    /// A case's replicate, with `replicates`.
+    #[must_use]
+    pub fn replicate(&self, id: usize) -> Option<usize> {
+        self.file.replicates.map(|_| id % self.per_point)
+    }
+
+    /// A case's marker noise: standard deviation (m) and seed.
+    fn noise(&self, id: usize) -> Option<(f64, u64)> {
+        let r = self.file.replicates?;
+        (r.noise_mm > 0.0).then(|| {
+            let i = (id % self.per_point) as u64;
+            (r.noise_mm * 1e-3, r.seed.wrapping_add(i))
+        })
     }
 
     /// A case's scenario, checked.
     pub fn build(&self, id: usize) -> Result<Built, String> {
         let mut tree = self.tree.clone();
-        for (a, &v) in self.axes.iter().zip(&self.points[id]) {
+        for (a, &v) in self.axes.iter().zip(self.point(id)) {
             field::set(&mut tree, &a.leaves, v, a.spec.scale);
         }
         self.base.build(tree)
@@ -280,10 +336,10 @@ impl Sweep {
     pub fn run_case_with(&self, id: usize, keep: impl FnOnce(&Built, &Ran)) -> CaseRow {
         let outcome = match self.build(id) {
             Err(e) => Outcome::Error(e),
-            Ok(b) => match self.base.run(&b) {
+            Ok(b) => match self.base.run(&b, self.noise(id)) {
                 Err(e) => Outcome::Error(e),
                 Ok(ran) => {
-                    let m = Metrics::of(&ran.analysis, ran.weight);
+                    let m = Metrics::of_all(&ran.analyses, ran.weight);
                     keep(&b, &ran);
                     Outcome::Ok(m)
                 }
@@ -291,7 +347,8 @@ impl Sweep {
         };
         CaseRow {
             case_id: id,
-            values: self.points[id].clone(),
+            values: self.point(id).to_vec(),
+            replicate: self.replicate(id),
             outcome,
         }
     }
@@ -334,6 +391,12 @@ impl Sweep {
             h.update(&a.spec.field);
             h.update([u8::from(a.spec.scale)]);
         }
+        if let Some(r) = self.file.replicates {
+            h.update([1]);
+            h.update(r.count.to_le_bytes());
+            h.update(r.noise_mm.to_bits().to_le_bytes());
+            h.update(r.seed.to_le_bytes());
+        }
         for p in &self.points {
             for v in p {
                 h.update(v.to_bits().to_le_bytes());
@@ -345,7 +408,7 @@ impl Sweep {
     fn case_key(&self) -> Option<&'static str> {
         match &self.base {
             Base::Bird { case, .. } => Some(case.key()),
-            Base::Wing { .. } => None,
+            Base::Wing { .. } | Base::Markers { .. } => None,
         }
     }
 
@@ -364,6 +427,18 @@ impl Sweep {
                 (a.spec.field.clone(), what.to_string())
             })
             .collect();
+        if self.file.replicates.is_some() {
+            c.push((
+                "replicate".into(),
+                "the replicate of its point, from 0 (its marker noise drawn from seed + replicate)"
+                    .into(),
+            ));
+        }
+        let of = if matches!(self.base, Base::Markers { .. }) {
+            ", the mean over the trial's wingbeats"
+        } else {
+            ""
+        };
         let fixed = [
             (
                 "lift_ratio",
@@ -379,7 +454,11 @@ impl Sweep {
             ),
             ("mean_power_w", "mean aerodynamic power of one wing (W)"),
         ];
-        c.extend(fixed.iter().map(|(n, w)| (n.to_string(), w.to_string())));
+        c.extend(
+            fixed
+                .iter()
+                .map(|(n, w)| (n.to_string(), format!("{w}{of}"))),
+        );
         for (name, term) in
             Metrics::share_columns()
                 .into_iter()
@@ -421,7 +500,12 @@ impl Sweep {
                 Cells::Float(rows.iter().map(|r| Some(r.values[i])).collect()),
             );
         }
-        let n = self.axes.len();
+        let mut n = self.axes.len();
+        if self.file.replicates.is_some() {
+            let r = rows.iter().map(|r| r.replicate.unwrap_or(0) as i64);
+            t.push("replicate", Cells::Int(r.collect()));
+            n += 1;
+        }
         t.push(&names[n].0, metric(&|m| m.lift_ratio));
         t.push(&names[n + 1].0, metric(&|m| Some(m.impulse_one_wing_y_n_s)));
         t.push(
@@ -459,7 +543,7 @@ impl Sweep {
         let mut a = Vec::new();
         match &self.base {
             Base::Bird { scenario, case, .. } => {
-                if self.file.base == "blackbird" {
+                if self.file.base.as_str() == Some("blackbird") {
                     a.push("The base is wingbeat's built-in Red-winged blackbird: a reconstruction from the dimensions published in Kaplan's thesis and the joint-angle curves it describes, not the thesis's scanned bird or its motion capture.".into());
                 }
                 a.push(format!("Every case runs the study case `{}`.", case.key()));
@@ -470,8 +554,17 @@ impl Sweep {
                     ));
                 }
             }
+            Base::Markers { options, .. } => {
+                if let Ok(st) = crate::motion_capture::settings(options) {
+                    a.extend(st.assumptions);
+                }
+                a.push("Each case's outputs are the means over the trial's whole wingbeats, found on the markers as recorded.".into());
+                if let Some(r) = self.file.replicates.filter(|r| r.noise_mm > 0.0) {
+                    a.push(format!("Each point is run {} times, with Gaussian noise of {} mm (standard deviation) added to every tracked marker coordinate before the same cleaning (replicate r from seed {} + r).", r.count, r.noise_mm, r.seed));
+                }
+            }
             Base::Wing { scenario, .. } => {
-                if self.file.base == "hover" {
+                if self.file.base.as_str() == Some("hover") {
                     a.push("The base is wingbeat's built-in hovering wing: a semi-elliptical planform with Berman & Wang's (2007) kinematic shapes, an illustration rather than a measured insect.".into());
                 }
                 if scenario.body.is_none() {
@@ -490,6 +583,7 @@ impl Sweep {
             let v = match &self.base {
                 Base::Bird { scenario, .. } => scenario.flight.velocity_m_s,
                 Base::Wing { scenario, .. } => scenario.flight.velocity_m_s,
+                Base::Markers { .. } => return a,
             };
             a.push(format!(
                 "Flight velocity ({}, {}, {}) m/s in every case, from the base scenario.",
@@ -510,7 +604,8 @@ impl Sweep {
             sweep_version: VERSION,
             wingbeat_version: env!("CARGO_PKG_VERSION"),
             source: self.source.clone(),
-            base: self.file.base.clone(),
+            base: self.base_named(),
+            replicates: self.file.replicates,
             base_name: self.base.name().to_string(),
             case: self.case_key(),
             plan: self.file.plan,
@@ -535,7 +630,14 @@ impl Sweep {
 /// The base scenario the file names, with its case.
 fn base(file: &SweepFile, source: &str, dir: &Path) -> Result<Base> {
     use wingbeat_formats::scenario::{read_any, AnyScenario};
-    let any = match file.base.as_str() {
+    let name = match &file.base {
+        toml::Value::String(s) => s.as_str(),
+        toml::Value::Table(t) if t.len() == 1 && t.contains_key("markers") => {
+            return markers_base(&t["markers"], file, source, dir);
+        }
+        _ => bail!("{source}: base: give a built-in scenario (`blackbird`, `hover`), a scenario file's path, or `{{ markers = {{ file = ..., ... }} }}` (the options of a markers run)"),
+    };
+    let any = match name {
         "blackbird" => AnyScenario::Bird(
             Box::new(wingbeat_bird::Scenario::blackbird()),
             Default::default(),
@@ -579,6 +681,58 @@ fn base(file: &SweepFile, source: &str, dir: &Path) -> Result<Base> {
             Base::Wing { scenario, loaded }
         }
     })
+}
+
+/// A markers base: the options of a markers run (the keys of
+/// `wingbeat.markers`, `MarkersOptions`), the marker file relative to the
+/// sweep file.
+fn markers_base(v: &toml::Value, file: &SweepFile, source: &str, dir: &Path) -> Result<Base> {
+    if file.case.is_some() {
+        bail!("{source}: case: a markers base has no study cases; remove `case`");
+    }
+    let mut options: crate::motion_capture::MarkersOptions = v
+        .clone()
+        .try_into()
+        .map_err(|e: toml::de::Error| anyhow!("{source}: base.markers: {e}"))?;
+    if options.file.as_os_str().is_empty() {
+        bail!("{source}: base.markers.file: the marker file is needed");
+    }
+    options.file = dir.join(&options.file);
+    if !options.file.is_file() {
+        bail!(
+            "{source}: base.markers.file: {} is not a file",
+            options.file.display()
+        );
+    }
+    if options.noise_mm.is_some() {
+        bail!("{source}: base.markers.noise_mm: a sweep's marker noise is its `replicates`; remove noise_mm");
+    }
+    crate::motion_capture::settings(&options)
+        .map_err(|e| anyhow!("{source}: base.markers: {e:#}"))?;
+    Ok(Base::Markers {
+        options: Box::new(options),
+        read_c3d: crate::motion_capture::read_c3d_here,
+    })
+}
+
+/// Runs of each point: `replicates.count` for a markers base, else 1.
+fn replicates(file: &SweepFile, base: &Base, source: &str) -> Result<usize> {
+    let Some(r) = file.replicates else {
+        return Ok(1);
+    };
+    if !matches!(base, Base::Markers { .. }) {
+        bail!("{source}: replicates: only a markers base has marker noise to replicate");
+    }
+    if r.count == 0 || r.count > MAX_CASES {
+        bail!(
+            "{source}: replicates.count: must be 1..{MAX_CASES}, got {}",
+            r.count
+        );
+    }
+    if !(r.noise_mm.is_finite() && r.noise_mm >= 0.0) {
+        bail!("{source}: replicates.noise_mm: must be zero or a positive number of millimetres, got {}", r.noise_mm);
+    }
+    Ok(r.count)
 }
 
 /// An integer field (a count) takes only whole values, set, not scaled.

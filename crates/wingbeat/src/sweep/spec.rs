@@ -18,9 +18,13 @@ pub const MAX_CASES: usize = 10_000_000;
 pub struct SweepFile {
     /// Format version (1).
     pub version: u32,
-    /// `blackbird`, `hover`, or a scenario file's path (relative to the
-    /// sweep file).
-    pub base: String,
+    /// `blackbird`, `hover`, a scenario file's path (relative to the
+    /// sweep file), or `{ markers = { ... } }`: a markers run's options
+    /// (those of `wingbeat.markers`).
+    pub base: toml::Value,
+    /// For a markers base: each point run this many times with marker noise.
+    #[serde(default)]
+    pub replicates: Option<Replicates>,
     /// For a bird: the study case each point runs (`coarse_markers`,
     /// `fine_rigid`, `fine_bend`, `fine_twist`), or `scenario` (the
     /// scenario's own bend and twist).
@@ -38,6 +42,27 @@ pub struct SweepFile {
     /// The fields varied.
     #[serde(default)]
     pub axis: Vec<toml::Spanned<AxisFile>>,
+}
+
+/// `replicates = { count, noise_mm, seed }`: every point of a markers
+/// base run `count` times, each with Gaussian noise of `noise_mm` (mm,
+/// standard deviation) added to every tracked marker coordinate, replicate
+/// `r` drawn from seed `seed + r` (as `wingbeat markers --noise-mm`'s
+/// samples are).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Replicates {
+    /// Runs of each point (at least 1).
+    pub count: usize,
+    /// The noise (mm, standard deviation; 0 for none).
+    pub noise_mm: f64,
+    /// The first replicate's seed (default 1).
+    #[serde(default = "one")]
+    pub seed: u64,
+}
+
+fn one() -> u64 {
+    1
 }
 
 /// A sampling plan.
