@@ -114,3 +114,35 @@ def test_dask_gives_the_local_table_even_when_a_worker_dies(tmp_path):
         assert killed, "the worker was never seen working"
         assert pids[victim] not in client.run(os.getpid).values(), "the killed worker is gone"
     pd.testing.assert_frame_equal(df, local, check_exact=True)
+
+
+def test_a_trial_with_marker_noise_replicates(tmp_path):
+    pigeon = pathlib.Path(__file__).resolve().parents[2] / "examples" / "pigeon" / "pigeon_M15Deg_43424-43636.csv"
+    p = spec(
+        tmp_path,
+        f"""version = 1
+replicates = {{ count = 4, noise_mm = 1.0, seed = 3 }}
+
+[base.markers]
+file = "{pigeon}"
+preset = "pigeon"
+
+[base.markers.flight]
+mass = 0.45
+flight_velocity = [6.0, 0.0, 0.0]
+
+[[axis]]
+field = "flight.mass"
+values = [0.45, 0.9]
+""",
+    )
+    df = wingbeat.sweep(p)
+    assert list(df["replicate"]) == [0, 1, 2, 3] * 2
+    assert (df["status"] == "ok").all()
+    light, heavy = df.iloc[:4], df.iloc[4:]
+    # The same noise for each mass: the same forces, half the lift ratio.
+    assert list(light["impulse_one_wing_y_n_s"]) == list(heavy["impulse_one_wing_y_n_s"])
+    assert ((heavy["lift_ratio"].values - light["lift_ratio"].values / 2).__abs__() < 1e-15).all()
+    assert light["impulse_one_wing_y_n_s"].nunique() == 4, "each replicate has noise of its own"
+    record = wingbeat.sweeps.plan(p)["record"]
+    assert record["replicates"] == {"count": 4, "noise_mm": 1.0, "seed": 3}

@@ -558,6 +558,16 @@ impl Sweep {
                 if let Ok(st) = crate::motion_capture::settings(options) {
                     a.extend(st.assumptions);
                 }
+                let varied = |f: &str| self.axes.iter().any(|x| x.spec.field.starts_with(f));
+                if let (Some(m), false) = (options.flight.mass, varied("flight.mass")) {
+                    a.push(format!("Mass {m} kg in every case, as the base's options give it: not measured with the trial unless its source says so."));
+                }
+                if let (Some(v), false) = (
+                    options.flight.flight_velocity,
+                    varied("flight.flight_velocity"),
+                ) {
+                    a.push(format!("Flight velocity ({}, {}, {}) m/s in every case, as the base's options give it, added to every marker's velocity: not measured with the trial unless its source says so.", v[0], v[1], v[2]));
+                }
                 a.push("Each case's outputs are the means over the trial's whole wingbeats, found on the markers as recorded.".into());
                 if let Some(r) = self.file.replicates.filter(|r| r.noise_mm > 0.0) {
                     a.push(format!("Each point is run {} times, with Gaussian noise of {} mm (standard deviation) added to every tracked marker coordinate before the same cleaning (replicate r from seed {} + r).", r.count, r.noise_mm, r.seed));
