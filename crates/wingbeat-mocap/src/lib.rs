@@ -5,8 +5,10 @@
 //! filling and zero-phase low-pass filtering before differentiation),
 //! [`wingbeats`] (top of upstroke to top of upstroke), [`panels`] (a coarse
 //! mesh of marker panels), [`ik`] (the bird's joint angles fitted to the
-//! markers, to drive the feathered wing) and [`noise`] (how marker noise
-//! moves the result). Readers live in `wingbeat-formats`; this crate does no
+//! markers, to drive the feathered wing), [`noise`] (how marker noise
+//! moves the result), [`timeline`] (frames at uneven times placed on a
+//! uniform step, split at long holes) and [`trajectory`] (the impulse a
+//! body's motion needed). Readers live in `wingbeat-formats`; this crate does no
 //! file I/O.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -17,6 +19,8 @@ pub mod marker_set;
 pub mod noise;
 pub mod panels;
 pub mod pipeline;
+pub mod timeline;
+pub mod trajectory;
 pub mod wingbeats;
 
 pub use marker_set::{AxisMap, MarkerSet};
