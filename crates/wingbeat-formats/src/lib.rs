@@ -15,6 +15,7 @@
 
 pub mod cache;
 pub mod coefficients;
+pub mod flights;
 pub mod columns;
 mod error;
 pub mod glb;

@@ -48,7 +48,7 @@ pub fn detect(path: &Path, text_head: &str) -> MarkerFormat {
     }
 }
 
-fn cell(path: &Path, line: usize, column: &str, s: &str) -> Result<f64, FormatError> {
+pub(crate) fn cell(path: &Path, line: usize, column: &str, s: &str) -> Result<f64, FormatError> {
     let t = s.trim();
     if t.is_empty() || t.eq_ignore_ascii_case("nan") {
         return Ok(f64::NAN);
@@ -66,7 +66,7 @@ fn cell(path: &Path, line: usize, column: &str, s: &str) -> Result<f64, FormatEr
 /// The marker columns of a header: each marker's name and its x, y and z
 /// columns (`<name>_x`, `_y`, `_z`, in any case).
 #[allow(clippy::type_complexity)]
-fn marker_columns(
+pub(crate) fn marker_columns(
     cols: &[String],
     path: &Path,
 ) -> Result<(Vec<String>, Vec<[usize; 3]>), FormatError> {
