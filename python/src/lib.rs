@@ -374,6 +374,17 @@ fn load_markers<'py>(
 /// The marker pipeline (see `wingbeat.markers`): `options` is the JSON of
 /// the library's `MarkersOptions`. Returns the cleaning record and one
 /// result dict per wingbeat.
+/// A flights run (`preset="hawk"`): the options as the JSON of
+/// `wingbeat::flights::FlightsOptions`; the record as JSON text.
+#[pyfunction]
+fn flights(py: Python<'_>, options: &str) -> PyResult<String> {
+    let options: wingbeat::flights::FlightsOptions = from_json(options).map_err(api_error)?;
+    let run = py
+        .detach(|| wingbeat::flights::run(&options))
+        .map_err(api_error)?;
+    Ok(serde_json::to_string(&run).expect("the record serializes"))
+}
+
 #[pyfunction]
 fn markers<'py>(py: Python<'py>, options: &str) -> PyResult<Bound<'py, PyDict>> {
     let options: wingbeat::motion_capture::MarkersOptions =
@@ -676,6 +687,7 @@ fn _wingbeat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(load_markers, m)?)?;
     m.add_function(wrap_pyfunction!(markers, m)?)?;
+    m.add_function(wrap_pyfunction!(flights, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_plan, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_batch, m)?)?;
     m.add_function(wrap_pyfunction!(_reads_in_place, m)?)?;

@@ -430,3 +430,17 @@ def test_a_hole_in_an_obj_sequence_is_named_unless_allowed(tmp_path):
         wingbeat.load_mesh(str(frames), fps=500)
     pos, faces, dt = wingbeat.load_mesh(str(frames), fps=500, allow_frame_gaps=True)
     assert pos.shape[0] == 41
+
+
+def test_the_hawk_preset_runs_from_python_as_from_the_command_line(tmp_path):
+    hawk = ROOT / "examples" / "hawk" / "hawk_toothless_flapping_9m.csv"
+    r = wingbeat.markers(str(hawk), preset="hawk")
+    out = tmp_path / "hawk"
+    subprocess.run([cli(), "markers", str(hawk), "--preset", "hawk", "--quiet", "--out", str(out)], check=True)
+    assert r == json.loads((out / "markers_summary.json").read_text())
+    assert len(r["sequences"]) == 34 and r["wingbeats"] > 0
+    body = wingbeat.markers(str(hawk), preset="hawk", marker_frame="body", mass=1.0)
+    assert body["mass_kg"] == 1.0 and body["trajectory_ratio"] != r["trajectory_ratio"]
+    assert any("turn with the body" in a for a in body["assumptions"])
+    with pytest.raises(ValueError, match="marker_frame"):
+        wingbeat.markers(str(hawk), preset="hawk", marker_frame="tilted")

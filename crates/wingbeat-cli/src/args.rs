@@ -130,6 +130,14 @@ pub struct MarkersArgs {
     /// File layout.
     #[arg(long, value_enum, default_value_t = Layout::Auto)]
     pub format: Layout,
+    /// With --preset hawk: the fixed points (shoulders), default
+    /// mean_hawk_shape.csv beside the file.
+    #[arg(long, value_name = "CSV")]
+    pub template: Option<PathBuf>,
+    /// With --preset hawk: whether the markers' frame stays level (the
+    /// default, assumed) or turns with the body's pitch.
+    #[arg(long, value_enum, default_value_t = wingbeat::flights::MarkerFrame::Level)]
+    pub marker_frame: wingbeat::flights::MarkerFrame,
     /// Names of DLTdv points pt1, pt2, ..., comma-separated.
     #[arg(long, value_delimiter = ',')]
     pub names: Vec<String>,
@@ -194,6 +202,21 @@ pub struct MarkersArgs {
 }
 
 impl MarkersArgs {
+    /// The options of a flights run (`--preset hawk`) these flags give.
+    pub fn flights_options(&self) -> anyhow::Result<wingbeat::flights::FlightsOptions> {
+        let d = wingbeat::flights::FlightsOptions::default();
+        Ok(wingbeat::flights::FlightsOptions {
+            file: self.file.clone().unwrap_or_default(),
+            template: self.template.clone(),
+            mass_kg: self.flight.options()?.mass,
+            marker_frame: self.marker_frame,
+            max_gap: self.max_gap.unwrap_or(d.max_gap),
+            filter_hz: self.filter_hz.unwrap_or(d.filter_hz),
+            model: self.model.options(),
+            ..d
+        })
+    }
+
     /// The options of the library's markers run these flags give (after
     /// `--config` has filled in what they left).
     pub fn options(&self) -> anyhow::Result<wingbeat::motion_capture::MarkersOptions> {

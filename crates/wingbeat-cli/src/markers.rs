@@ -12,6 +12,9 @@ use crate::args::{MarkersArgs, OutputArgs};
 
 pub fn run(mut a: MarkersArgs) -> Result<()> {
     crate::markers_config::apply(&mut a)?;
+    if a.preset == Some(wingbeat::motion_capture::MarkerPreset::Hawk) {
+        return flights(&a);
+    }
     let options = a.options()?;
     let out = crate::output::Output::begin(&a.output, "markers")?;
     // The progress bar counts the wingbeats, once the run knows how many.
@@ -174,4 +177,95 @@ fn print_table(s: &MarkersSummary, path: &Path) {
         println!("assumed: {a}");
     }
     println!("wrote {} and a folder per wingbeat", path.display());
+}
+
+/// `--preset hawk`: every sequence of the table, every wingbeat, against
+/// the impulse the bird's motion required.
+fn flights(a: &MarkersArgs) -> Result<()> {
+    let options = a.flights_options()?;
+    let out = crate::output::Output::begin(&a.output, "markers")?;
+    let run = wingbeat::flights::run(&options)?;
+    let path = out.dir().join("markers_summary.json");
+    let text = serde_json::to_string_pretty(&run)?;
+    std::fs::write(&path, text.clone() + "\n")
+        .with_context(|| format!("writing {}", path.display()))?;
+    let csv = out.dir().join("wingbeats.csv");
+    std::fs::write(&csv, flights_csv(&run))
+        .with_context(|| format!("writing {}", csv.display()))?;
+    let (json, quiet, path) = (out.json, out.quiet, out.shown(&path));
+    out.commit()?;
+    if json {
+        println!("{text}");
+    } else if !quiet {
+        print_flights(&run, &path);
+    }
+    Ok(())
+}
+
+/// `wingbeats.csv`: one row per wingbeat of every sequence.
+fn flights_csv(r: &wingbeat::flights::FlightsRun) -> String {
+    let mut o = String::from("sequence,piece_start_s,wingbeat,start_s,end_s,aero_impulse_both_wings_x_n_s,aero_impulse_both_wings_y_n_s,required_impulse_x_n_s,required_impulse_y_n_s,trajectory_ratio,lift_ratio,mean_forward_speed_m_s,mean_vertical_speed_m_s,mean_pitch_deg\n");
+    for s in &r.sequences {
+        for p in &s.pieces {
+            for w in &p.wingbeats {
+                o.push_str(&format!(
+                    "{},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}\n",
+                    s.id,
+                    p.start_s,
+                    w.wingbeat,
+                    w.start_s,
+                    w.end_s,
+                    w.aero_impulse_both_wings_n_s[0],
+                    w.aero_impulse_both_wings_n_s[1],
+                    w.required_impulse_n_s[0],
+                    w.required_impulse_n_s[1],
+                    w.trajectory_ratio,
+                    w.lift_ratio,
+                    w.mean_velocity_m_s[0],
+                    w.mean_velocity_m_s[1],
+                    w.mean_pitch_deg
+                ));
+            }
+        }
+    }
+    o
+}
+
+fn print_flights(r: &wingbeat::flights::FlightsRun, path: &Path) {
+    println!(
+        "{}: {} sequences, {} wingbeats; mass {} kg",
+        r.source,
+        r.sequences.len(),
+        r.wingbeats,
+        r.mass_kg
+    );
+    println!(
+        "\nsequence       wingbeats  mean trajectory ratio  mean lift ratio  mean speed (m/s)"
+    );
+    for s in &r.sequences {
+        let w: Vec<_> = s.pieces.iter().flat_map(|p| &p.wingbeats).collect();
+        if w.is_empty() {
+            println!("{:<14} {:>9}  (no whole wingbeat)", s.id, 0);
+            continue;
+        }
+        let n = w.len() as f64;
+        println!(
+            "{:<14} {:>9}  {:>21.3}  {:>15.3}  {:>16.2}",
+            s.id,
+            w.len(),
+            w.iter().map(|x| x.trajectory_ratio).sum::<f64>() / n,
+            w.iter().map(|x| x.lift_ratio).sum::<f64>() / n,
+            w.iter().map(|x| x.mean_velocity_m_s[0]).sum::<f64>() / n
+        );
+    }
+    if let Some(t) = &r.trajectory_ratio {
+        println!(
+            "\nall wingbeats: trajectory ratio {:.3} +- {:.3} (mean, sd)",
+            t.mean, t.sd
+        );
+    }
+    for a in &r.assumptions {
+        println!("assumed: {a}");
+    }
+    println!("summary: {}", path.display());
 }

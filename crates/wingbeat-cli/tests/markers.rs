@@ -397,3 +397,87 @@ fn c3d_files_are_read_by_name_and_damaged_ones_refused() {
     let e = run(&text);
     assert!(e.contains("text.c3d"), "{e}");
 }
+
+fn hawk() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/hawk/hawk_toothless_flapping_9m.csv")
+}
+
+#[test]
+fn the_hawk_preset_runs_every_sequence_against_the_motion_it_needed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("hawk");
+    let o = wingbeat(&[
+        "markers",
+        hawk().to_str().unwrap(),
+        "--preset",
+        "hawk",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("34 sequences") && text.contains("trajectory ratio"),
+        "{text}"
+    );
+    assert!(text.contains("assumed: Mass 0.9 kg is ASSUMED"), "{text}");
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("markers_summary.json")).unwrap())
+            .unwrap();
+    let n = s["wingbeats"].as_u64().unwrap() as usize;
+    let csv = std::fs::read_to_string(out.join("wingbeats.csv")).unwrap();
+    assert_eq!(csv.lines().count(), n + 1, "a row per wingbeat");
+    assert!(!csv.contains("NaN") && !csv.contains("inf"));
+    // Holes too long to fill split sequences, and the summary says where.
+    assert!(s.to_string().contains("too short for a whole wingbeat"));
+}
+
+#[test]
+fn a_hawk_table_with_a_pitch_in_radians_range_is_refused_by_column() {
+    let tmp = tempfile::tempdir().unwrap();
+    let src = std::fs::read_to_string(hawk()).unwrap();
+    let mut lines = src.lines();
+    let head = lines.next().unwrap();
+    let pitch = head.split(',').position(|c| c == "body_pitch_deg").unwrap();
+    let mut text = format!("{head}\n");
+    for l in lines.take(150) {
+        let mut cells: Vec<String> = l.split(',').map(String::from).collect();
+        cells[pitch] = "140".into();
+        text.push_str(&cells.join(","));
+        text.push('\n');
+    }
+    let p = tmp.path().join("hawk.csv");
+    std::fs::write(&p, text).unwrap();
+    std::fs::copy(
+        hawk().with_file_name("mean_hawk_shape.csv"),
+        tmp.path().join("mean_hawk_shape.csv"),
+    )
+    .unwrap();
+    let o = wingbeat(&[
+        "markers",
+        p.to_str().unwrap(),
+        "--preset",
+        "hawk",
+        "--out",
+        tmp.path().join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("column `body_pitch_deg`") && e.contains("not a body pitch in degrees"),
+        "{e}"
+    );
+    let o = wingbeat(&[
+        "markers",
+        p.to_str().unwrap(),
+        "--preset",
+        "hawk",
+        "--template",
+        "/nonexistent.csv",
+        "--out",
+        tmp.path().join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("nonexistent.csv"));
+}

@@ -231,12 +231,26 @@ mod tests {
 
     #[test]
     fn bad_tables_name_the_line_and_column() {
-        let e = |text: &str| parse_flights(text, Path::new("h.csv"), &SPEC).unwrap_err().to_string();
+        let e = |text: &str| {
+            parse_flights(text, Path::new("h.csv"), &SPEC)
+                .unwrap_err()
+                .to_string()
+        };
         let head = "seqID,time_s,horz_distance_m,body_pitch_deg,tip_x,tip_y,tip_z\n";
-        let s = e(&format!("{head}a,0,8,1,0,0,0\nb,0,8,1,0,0,0\na,0.01,8,1,0,0,0\n"));
-        assert!(s.contains("h.csv:4") && s.contains("sequence `a` starts again here") && s.contains("line 2"), "{s}");
+        let s = e(&format!(
+            "{head}a,0,8,1,0,0,0\nb,0,8,1,0,0,0\na,0.01,8,1,0,0,0\n"
+        ));
+        assert!(
+            s.contains("h.csv:4")
+                && s.contains("sequence `a` starts again here")
+                && s.contains("line 2"),
+            "{s}"
+        );
         let s = e(&format!("{head}a,0,8,,0,0,0\n"));
-        assert!(s.contains("h.csv:2") && s.contains("column `body_pitch_deg`: the value is missing"), "{s}");
+        assert!(
+            s.contains("h.csv:2") && s.contains("column `body_pitch_deg`: the value is missing"),
+            "{s}"
+        );
         let s = e(&format!("{head}a,zero,8,1,0,0,0\n"));
         assert!(s.contains("column `time_s`"), "{s}");
         let s = e("seqID,time_s,body_pitch_deg,tip_x,tip_y,tip_z\na,0,1,0,0,0\n");
@@ -247,9 +261,18 @@ mod tests {
 
     #[test]
     fn a_template_gives_named_points() {
-        let p = parse_template("a_x,a_y,a_z,b_x,b_y,b_z\n1,2,3,4,5,6\n", Path::new("t.csv")).unwrap();
-        assert_eq!(p, [("a".to_string(), DVec3::new(1.0, 2.0, 3.0)), ("b".to_string(), DVec3::new(4.0, 5.0, 6.0))]);
-        let e = parse_template("a_x,a_y,a_z\n1,,3\n", Path::new("t.csv")).unwrap_err().to_string();
+        let p =
+            parse_template("a_x,a_y,a_z,b_x,b_y,b_z\n1,2,3,4,5,6\n", Path::new("t.csv")).unwrap();
+        assert_eq!(
+            p,
+            [
+                ("a".to_string(), DVec3::new(1.0, 2.0, 3.0)),
+                ("b".to_string(), DVec3::new(4.0, 5.0, 6.0))
+            ]
+        );
+        let e = parse_template("a_x,a_y,a_z\n1,,3\n", Path::new("t.csv"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("point `a` is missing a coordinate"), "{e}");
     }
 
@@ -267,6 +290,8 @@ mod tests {
         assert_eq!(t.names.len(), 8);
         let shape = read_template(&dir.join("mean_hawk_shape.csv")).unwrap();
         assert_eq!(shape.len(), 14);
-        assert!(shape.iter().any(|(n, p)| n == "right_shoulder" && (p.x - 0.06).abs() < 1e-12));
+        assert!(shape
+            .iter()
+            .any(|(n, p)| n == "right_shoulder" && (p.x - 0.06).abs() < 1e-12));
     }
 }

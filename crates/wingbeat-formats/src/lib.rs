@@ -15,9 +15,9 @@
 
 pub mod cache;
 pub mod coefficients;
-pub mod flights;
 pub mod columns;
 mod error;
+pub mod flights;
 pub mod glb;
 #[cfg(feature = "gltf")]
 pub mod gltf;

@@ -48,6 +48,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod flights;
 pub mod input;
 pub mod motion_capture;
 pub mod options;

@@ -35,6 +35,10 @@ pub enum MarkerPreset {
     /// The pigeon trial in `examples/pigeon` (mm; x right, y forward, z up;
     /// Hedrick's two-panel right wing; assumed 6 m/s and 0.45 kg).
     Pigeon,
+    /// The Harris' hawk sequences in `examples/hawk` (several flights in one
+    /// table, with the body's trajectory and pitch): run by
+    /// [`crate::flights::run`], not [`run`].
+    Hawk,
 }
 
 /// A marker file's layout.
@@ -210,6 +214,9 @@ pub struct Settings {
 
 /// The options checked, with a preset's defaults filled in.
 pub fn settings(a: &MarkersOptions) -> Result<Settings> {
+    if a.preset == Some(MarkerPreset::Hawk) {
+        bail!("--preset hawk: the hawk's table of flights is run by wingbeat::flights::run (the command line and Python choose it for this preset)");
+    }
     let pigeon = a.preset == Some(MarkerPreset::Pigeon);
     let mut assumptions = Vec::new();
     let panels_spec = match (&a.panels, pigeon) {

@@ -354,6 +354,8 @@ def markers(
     g: Optional[float] = None,
     model: Optional[str] = None,
     element: Optional[str] = None,
+    marker_frame: Optional[str] = None,
+    template: Optional[str] = None,
 ) -> Dict[str, Any]:
     """Motion capture to forces, as ``wingbeat markers`` (the same pipeline,
     the same options and defaults): read the markers (CSV, DLTdv, C3D), map
@@ -364,10 +366,25 @@ def markers(
     (``panels`` as ``"A,B,C,D;B,E,C"``) and analyse each wingbeat.
     ``preset="pigeon"`` gives the pigeon trial's layout and assumptions.
 
+    ``preset="hawk"`` runs a table of several flights with the body's
+    trajectory and pitch (``examples/hawk``), as ``wingbeat markers
+    --preset hawk``: ``marker_frame`` is ``"level"`` (assumed by default) or
+    ``"body"``, ``template`` the fixed points (default
+    ``mean_hawk_shape.csv`` beside the file); it returns the record of
+    ``markers_summary.json`` (every sequence's wingbeats with
+    ``aero_impulse_both_wings_n_s``, ``required_impulse_n_s``,
+    ``trajectory_ratio`` and ``lift_ratio``, and the assumptions).
+
     Returns ``{"frame_rate_hz", "gaps": [(marker, start, frames, filled)],
     "left_out": [(start, end, marker, frame)], "wingbeats": [{"frames",
     "period_s", "turned_panels", "result": Result}]}``.
     """
+    if preset == "hawk":
+        flights = _given(
+            file=str(path), template=template, mass_kg=mass, g=g, marker_frame=marker_frame,
+            max_gap=max_gap, filter_hz=filter_hz, model=_given(model=model, element=element),
+        )
+        return json.loads(_wingbeat.flights(json.dumps(flights)))
     options = _given(
         file=str(path), panels=panels, preset=preset,
         names=None if names is None else [str(n) for n in names], fps=fps, units=units,

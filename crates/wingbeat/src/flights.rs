@@ -1,0 +1,469 @@
+//! Real flights: a table of several motion-capture sequences with the
+//! body's trajectory and pitch (the Harris' hawk data of `examples/hawk/`),
+//! each wingbeat's aerodynamic impulse beside the impulse the bird's
+//! measured motion required.
+//!
+//! For each sequence: the rows are placed on the uniform frame step and
+//! split where a hole is longer than `max_gap` frames; in each piece the
+//! markers' short holes are filled and the markers and the trajectory
+//! low-passed; the template's fixed points (the shoulder) join the markers;
+//! the markers are carried into the lab frame, `P_lab(t) = p(t) + R(t)
+//! P_body(t)`, with `p` the body's position from the trajectory and `R` the
+//! body's pitch when the marker frame turns with the body (the identity when
+//! it stays level); the right wing's panel is analysed over the whole piece
+//! as an open clip with no added flight velocity (the lab-frame motion
+//! carries it, and the body's rotation rate with it); and each wingbeat (top
+//! of upstroke to top of upstroke, from the wingtip's height in the body
+//! frame) is integrated from the per-frame forces. The impulse the motion
+//! required is `m (g T y + v(end) - v(start))`
+//! ([`wingbeat_mocap::trajectory`]).
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, bail, Context, Result};
+use glam::{DMat3, DVec3};
+use serde::{Deserialize, Serialize};
+use wingbeat_core::{analyze, AnimatedMesh, SolveOptions, Timing, Weight};
+use wingbeat_formats::flights::{read_flights, read_template, FlightColumns, FlightRows};
+use wingbeat_mocap::{clean, panels, timeline, trajectory, wingbeats, AxisMap, MarkerSet};
+
+use crate::options::ModelOptions;
+
+/// Whether the markers' frame turns with the body's pitch.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
+pub enum MarkerFrame {
+    /// The markers are in a frame that keeps level (x forward, z up, turning
+    /// with the heading only): the body's pitch does not move them.
+    Level,
+    /// The markers are in the body's frame: they turn with its pitch.
+    Body,
+}
+
+/// The options of a flights run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FlightsOptions {
+    /// The table of sequences.
+    pub file: PathBuf,
+    /// The fixed points (default: `mean_hawk_shape.csv` beside the file).
+    pub template: Option<PathBuf>,
+    /// Body mass (kg); the Harris' hawk's is assumed when not given.
+    pub mass_kg: Option<f64>,
+    /// Gravitational acceleration (m/s^2).
+    pub g: f64,
+    /// Whether the markers turn with the body's pitch (the source does not
+    /// say; level is assumed by default).
+    pub marker_frame: MarkerFrame,
+    /// Longest hole in time bridged by gap filling (frames); longer ones
+    /// split a sequence.
+    pub max_gap: usize,
+    /// Low-pass cutoff for the markers and the trajectory (Hz).
+    pub filter_hz: f64,
+    /// The force model.
+    pub model: ModelOptions,
+}
+
+/// The Harris' hawk data's frame step (s): its times are binned at 5 ms.
+pub const HAWK_STEP_S: f64 = 0.005;
+/// Assumed mass of the Harris' hawk (kg): adults weigh roughly 0.5 to 1.2 kg.
+pub const HAWK_MASS_KG: f64 = 0.9;
+
+impl Default for FlightsOptions {
+    fn default() -> Self {
+        FlightsOptions {
+            file: PathBuf::new(),
+            template: None,
+            mass_kg: None,
+            g: wingbeat_core::STANDARD_GRAVITY,
+            marker_frame: MarkerFrame::Level,
+            max_gap: 10,
+            filter_hz: 20.0,
+            model: ModelOptions::default(),
+        }
+    }
+}
+
+/// One wingbeat of a flight.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlightWingbeat {
+    /// Its number in the piece, from 1.
+    pub wingbeat: usize,
+    /// Start and end (s, the file's time).
+    pub start_s: f64,
+    /// End (s).
+    pub end_s: f64,
+    /// Aerodynamic impulse of both wings (N s, x forward, y up).
+    pub aero_impulse_both_wings_n_s: [f64; 2],
+    /// The impulse the body's motion required, `m (g T y + dv)` (N s).
+    pub required_impulse_n_s: [f64; 2],
+    /// Vertical aerodynamic impulse over the vertical required impulse.
+    pub trajectory_ratio: f64,
+    /// Vertical aerodynamic impulse over `m g T` (weight alone).
+    pub lift_ratio: f64,
+    /// Mean forward and vertical speed of the body (m/s).
+    pub mean_velocity_m_s: [f64; 2],
+    /// Mean body pitch (deg).
+    pub mean_pitch_deg: f64,
+}
+
+/// A stretch of a sequence without a long hole.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlightPiece {
+    /// Its first time (s).
+    pub start_s: f64,
+    /// Its frames on the uniform step (those missing in the file filled).
+    pub frames: usize,
+    /// Frames that were missing in the file and were filled.
+    pub filled_frames: usize,
+    /// Its whole wingbeats.
+    pub wingbeats: Vec<FlightWingbeat>,
+}
+
+/// One sequence.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlightSequence {
+    /// The sequence's name.
+    pub id: String,
+    /// Its pieces.
+    pub pieces: Vec<FlightPiece>,
+    /// Why a piece gave no wingbeat, if one did not.
+    pub notes: Vec<String>,
+}
+
+/// A flights run (`markers_summary.json` of `wingbeat markers --preset hawk`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlightsRun {
+    /// The table.
+    pub source: String,
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// The sequences.
+    pub sequences: Vec<FlightSequence>,
+    /// Mean and standard deviation of `trajectory_ratio` over every wingbeat.
+    pub trajectory_ratio: Option<crate::motion_capture::MeanSd>,
+    /// Wingbeats in all.
+    pub wingbeats: usize,
+    /// What was assumed.
+    pub assumptions: Vec<String>,
+}
+
+/// The hawk's right wing: its shoulder (fixed, from the template), primary,
+/// tip and secondary, in that order around the panel.
+const RIGHT_WING: &str = "right_shoulder,right_primary,right_wingtip,right_secondary";
+const TIP: &str = "right_wingtip";
+const CHANNELS: [&str; 3] = ["horz_distance_m", "vert_distance_m", "body_pitch_deg"];
+
+/// Runs every sequence of a flights table.
+pub fn run(o: &FlightsOptions) -> Result<FlightsRun> {
+    let spec = FlightColumns {
+        sequence: "seqID",
+        time: "time_s",
+        channels: &CHANNELS,
+    };
+    let table = read_flights(&o.file, &spec)?;
+    let template_path = o.template.clone().unwrap_or_else(|| {
+        o.file
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join("mean_hawk_shape.csv")
+    });
+    let template = read_template(&template_path).with_context(|| {
+        "the fixed points (the shoulders) come from a template: give it with `template`"
+    })?;
+    let axes = AxisMap::parse("y,z,x").map_err(|e| anyhow!("{e}"))?;
+    let shoulder = template
+        .iter()
+        .find(|(n, _)| n == "right_shoulder")
+        .map(|(_, p)| axes.apply(*p))
+        .ok_or_else(|| anyhow!("{}: no `right_shoulder` point", template_path.display()))?;
+    let mass = o.mass_kg.unwrap_or(HAWK_MASS_KG);
+    if !(mass.is_finite() && mass > 0.0) {
+        bail!("mass_kg: must be a positive number, got {mass}");
+    }
+    let model = o.model.force_model()?;
+    let mut sequences = Vec::new();
+    for f in &table.flights {
+        sequences.push(
+            sequence(o, f, &table.names, shoulder, axes, mass, &model).with_context(|| {
+                format!(
+                    "{}: sequence `{}` (line {})",
+                    o.file.display(),
+                    f.id,
+                    f.first_line
+                )
+            })?,
+        );
+    }
+    let ratios: Vec<f64> = sequences
+        .iter()
+        .flat_map(|s| {
+            s.pieces
+                .iter()
+                .flat_map(|p| p.wingbeats.iter().map(|w| w.trajectory_ratio))
+        })
+        .collect();
+    Ok(FlightsRun {
+        source: o.file.display().to_string(),
+        mass_kg: mass,
+        wingbeats: ratios.len(),
+        trajectory_ratio: (!ratios.is_empty()).then(|| {
+            let (mean, sd) = wingbeat_mocap::noise::mean_sd(&ratios);
+            crate::motion_capture::MeanSd { mean, sd }
+        }),
+        sequences,
+        assumptions: assumptions(o, mass),
+    })
+}
+
+fn assumptions(o: &FlightsOptions, mass: f64) -> Vec<String> {
+    let mut a = Vec::new();
+    if o.mass_kg.is_none() {
+        a.push(format!("Mass {mass} kg is ASSUMED: the data do not give it; adult Harris' hawks weigh roughly 0.5 to 1.2 kg. Set the mass to change it."));
+    }
+    a.push(match o.marker_frame {
+        MarkerFrame::Level => "The markers' frame is ASSUMED to stay level (x forward, z up) while the body pitches; the source does not say. Choose the body frame to make them turn with the pitch.".to_string(),
+        MarkerFrame::Body => "The markers' frame is taken to turn with the body's pitch (as chosen; the source does not say).".to_string(),
+    });
+    a.push(
+        "The air is ASSUMED still: the body's speed from the trajectory is its air speed.".into(),
+    );
+    a.push("The trajectory: horz_distance_m is the distance still to fly (forward motion makes it fall); vert_distance_m is ASSUMED to be height, up positive. Both are low-passed with the markers, and the velocity is their derivative.".into());
+    a.push("Only the right wing is analysed, one quadrilateral panel from the shoulder (the template's fixed point) through the primary, tip and secondary markers: it covers part of the wing, so the aerodynamic impulse is low against a whole wing's. Both wings: twice its x and y.".into());
+    a
+}
+
+/// A sequence: its pieces analysed.
+fn sequence(
+    o: &FlightsOptions,
+    f: &FlightRows,
+    names: &[String],
+    shoulder: DVec3,
+    axes: AxisMap,
+    mass: f64,
+    model: &wingbeat_core::ForceModel,
+) -> Result<FlightSequence> {
+    let mut notes = Vec::new();
+    let (f, repeated) = without_repeats(f, names.len());
+    if repeated > 0 {
+        notes.push(format!("{repeated} row(s) repeat the previous row's frame (the same time within a quarter step) and were left out"));
+    }
+    let f = &f;
+    let frames = timeline::on_grid(&f.times, HAWK_STEP_S).map_err(|e| anyhow!("{e}"))?;
+    let mut pieces = Vec::new();
+    for rows in timeline::pieces(&frames, o.max_gap) {
+        let start_s = f.times[rows.start];
+        match piece(o, f, names, &frames, rows, shoulder, axes, mass, model)? {
+            Some(p) => pieces.push(p),
+            None => notes.push(format!("from {start_s} s: too short for a whole wingbeat")),
+        }
+    }
+    Ok(FlightSequence {
+        id: f.id.clone(),
+        pieces,
+        notes,
+    })
+}
+
+/// The rows without those that fall on the previous row's frame (binned
+/// data repeat a frame now and then), and how many were left out.
+fn without_repeats(f: &FlightRows, markers: usize) -> (FlightRows, usize) {
+    let mut out = FlightRows {
+        id: f.id.clone(),
+        first_line: f.first_line,
+        times: Vec::new(),
+        channels: vec![Vec::new(); f.channels.len()],
+        markers: Vec::new(),
+    };
+    let mut left = 0;
+    for (r, &t) in f.times.iter().enumerate() {
+        if out
+            .times
+            .last()
+            .is_some_and(|&p| (t - p).abs() < 0.25 * HAWK_STEP_S)
+        {
+            left += 1;
+            continue;
+        }
+        out.times.push(t);
+        for (c, ch) in out.channels.iter_mut().enumerate() {
+            ch.push(f.channels[c][r]);
+        }
+        out.markers
+            .extend_from_slice(&f.markers[r * markers..(r + 1) * markers]);
+    }
+    (out, left)
+}
+
+/// The body's motion over a piece, frame by frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyMotion {
+    /// The body's position (m, lab frame: x forward, y up).
+    pub path: Vec<DVec3>,
+    /// Its pitch (rad, nose up positive, about z).
+    pub pitch_rad: Vec<f64>,
+}
+
+/// Markers in the body frame (wingbeat's axes) carried into the lab frame:
+/// `p(t) + R(t) P`, `R` the pitch when the markers turn with the body.
+#[must_use]
+pub fn to_lab(set: &MarkerSet, body: &BodyMotion, frame: MarkerFrame) -> MarkerSet {
+    let mut lab = set.clone();
+    for k in 0..set.frames() {
+        let r = match frame {
+            MarkerFrame::Level => DMat3::IDENTITY,
+            MarkerFrame::Body => DMat3::from_rotation_z(body.pitch_rad[k]),
+        };
+        for j in 0..set.names.len() {
+            if let Some(p) = set.get(k, j) {
+                lab.set(k, j, body.path[k] + r * p);
+            }
+        }
+    }
+    lab
+}
+
+/// The panels of lab-frame markers analysed as an open clip with no added
+/// flight velocity: the faces' own lab-frame motion is their motion
+/// through still air.
+pub fn lab_analysis(
+    lab: &MarkerSet,
+    panels: &[Vec<String>],
+    model: &wingbeat_core::ForceModel,
+) -> Result<wingbeat_core::Analysis> {
+    let timing = Timing {
+        dt: lab.dt,
+        periodic: false,
+    };
+    let (mesh, _): (AnimatedMesh, _) =
+        panels::mesh(lab, panels, 1, timing, false).map_err(|e| anyhow!("{e}"))?;
+    Ok(analyze(
+        &mesh,
+        &SolveOptions {
+            model: model.clone(),
+            flight_velocity: DVec3::ZERO,
+            per_face: false,
+        },
+    )?)
+}
+
+/// Values at the piece's uniform frames, linearly between the rows.
+fn on_frames(frames: &[usize], values: &[f64]) -> Vec<f64> {
+    let (k0, k1) = (frames[0], *frames.last().expect("a piece has rows"));
+    let mut out = Vec::with_capacity(k1 - k0 + 1);
+    for w in frames.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let i = frames.partition_point(|&k| k < a);
+        for k in a..b {
+            let s = (k - a) as f64 / (b - a) as f64;
+            out.push(values[i] + s * (values[i + 1] - values[i]));
+        }
+    }
+    out.push(*values.last().expect("a piece has rows"));
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn piece(
+    o: &FlightsOptions,
+    f: &FlightRows,
+    names: &[String],
+    all_frames: &[usize],
+    rows: std::ops::Range<usize>,
+    shoulder: DVec3,
+    axes: AxisMap,
+    mass: f64,
+    model: &wingbeat_core::ForceModel,
+) -> Result<Option<FlightPiece>> {
+    let frames: Vec<usize> = all_frames[rows.clone()].to_vec();
+    let n = frames.last().expect("rows") - frames[0] + 1;
+    let dt = HAWK_STEP_S;
+    let fs = 1.0 / dt;
+    if n < 20 {
+        return Ok(None);
+    }
+    // Markers on the uniform frames (NaN where the file has no row), in
+    // wingbeat's axes, with the shoulder as a fixed marker.
+    let m = names.len();
+    let mut data = vec![DVec3::NAN; n * (m + 1)];
+    for (r, &k) in rows.clone().zip(&frames) {
+        let at = k - frames[0];
+        for j in 0..m {
+            data[at * (m + 1) + j] = axes.apply(f.markers[r * m + j]);
+        }
+    }
+    for at in 0..n {
+        data[at * (m + 1) + m] = shoulder;
+    }
+    let mut all_names = names.to_vec();
+    all_names.push("right_shoulder".into());
+    let mut set = MarkerSet::new(all_names, dt, data).map_err(|e| anyhow!("{e}"))?;
+    let used: Vec<usize> = (0..m).collect();
+    clean::fill_gaps(&mut set, &used, o.max_gap);
+    clean::filter_markers(&mut set, &used, o.filter_hz);
+    // The trajectory and pitch on the same frames, low-passed.
+    let ch = |i: usize| {
+        clean::lowpass(
+            &on_frames(&frames, &f.channels[i][rows.clone()]),
+            o.filter_hz,
+            fs,
+        )
+    };
+    let (horz, vert, pitch) = (ch(0), ch(1), ch(2));
+    let path: Vec<DVec3> = (0..n)
+        .map(|k| DVec3::new(horz[0] - horz[k], vert[k], 0.0))
+        .collect();
+    let velocity = trajectory::velocities(&path, dt).ok_or_else(|| anyhow!("too few frames"))?;
+    let pitch_rad: Vec<f64> = pitch.iter().map(|p| p.to_radians()).collect();
+    if let Some(p) = pitch.iter().find(|p| p.abs() > 90.0) {
+        bail!("column `body_pitch_deg`: {p} is not a body pitch in degrees (-90 to 90)");
+    }
+    let body = BodyMotion { path, pitch_rad };
+    let tip = set.index(TIP).map_err(|e| anyhow!("{e}"))?;
+    let body_tip: Vec<f64> = set.track(tip).iter().map(|p| p.y).collect();
+    let lab = to_lab(&set, &body, o.marker_frame);
+    let panels = panels::parse(RIGHT_WING).map_err(|e| anyhow!("{e}"))?;
+    let analysis = lab_analysis(&lab, &panels, model)?;
+    let weight = Weight { mass, g: o.g };
+    let beats = wingbeats::find(&body_tip, fs, 0.1);
+    let mut out = Vec::new();
+    for (i, b) in beats.iter().enumerate() {
+        let frames_in = b.start..b.end;
+        let t = b.frames() as f64 * dt;
+        let aero: DVec3 = frames_in
+            .clone()
+            .map(|k| analysis.frames[k].forces.total() * dt)
+            .sum();
+        let both = wingbeat_core::analysis::both_wings(aero);
+        let need = trajectory::required_impulse(
+            weight.mass,
+            weight.g,
+            t,
+            velocity[b.start],
+            velocity[b.end],
+        );
+        let mean_v: DVec3 =
+            frames_in.clone().map(|k| velocity[k]).sum::<DVec3>() / b.frames() as f64;
+        out.push(FlightWingbeat {
+            wingbeat: i + 1,
+            start_s: f.times[rows.start] + b.start as f64 * dt,
+            end_s: f.times[rows.start] + b.end as f64 * dt,
+            aero_impulse_both_wings_n_s: [both.x, both.y],
+            required_impulse_n_s: [need.x, need.y],
+            trajectory_ratio: both.y / need.y,
+            lift_ratio: both.y / (weight.mass * weight.g * t),
+            mean_velocity_m_s: [mean_v.x, mean_v.y],
+            mean_pitch_deg: frames_in.map(|k| pitch[k]).sum::<f64>() / b.frames() as f64,
+        });
+    }
+    if out.is_empty() {
+        return Ok(None);
+    }
+    Ok(Some(FlightPiece {
+        start_s: f.times[rows.start],
+        frames: n,
+        filled_frames: n - frames.len(),
+        wingbeats: out,
+    }))
+}

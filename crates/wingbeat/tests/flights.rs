@@ -1,0 +1,173 @@
+//! Real flights: the body's motion carried into the lab frame gives the
+//! same face velocities and forces as the body-frame wing flown at the
+//! body's velocity; and the hawk data end to end.
+
+use std::path::Path;
+
+use glam::{DMat3, DVec3};
+use wingbeat::flights::{lab_analysis, run, to_lab, BodyMotion, FlightsOptions, MarkerFrame};
+use wingbeat_core::{analyze, ForceModel, SolveOptions, Timing};
+use wingbeat_mocap::{panels, MarkerSet};
+
+const DT: f64 = 0.005;
+const FRAMES: usize = 120;
+
+/// A quadrilateral wing flapping about its root at 5 Hz in the body frame
+/// (x forward, y up, z right), and pitching its chord by 10 deg.
+fn flapping(frame: usize) -> [DVec3; 4] {
+    let t = frame as f64 * DT;
+    let phi = 0.7 * (2.0 * std::f64::consts::PI * 5.0 * t).cos();
+    let root = DVec3::new(0.0, 0.0, 0.06);
+    let span = DVec3::new(0.0, phi.sin(), phi.cos());
+    let twist = DMat3::from_axis_angle(span, 0.17 * (2.0 * std::f64::consts::PI * 5.0 * t).sin());
+    let le = twist * DVec3::new(0.04, 0.0, 0.0);
+    let te = twist * DVec3::new(-0.08, 0.0, 0.0);
+    [
+        root + le,
+        root + span * 0.3 + le * 0.6,
+        root + span * 0.3 + te * 0.6,
+        root + te,
+    ]
+}
+
+fn body_set() -> MarkerSet {
+    let names = ["a", "b", "c", "d"].map(String::from).to_vec();
+    let data = (0..FRAMES).flat_map(flapping).collect();
+    MarkerSet::new(names, DT, data).unwrap()
+}
+
+fn quad() -> Vec<Vec<String>> {
+    panels::parse("a,b,c,d").unwrap()
+}
+
+/// The body-frame wing flown at a constant `v` (what the solver does with
+/// a flight velocity), its corners turned by `r` first.
+fn flown(v: DVec3, r: DMat3) -> wingbeat_core::Analysis {
+    let mut s = body_set();
+    for k in 0..FRAMES {
+        for j in 0..4 {
+            let p = s.get(k, j).unwrap();
+            s.set(k, j, r * p);
+        }
+    }
+    let timing = Timing {
+        dt: DT,
+        periodic: false,
+    };
+    let (mesh, _) = panels::mesh(&s, &quad(), 1, timing, false).unwrap();
+    analyze(
+        &mesh,
+        &SolveOptions {
+            model: ForceModel::default(),
+            flight_velocity: v,
+            per_face: false,
+        },
+    )
+    .unwrap()
+}
+
+fn assert_same(a: &wingbeat_core::Analysis, b: &wingbeat_core::Analysis) {
+    let scale = b
+        .frames
+        .iter()
+        .map(|f| f.forces.total().length())
+        .fold(0.0, f64::max);
+    assert!(scale > 0.0);
+    for (x, y) in a.frames.iter().zip(&b.frames) {
+        let d = (x.forces.total() - y.forces.total()).length();
+        assert!(
+            d <= 1e-9 * scale,
+            "frame {}: {} against {}",
+            x.frame,
+            x.forces.total(),
+            y.forces.total()
+        );
+        assert!((x.mean_alpha - y.mean_alpha).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn a_level_frame_flying_at_constant_speed_is_the_wing_flown_at_that_speed() {
+    let v = DVec3::new(5.5, -0.4, 0.0);
+    let body = BodyMotion {
+        path: (0..FRAMES)
+            .map(|k| v * (k as f64 * DT) + DVec3::new(0.0, 1.0, 0.0))
+            .collect(),
+        pitch_rad: vec![0.3; FRAMES],
+    };
+    // The markers do not turn: the pitch is ignored.
+    let lab = to_lab(&body_set(), &body, MarkerFrame::Level);
+    let a = lab_analysis(&lab, &quad(), &ForceModel::default()).unwrap();
+    assert_same(&a, &flown(v, DMat3::IDENTITY));
+}
+
+#[test]
+fn a_pitched_body_frame_turns_the_wing_with_it() {
+    let v = DVec3::new(5.0, 0.0, 0.0);
+    let pitch = 0.2;
+    let body = BodyMotion {
+        path: (0..FRAMES).map(|k| v * (k as f64 * DT)).collect(),
+        pitch_rad: vec![pitch; FRAMES],
+    };
+    let lab = to_lab(&body_set(), &body, MarkerFrame::Body);
+    let a = lab_analysis(&lab, &quad(), &ForceModel::default()).unwrap();
+    assert_same(&a, &flown(v, DMat3::from_rotation_z(pitch)));
+    // And it is not the unturned wing's.
+    let level = flown(v, DMat3::IDENTITY);
+    let k = FRAMES / 2;
+    assert!(
+        (a.frames[k].forces.total() - level.frames[k].forces.total()).length()
+            > 1e-3 * level.frames[k].forces.total().length()
+    );
+}
+
+#[test]
+fn the_hawk_runs_end_to_end_with_finite_results_and_its_assumptions() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/hawk");
+    let o = FlightsOptions {
+        file: dir.join("hawk_toothless_flapping_9m.csv"),
+        ..FlightsOptions::default()
+    };
+    let r = run(&o).unwrap();
+    assert_eq!(r.sequences.len(), 34);
+    assert!(r.wingbeats >= 10, "{} wingbeats", r.wingbeats);
+    for s in &r.sequences {
+        for p in &s.pieces {
+            for w in &p.wingbeats {
+                let all = [
+                    w.aero_impulse_both_wings_n_s,
+                    w.required_impulse_n_s,
+                    w.mean_velocity_m_s,
+                ]
+                .concat();
+                assert!(all.iter().all(|x| x.is_finite()) && w.trajectory_ratio.is_finite());
+                // The bird flies forward at the speed the distances give.
+                assert!(
+                    (4.0..7.0).contains(&w.mean_velocity_m_s[0]),
+                    "{}: {:?}",
+                    s.id,
+                    w.mean_velocity_m_s
+                );
+                assert!(w.end_s > w.start_s);
+                // Weight dominates what the motion required.
+                assert!(w.required_impulse_n_s[1] > 0.0);
+            }
+        }
+    }
+    let said = r.assumptions.join(" ");
+    for a in [
+        "Mass 0.9 kg is ASSUMED",
+        "frame is ASSUMED to stay level",
+        "air is ASSUMED still",
+        "Only the right wing",
+    ] {
+        assert!(said.contains(a), "{a}");
+    }
+    // The markers turning with the body give other forces.
+    let turned = run(&FlightsOptions {
+        marker_frame: MarkerFrame::Body,
+        ..o.clone()
+    })
+    .unwrap();
+    assert_ne!(turned.trajectory_ratio, r.trajectory_ratio);
+}
