@@ -183,18 +183,25 @@ pub fn run(o: &FlightsOptions) -> Result<FlightsRun> {
         bail!("mass_kg: must be a positive number, got {mass}");
     }
     let model = o.model.force_model()?;
+    let c = Frame {
+        o,
+        names: &table.names,
+        shoulder,
+        axes,
+        weight: Weight { mass, g: o.g },
+        model: &model,
+    };
     let mut sequences = Vec::new();
     for f in &table.flights {
-        sequences.push(
-            sequence(o, f, &table.names, shoulder, axes, mass, &model).with_context(|| {
-                format!(
-                    "{}: sequence `{}` (line {})",
-                    o.file.display(),
-                    f.id,
-                    f.first_line
-                )
-            })?,
-        );
+        let at = || {
+            format!(
+                "{}: sequence `{}` (line {})",
+                o.file.display(),
+                f.id,
+                f.first_line
+            )
+        };
+        sequences.push(sequence(&c, f).with_context(at)?);
     }
     let ratios: Vec<f64> = sequences
         .iter()
@@ -235,28 +242,19 @@ fn assumptions(o: &FlightsOptions, mass: f64) -> Vec<String> {
 }
 
 /// A sequence: its pieces analysed.
-fn sequence(
-    o: &FlightsOptions,
-    f: &FlightRows,
-    names: &[String],
-    shoulder: DVec3,
-    axes: AxisMap,
-    mass: f64,
-    model: &wingbeat_core::ForceModel,
-) -> Result<FlightSequence> {
+fn sequence(c: &Frame<'_>, f: &FlightRows) -> Result<FlightSequence> {
     let mut notes = Vec::new();
-    let (f, repeated) = without_repeats(f, names.len());
+    let (f, repeated) = without_repeats(f, c.names.len());
     if repeated > 0 {
         notes.push(format!("{repeated} row(s) repeat the previous row's frame (the same time within a quarter step) and were left out"));
     }
-    let f = &f;
     let frames = timeline::on_grid(&f.times, HAWK_STEP_S).map_err(|e| anyhow!("{e}"))?;
     let mut pieces = Vec::new();
-    for rows in timeline::pieces(&frames, o.max_gap) {
+    for rows in timeline::pieces(&frames, c.o.max_gap) {
         let start_s = f.times[rows.start];
-        match piece(o, f, names, &frames, rows, shoulder, axes, mass, model)? {
-            Some(p) => pieces.push(p),
-            None => notes.push(format!("from {start_s} s: too short for a whole wingbeat")),
+        match piece(c, &f, &frames, rows)? {
+            Ok(p) => pieces.push(p),
+            Err(why) => notes.push(format!("from {start_s} s: {why}")),
         }
     }
     Ok(FlightSequence {
@@ -364,104 +362,144 @@ fn on_frames(frames: &[usize], values: &[f64]) -> Vec<f64> {
     out
 }
 
-#[allow(clippy::too_many_arguments)]
-fn piece(
-    o: &FlightsOptions,
-    f: &FlightRows,
-    names: &[String],
-    all_frames: &[usize],
-    rows: std::ops::Range<usize>,
+/// What a piece of a sequence is analysed with.
+struct Frame<'a> {
+    o: &'a FlightsOptions,
+    names: &'a [String],
     shoulder: DVec3,
     axes: AxisMap,
-    mass: f64,
-    model: &wingbeat_core::ForceModel,
-) -> Result<Option<FlightPiece>> {
-    let frames: Vec<usize> = all_frames[rows.clone()].to_vec();
+    weight: Weight,
+    model: &'a wingbeat_core::ForceModel,
+}
+
+/// The piece's markers on its uniform frames (NaN where the file has no
+/// row, then short holes filled and low-passed), in wingbeat's axes, with
+/// the shoulder as a fixed marker.
+fn piece_markers(
+    c: &Frame<'_>,
+    f: &FlightRows,
+    frames: &[usize],
+    rows: std::ops::Range<usize>,
+) -> Result<MarkerSet> {
     let n = frames.last().expect("rows") - frames[0] + 1;
-    let dt = HAWK_STEP_S;
-    let fs = 1.0 / dt;
-    if n < 20 {
-        return Ok(None);
-    }
-    // Markers on the uniform frames (NaN where the file has no row), in
-    // wingbeat's axes, with the shoulder as a fixed marker.
-    let m = names.len();
+    let m = c.names.len();
     let mut data = vec![DVec3::NAN; n * (m + 1)];
-    for (r, &k) in rows.clone().zip(&frames) {
+    for (r, &k) in rows.zip(frames) {
         let at = k - frames[0];
         for j in 0..m {
-            data[at * (m + 1) + j] = axes.apply(f.markers[r * m + j]);
+            data[at * (m + 1) + j] = c.axes.apply(f.markers[r * m + j]);
         }
     }
     for at in 0..n {
-        data[at * (m + 1) + m] = shoulder;
+        data[at * (m + 1) + m] = c.shoulder;
     }
-    let mut all_names = names.to_vec();
-    all_names.push("right_shoulder".into());
-    let mut set = MarkerSet::new(all_names, dt, data).map_err(|e| anyhow!("{e}"))?;
+    let mut names = c.names.to_vec();
+    names.push("right_shoulder".into());
+    let mut set = MarkerSet::new(names, HAWK_STEP_S, data).map_err(|e| anyhow!("{e}"))?;
     let used: Vec<usize> = (0..m).collect();
-    clean::fill_gaps(&mut set, &used, o.max_gap);
-    clean::filter_markers(&mut set, &used, o.filter_hz);
-    // The trajectory and pitch on the same frames, low-passed.
+    clean::fill_gaps(&mut set, &used, c.o.max_gap);
+    clean::filter_markers(&mut set, &used, c.o.filter_hz);
+    Ok(set)
+}
+
+/// The body's path, velocity and pitch (deg) on the piece's frames, from
+/// the trajectory and pitch columns, low-passed.
+fn piece_motion(
+    c: &Frame<'_>,
+    f: &FlightRows,
+    frames: &[usize],
+    rows: std::ops::Range<usize>,
+) -> Result<(BodyMotion, Vec<DVec3>, Vec<f64>)> {
+    let fs = 1.0 / HAWK_STEP_S;
     let ch = |i: usize| {
         clean::lowpass(
-            &on_frames(&frames, &f.channels[i][rows.clone()]),
-            o.filter_hz,
+            &on_frames(frames, &f.channels[i][rows.clone()]),
+            c.o.filter_hz,
             fs,
         )
     };
     let (horz, vert, pitch) = (ch(0), ch(1), ch(2));
-    let path: Vec<DVec3> = (0..n)
-        .map(|k| DVec3::new(horz[0] - horz[k], vert[k], 0.0))
-        .collect();
-    let velocity = trajectory::velocities(&path, dt).ok_or_else(|| anyhow!("too few frames"))?;
-    let pitch_rad: Vec<f64> = pitch.iter().map(|p| p.to_radians()).collect();
     if let Some(p) = pitch.iter().find(|p| p.abs() > 90.0) {
         bail!("column `body_pitch_deg`: {p} is not a body pitch in degrees (-90 to 90)");
     }
-    let body = BodyMotion { path, pitch_rad };
+    let path: Vec<DVec3> = (0..horz.len())
+        .map(|k| DVec3::new(horz[0] - horz[k], vert[k], 0.0))
+        .collect();
+    let velocity =
+        trajectory::velocities(&path, HAWK_STEP_S).ok_or_else(|| anyhow!("too few frames"))?;
+    let pitch_rad = pitch.iter().map(|p| p.to_radians()).collect();
+    Ok((BodyMotion { path, pitch_rad }, velocity, pitch))
+}
+
+/// One wingbeat's record from the piece's per-frame forces and motion.
+fn record(
+    c: &Frame<'_>,
+    i: usize,
+    b: &wingbeats::Wingbeat,
+    a: &wingbeat_core::Analysis,
+    v: &[DVec3],
+    pitch: &[f64],
+    t0: f64,
+) -> FlightWingbeat {
+    let dt = HAWK_STEP_S;
+    let t = b.frames() as f64 * dt;
+    let aero: DVec3 = (b.start..b.end)
+        .map(|k| a.frames[k].forces.total() * dt)
+        .sum();
+    let both = wingbeat_core::analysis::both_wings(aero);
+    let w = c.weight;
+    let need = trajectory::required_impulse(w.mass, w.g, t, v[b.start], v[b.end]);
+    let mean_v = v[b.start..b.end].iter().sum::<DVec3>() / b.frames() as f64;
+    FlightWingbeat {
+        wingbeat: i + 1,
+        start_s: t0 + b.start as f64 * dt,
+        end_s: t0 + b.end as f64 * dt,
+        aero_impulse_both_wings_n_s: [both.x, both.y],
+        required_impulse_n_s: [need.x, need.y],
+        trajectory_ratio: both.y / need.y,
+        lift_ratio: both.y / (w.mass * w.g * t),
+        mean_velocity_m_s: [mean_v.x, mean_v.y],
+        mean_pitch_deg: pitch[b.start..b.end].iter().sum::<f64>() / b.frames() as f64,
+    }
+}
+
+/// A piece analysed: its wingbeats, or why it has none.
+fn piece(
+    c: &Frame<'_>,
+    f: &FlightRows,
+    all_frames: &[usize],
+    rows: std::ops::Range<usize>,
+) -> Result<std::result::Result<FlightPiece, String>> {
+    let frames = &all_frames[rows.clone()];
+    let n = frames.last().expect("rows") - frames[0] + 1;
+    if n < 20 {
+        return Ok(Err(format!("{n} frames, too short for a whole wingbeat")));
+    }
+    let set = piece_markers(c, f, frames, rows.clone())?;
+    let (body, velocity, pitch) = piece_motion(c, f, frames, rows.clone())?;
     let tip = set.index(TIP).map_err(|e| anyhow!("{e}"))?;
     let body_tip: Vec<f64> = set.track(tip).iter().map(|p| p.y).collect();
-    let lab = to_lab(&set, &body, o.marker_frame);
+    let lab = to_lab(&set, &body, c.o.marker_frame);
     let panels = panels::parse(RIGHT_WING).map_err(|e| anyhow!("{e}"))?;
-    let analysis = lab_analysis(&lab, &panels, model)?;
-    let weight = Weight { mass, g: o.g };
-    let beats = wingbeats::find(&body_tip, fs, 0.1);
-    let mut out = Vec::new();
-    for (i, b) in beats.iter().enumerate() {
-        let frames_in = b.start..b.end;
-        let t = b.frames() as f64 * dt;
-        let aero: DVec3 = frames_in
-            .clone()
-            .map(|k| analysis.frames[k].forces.total() * dt)
-            .sum();
-        let both = wingbeat_core::analysis::both_wings(aero);
-        let need = trajectory::required_impulse(
-            weight.mass,
-            weight.g,
-            t,
-            velocity[b.start],
-            velocity[b.end],
-        );
-        let mean_v: DVec3 =
-            frames_in.clone().map(|k| velocity[k]).sum::<DVec3>() / b.frames() as f64;
-        out.push(FlightWingbeat {
-            wingbeat: i + 1,
-            start_s: f.times[rows.start] + b.start as f64 * dt,
-            end_s: f.times[rows.start] + b.end as f64 * dt,
-            aero_impulse_both_wings_n_s: [both.x, both.y],
-            required_impulse_n_s: [need.x, need.y],
-            trajectory_ratio: both.y / need.y,
-            lift_ratio: both.y / (weight.mass * weight.g * t),
-            mean_velocity_m_s: [mean_v.x, mean_v.y],
-            mean_pitch_deg: frames_in.map(|k| pitch[k]).sum::<f64>() / b.frames() as f64,
-        });
-    }
+    let analysis = match lab_analysis(&lab, &panels, c.model) {
+        Ok(a) => a,
+        // A marker missing at the piece's ends, which gap filling does not reach.
+        Err(e) => return Ok(Err(format!("{e}"))),
+    };
+    let t0 = f.times[rows.start];
+    let beats = wingbeats::find(&body_tip, 1.0 / HAWK_STEP_S, 0.1);
+    let out: Vec<FlightWingbeat> = beats
+        .iter()
+        .enumerate()
+        .map(|(i, b)| record(c, i, b, &analysis, &velocity, &pitch, t0))
+        .collect();
     if out.is_empty() {
-        return Ok(None);
+        return Ok(Err(format!(
+            "{n} frames without two tops of the upstroke, too short for a whole wingbeat"
+        )));
     }
-    Ok(Some(FlightPiece {
-        start_s: f.times[rows.start],
+    Ok(Ok(FlightPiece {
+        start_s: t0,
         frames: n,
         filled_frames: n - frames.len(),
         wingbeats: out,
