@@ -9,6 +9,8 @@
 //! - [`input`]: which reader a file needs, from its kind, with the options
 //!   that apply to it, and what each reader assumed ([`Opener`]);
 //! - [`motion_capture`]: motion capture to forces ([`motion_capture::run`]);
+//! - [`flights`]: tables of several flights with the body's trajectory, each
+//!   wingbeat against the impulse the motion required ([`flights::run`]);
 //! - [`sweep`]: parameter sweeps over a scenario's fields ([`sweep::Sweep`]).
 //!
 //! The engine itself is [`wingbeat_core`] (re-exported as [`core`]): it
