@@ -204,12 +204,12 @@ fn flights(a: &MarkersArgs) -> Result<()> {
 
 /// `wingbeats.csv`: one row per wingbeat of every sequence.
 fn flights_csv(r: &wingbeat::flights::FlightsRun) -> String {
-    let mut o = String::from("sequence,piece_start_s,wingbeat,start_s,end_s,aero_impulse_both_wings_x_n_s,aero_impulse_both_wings_y_n_s,required_impulse_x_n_s,required_impulse_y_n_s,trajectory_ratio,lift_ratio,mean_forward_speed_m_s,mean_vertical_speed_m_s,mean_pitch_deg\n");
+    let mut o = String::from("sequence,piece_start_s,wingbeat,start_s,end_s,aero_impulse_both_wings_x_n_s,aero_impulse_both_wings_y_n_s,right_wing_impulse_y_n_s,left_wing_impulse_y_n_s,required_impulse_x_n_s,required_impulse_y_n_s,trajectory_ratio,lift_ratio,mean_forward_speed_m_s,mean_vertical_speed_m_s,mean_pitch_deg\n");
     for s in &r.sequences {
         for p in &s.pieces {
             for w in &p.wingbeats {
                 o.push_str(&format!(
-                    "{},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}\n",
+                    "{},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}\n",
                     s.id,
                     p.start_s,
                     w.wingbeat,
@@ -217,6 +217,8 @@ fn flights_csv(r: &wingbeat::flights::FlightsRun) -> String {
                     w.end_s,
                     w.aero_impulse_both_wings_n_s[0],
                     w.aero_impulse_both_wings_n_s[1],
+                    w.right_wing_impulse_n_s[1],
+                    w.left_wing_impulse_n_s[1],
                     w.required_impulse_n_s[0],
                     w.required_impulse_n_s[1],
                     w.trajectory_ratio,
@@ -240,7 +242,7 @@ fn print_flights(r: &wingbeat::flights::FlightsRun, path: &Path) {
         r.mass_kg
     );
     println!(
-        "\nsequence       wingbeats  mean trajectory ratio  mean lift ratio  mean speed (m/s)"
+        "\nsequence       wingbeats  mean trajectory ratio  mean lift ratio  mean speed (m/s)  left / right I_y"
     );
     for s in &r.sequences {
         let w: Vec<_> = s.pieces.iter().flat_map(|p| &p.wingbeats).collect();
@@ -250,12 +252,14 @@ fn print_flights(r: &wingbeat::flights::FlightsRun, path: &Path) {
         }
         let n = w.len() as f64;
         println!(
-            "{:<14} {:>9}  {:>21.3}  {:>15.3}  {:>16.2}",
+            "{:<14} {:>9}  {:>21.3}  {:>15.3}  {:>16.2}  {:>16.2}",
             s.id,
             w.len(),
             w.iter().map(|x| x.trajectory_ratio).sum::<f64>() / n,
             w.iter().map(|x| x.lift_ratio).sum::<f64>() / n,
-            w.iter().map(|x| x.mean_velocity_m_s[0]).sum::<f64>() / n
+            w.iter().map(|x| x.mean_velocity_m_s[0]).sum::<f64>() / n,
+            w.iter().map(|x| x.left_wing_impulse_n_s[1]).sum::<f64>()
+                / w.iter().map(|x| x.right_wing_impulse_n_s[1]).sum::<f64>()
         );
     }
     if let Some(t) = &r.trajectory_ratio {

@@ -10,8 +10,8 @@
 //! the markers are carried into the lab frame, `P_lab(t) = p(t) + R(t)
 //! P_body(t)`, with `p` the body's position from the trajectory and `R` the
 //! body's pitch when the marker frame turns with the body (the identity when
-//! it stays level); the right wing's panel is analysed over the whole piece
-//! as an open clip with no added flight velocity (the lab-frame motion
+//! it stays level); each wing's panel (the left one mirrored) is analysed
+//! over the whole piece as an open clip with no added flight velocity (the lab-frame motion
 //! carries it, and the body's rotation rate with it); and each wingbeat (top
 //! of upstroke to top of upstroke, from the wingtip's height in the body
 //! frame) is integrated from the per-frame forces. The impulse the motion
@@ -94,8 +94,13 @@ pub struct FlightWingbeat {
     pub start_s: f64,
     /// End (s).
     pub end_s: f64,
-    /// Aerodynamic impulse of both wings (N s, x forward, y up).
+    /// Aerodynamic impulse of both wings (N s, x forward, y up): the right
+    /// wing's and the left wing's.
     pub aero_impulse_both_wings_n_s: [f64; 2],
+    /// The right wing's (N s).
+    pub right_wing_impulse_n_s: [f64; 2],
+    /// The left wing's, analysed mirrored (N s, its side force dropped).
+    pub left_wing_impulse_n_s: [f64; 2],
     /// The impulse the body's motion required, `m (g T y + dv)` (N s).
     pub required_impulse_n_s: [f64; 2],
     /// Vertical aerodynamic impulse over the vertical required impulse.
@@ -152,6 +157,10 @@ pub struct FlightsRun {
 /// The hawk's right wing: its shoulder (fixed, from the template), primary,
 /// tip and secondary, in that order around the panel.
 const RIGHT_WING: &str = "right_shoulder,right_primary,right_wingtip,right_secondary";
+/// The left wing's, analysed mirrored onto the right side.
+const LEFT_WING: &str = "left_shoulder,left_primary,left_wingtip,left_secondary";
+/// The template's fixed points the panels use.
+const FIXED: [&str; 2] = ["right_shoulder", "left_shoulder"];
 const TIP: &str = "right_wingtip";
 const CHANNELS: [&str; 3] = ["horz_distance_m", "vert_distance_m", "body_pitch_deg"];
 
@@ -173,11 +182,16 @@ pub fn run(o: &FlightsOptions) -> Result<FlightsRun> {
         "the fixed points (the shoulders) come from a template: give it with `template`"
     })?;
     let axes = AxisMap::parse("y,z,x").map_err(|e| anyhow!("{e}"))?;
-    let shoulder = template
+    let fixed = FIXED
         .iter()
-        .find(|(n, _)| n == "right_shoulder")
-        .map(|(_, p)| axes.apply(*p))
-        .ok_or_else(|| anyhow!("{}: no `right_shoulder` point", template_path.display()))?;
+        .map(|name| {
+            template
+                .iter()
+                .find(|(n, _)| n == name)
+                .map(|(_, p)| axes.apply(*p))
+                .ok_or_else(|| anyhow!("{}: no `{name}` point", template_path.display()))
+        })
+        .collect::<Result<Vec<DVec3>>>()?;
     let mass = o.mass_kg.unwrap_or(HAWK_MASS_KG);
     if !(mass.is_finite() && mass > 0.0) {
         bail!("mass_kg: must be a positive number, got {mass}");
@@ -186,7 +200,7 @@ pub fn run(o: &FlightsOptions) -> Result<FlightsRun> {
     let c = Frame {
         o,
         names: &table.names,
-        shoulder,
+        fixed,
         axes,
         weight: Weight { mass, g: o.g },
         model: &model,
@@ -237,7 +251,7 @@ fn assumptions(o: &FlightsOptions, mass: f64) -> Vec<String> {
         "The air is ASSUMED still: the body's speed from the trajectory is its air speed.".into(),
     );
     a.push("The trajectory: horz_distance_m is the distance still to fly (forward motion makes it fall); vert_distance_m is ASSUMED to be height, up positive. Both are low-passed with the markers, and the velocity is their derivative.".into());
-    a.push("Only the right wing is analysed, one quadrilateral panel from the shoulder (the template's fixed point) through the primary, tip and secondary markers: it covers part of the wing, so the aerodynamic impulse is low against a whole wing's. Both wings: twice its x and y.".into());
+    a.push("Each wing is one quadrilateral panel from its shoulder (the template's fixed point) through its primary, tip and secondary markers (the left wing mirrored onto the right side and analysed alike): it covers part of the wing, so the aerodynamic impulse is low against a whole wing's.".into());
     a
 }
 
@@ -324,18 +338,21 @@ pub fn to_lab(set: &MarkerSet, body: &BodyMotion, frame: MarkerFrame) -> MarkerS
 
 /// The panels of lab-frame markers analysed as an open clip with no added
 /// flight velocity: the faces' own lab-frame motion is their motion
-/// through still air.
+/// through still air. With `orient`, each panel is turned so that its
+/// normal points up where the wing is most spread (the dorsal side, as
+/// the model's convention needs; `wingbeat markers` does the same).
 pub fn lab_analysis(
     lab: &MarkerSet,
     panels: &[Vec<String>],
     model: &wingbeat_core::ForceModel,
+    orient: bool,
 ) -> Result<wingbeat_core::Analysis> {
     let timing = Timing {
         dt: lab.dt,
         periodic: false,
     };
     let (mesh, _): (AnimatedMesh, _) =
-        panels::mesh(lab, panels, 1, timing, false).map_err(|e| anyhow!("{e}"))?;
+        panels::mesh(lab, panels, 1, timing, orient).map_err(|e| anyhow!("{e}"))?;
     Ok(analyze(
         &mesh,
         &SolveOptions {
@@ -366,7 +383,8 @@ fn on_frames(frames: &[usize], values: &[f64]) -> Vec<f64> {
 struct Frame<'a> {
     o: &'a FlightsOptions,
     names: &'a [String],
-    shoulder: DVec3,
+    /// The points of [`FIXED`], in wingbeat's axes.
+    fixed: Vec<DVec3>,
     axes: AxisMap,
     weight: Weight,
     model: &'a wingbeat_core::ForceModel,
@@ -374,7 +392,7 @@ struct Frame<'a> {
 
 /// The piece's markers on its uniform frames (NaN where the file has no
 /// row, then short holes filled and low-passed), in wingbeat's axes, with
-/// the shoulder as a fixed marker.
+/// the shoulders as fixed markers.
 fn piece_markers(
     c: &Frame<'_>,
     f: &FlightRows,
@@ -383,18 +401,19 @@ fn piece_markers(
 ) -> Result<MarkerSet> {
     let n = frames.last().expect("rows") - frames[0] + 1;
     let m = c.names.len();
-    let mut data = vec![DVec3::NAN; n * (m + 1)];
+    let w = m + FIXED.len();
+    let mut data = vec![DVec3::NAN; n * w];
     for (r, &k) in rows.zip(frames) {
         let at = k - frames[0];
         for j in 0..m {
-            data[at * (m + 1) + j] = c.axes.apply(f.markers[r * m + j]);
+            data[at * w + j] = c.axes.apply(f.markers[r * m + j]);
         }
     }
     for at in 0..n {
-        data[at * (m + 1) + m] = c.shoulder;
+        data[at * w + m..(at + 1) * w].copy_from_slice(&c.fixed);
     }
     let mut names = c.names.to_vec();
-    names.push("right_shoulder".into());
+    names.extend(FIXED.map(String::from));
     let mut set = MarkerSet::new(names, HAWK_STEP_S, data).map_err(|e| anyhow!("{e}"))?;
     let used: Vec<usize> = (0..m).collect();
     clean::fill_gaps(&mut set, &used, c.o.max_gap);
@@ -436,17 +455,20 @@ fn record(
     c: &Frame<'_>,
     i: usize,
     b: &wingbeats::Wingbeat,
-    a: &wingbeat_core::Analysis,
+    [right, left]: [&wingbeat_core::Analysis; 2],
     v: &[DVec3],
     pitch: &[f64],
     t0: f64,
 ) -> FlightWingbeat {
     let dt = HAWK_STEP_S;
     let t = b.frames() as f64 * dt;
-    let aero: DVec3 = (b.start..b.end)
-        .map(|k| a.frames[k].forces.total() * dt)
-        .sum();
-    let both = wingbeat_core::analysis::both_wings(aero);
+    let impulse = |a: &wingbeat_core::Analysis| -> DVec3 {
+        (b.start..b.end)
+            .map(|k| a.frames[k].forces.total() * dt)
+            .sum()
+    };
+    let (r, l) = (impulse(right), impulse(left));
+    let both = r + l;
     let w = c.weight;
     let need = trajectory::required_impulse(w.mass, w.g, t, v[b.start], v[b.end]);
     let mean_v = v[b.start..b.end].iter().sum::<DVec3>() / b.frames() as f64;
@@ -455,6 +477,8 @@ fn record(
         start_s: t0 + b.start as f64 * dt,
         end_s: t0 + b.end as f64 * dt,
         aero_impulse_both_wings_n_s: [both.x, both.y],
+        right_wing_impulse_n_s: [r.x, r.y],
+        left_wing_impulse_n_s: [l.x, l.y],
         required_impulse_n_s: [need.x, need.y],
         trajectory_ratio: both.y / need.y,
         lift_ratio: both.y / (w.mass * w.g * t),
@@ -479,19 +503,23 @@ fn piece(
     let (body, velocity, pitch) = piece_motion(c, f, frames, rows.clone())?;
     let tip = set.index(TIP).map_err(|e| anyhow!("{e}"))?;
     let body_tip: Vec<f64> = set.track(tip).iter().map(|p| p.y).collect();
-    let lab = to_lab(&set, &body, c.o.marker_frame);
-    let panels = panels::parse(RIGHT_WING).map_err(|e| anyhow!("{e}"))?;
-    let analysis = match lab_analysis(&lab, &panels, c.model) {
-        Ok(a) => a,
-        // A marker missing at the piece's ends, which gap filling does not reach.
-        Err(e) => return Ok(Err(format!("{e}"))),
-    };
+    // Each wing on the right side (the left mirrored), in the lab frame.
+    let mut wings = Vec::new();
+    for (spec, set) in [(RIGHT_WING, set.clone()), (LEFT_WING, set.mirrored())] {
+        let lab = to_lab(&set, &body, c.o.marker_frame);
+        let panels = panels::parse(spec).map_err(|e| anyhow!("{e}"))?;
+        match lab_analysis(&lab, &panels, c.model, true) {
+            Ok(a) => wings.push(a),
+            // A marker missing at the piece's ends, which gap filling does not reach.
+            Err(e) => return Ok(Err(format!("{e}"))),
+        }
+    }
     let t0 = f.times[rows.start];
     let beats = wingbeats::find(&body_tip, 1.0 / HAWK_STEP_S, 0.1);
     let out: Vec<FlightWingbeat> = beats
         .iter()
         .enumerate()
-        .map(|(i, b)| record(c, i, b, &analysis, &velocity, &pitch, t0))
+        .map(|(i, b)| record(c, i, b, [&wings[0], &wings[1]], &velocity, &pitch, t0))
         .collect();
     if out.is_empty() {
         return Ok(Err(format!(

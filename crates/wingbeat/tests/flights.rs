@@ -97,7 +97,7 @@ fn a_level_frame_flying_at_constant_speed_is_the_wing_flown_at_that_speed() {
     };
     // The markers do not turn: the pitch is ignored.
     let lab = to_lab(&body_set(), &body, MarkerFrame::Level);
-    let a = lab_analysis(&lab, &quad(), &ForceModel::default()).unwrap();
+    let a = lab_analysis(&lab, &quad(), &ForceModel::default(), false).unwrap();
     assert_same(&a, &flown(v, DMat3::IDENTITY));
 }
 
@@ -110,7 +110,7 @@ fn a_pitched_body_frame_turns_the_wing_with_it() {
         pitch_rad: vec![pitch; FRAMES],
     };
     let lab = to_lab(&body_set(), &body, MarkerFrame::Body);
-    let a = lab_analysis(&lab, &quad(), &ForceModel::default()).unwrap();
+    let a = lab_analysis(&lab, &quad(), &ForceModel::default(), false).unwrap();
     assert_same(&a, &flown(v, DMat3::from_rotation_z(pitch)));
     // And it is not the unturned wing's.
     let level = flown(v, DMat3::IDENTITY);
@@ -151,6 +151,14 @@ fn the_hawk_runs_end_to_end_with_finite_results_and_its_assumptions() {
                 assert!(w.end_s > w.start_s);
                 // Weight dominates what the motion required.
                 assert!(w.required_impulse_n_s[1] > 0.0);
+                // Both wings are the two wings' sum, and the left one makes lift too.
+                let sum = w.right_wing_impulse_n_s[1] + w.left_wing_impulse_n_s[1];
+                assert!((w.aero_impulse_both_wings_n_s[1] - sum).abs() <= 1e-12 * sum.abs());
+                assert!(
+                    w.left_wing_impulse_n_s[1] > 0.0 && w.right_wing_impulse_n_s[1] > 0.0,
+                    "{}: {w:?}",
+                    s.id
+                );
             }
         }
     }
@@ -159,7 +167,7 @@ fn the_hawk_runs_end_to_end_with_finite_results_and_its_assumptions() {
         "Mass 0.9 kg is ASSUMED",
         "frame is ASSUMED to stay level",
         "air is ASSUMED still",
-        "Only the right wing",
+        "left wing mirrored",
     ] {
         assert!(said.contains(a), "{a}");
     }
