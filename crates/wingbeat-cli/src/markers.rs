@@ -192,6 +192,9 @@ fn flights(a: &MarkersArgs) -> Result<()> {
     let csv = out.dir().join("wingbeats.csv");
     std::fs::write(&csv, flights_csv(&run))
         .with_context(|| format!("writing {}", csv.display()))?;
+    if !out.no_plots {
+        flights_report(&run, options.g, out.dir())?;
+    }
     let (json, quiet, path) = (out.json, out.quiet, out.shown(&path));
     out.commit()?;
     if json {
@@ -272,4 +275,91 @@ fn print_flights(r: &wingbeat::flights::FlightsRun, path: &Path) {
         println!("assumed: {a}");
     }
     println!("summary: {}", path.display());
+}
+
+/// `plots/` and `report.html` of a flights run.
+fn flights_report(r: &wingbeat::flights::FlightsRun, g: f64, dir: &Path) -> Result<()> {
+    let mut data = wingbeat_report::flights::FlightsData {
+        sequences: Vec::new(),
+        curves: Vec::new(),
+        weight_n: r.mass_kg * g,
+    };
+    let mut rows = Vec::new();
+    for s in &r.sequences {
+        let w: Vec<_> = s.pieces.iter().flat_map(|p| &p.wingbeats).collect();
+        for x in &w {
+            data.curves
+                .push(x.phase_vertical_force_both_wings_n.clone());
+            rows.push(vec![
+                s.id.clone(),
+                x.wingbeat.to_string(),
+                format!("{:.3}", x.start_s),
+                format!("{:.3}", x.end_s),
+                format!("{:.4}", x.aero_impulse_both_wings_n_s[1]),
+                format!("{:.4}", x.required_impulse_n_s[1]),
+                format!("{:.3}", x.trajectory_ratio),
+                format!("{:.3}", x.lift_ratio),
+                format!("{:.2}", x.mean_velocity_m_s[0]),
+                format!("{:.1}", x.mean_pitch_deg),
+            ]);
+        }
+        if !w.is_empty() {
+            data.sequences
+                .push(wingbeat_report::flights::SequenceRatios {
+                    name: s.id.clone(),
+                    trajectory: w.iter().map(|x| x.trajectory_ratio).collect(),
+                    lift: w.iter().map(|x| x.lift_ratio).collect(),
+                });
+        }
+    }
+    let plots = wingbeat_report::flights::flights_plots(&data)
+        .map_err(|e| anyhow::anyhow!("drawing the plots: {e}"))?;
+    for (name, bytes) in wingbeat_report::plot_files(&plots) {
+        let p = dir.join(&name);
+        if let Some(d) = p.parent() {
+            std::fs::create_dir_all(d).with_context(|| format!("making {}", d.display()))?;
+        }
+        std::fs::write(&p, bytes).with_context(|| format!("writing {}", p.display()))?;
+    }
+    let mut facts = vec![format!(
+        "{}: {} sequences, {} whole wingbeats; mass {} kg; wingbeat {}.",
+        r.source,
+        r.sequences.len(),
+        r.wingbeats,
+        r.mass_kg,
+        env!("CARGO_PKG_VERSION")
+    )];
+    if let Some(t) = &r.trajectory_ratio {
+        facts.push(format!(
+            "Trajectory ratio over all wingbeats: {:.3} (mean), {:.3} (standard deviation).",
+            t.mean, t.sd
+        ));
+    }
+    let heads: Vec<String> = [
+        "sequence",
+        "wingbeat",
+        "start (s)",
+        "end (s)",
+        "I_y both wings (N s)",
+        "I_y needed (N s)",
+        "trajectory ratio",
+        "lift ratio",
+        "speed (m/s)",
+        "pitch (deg)",
+    ]
+    .map(String::from)
+    .to_vec();
+    let html = wingbeat_report::html::plain_report(
+        &format!("wingbeat markers: {}", r.source),
+        &facts,
+        &r.assumptions,
+        Some(wingbeat_report::html::TextTable {
+            heading: "Wingbeats",
+            heads: &heads,
+            rows: &rows,
+        }),
+        &plots,
+    );
+    let p = dir.join("report.html");
+    std::fs::write(&p, html).with_context(|| format!("writing {}", p.display()))
 }

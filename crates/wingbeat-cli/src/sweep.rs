@@ -215,11 +215,17 @@ fn write_report(sweep: &Sweep, rows: &[CaseRow], dir: &std::path::Path) -> Resul
             .collect();
         (heads, rows)
     });
-    let html = wingbeat_report::html::sweep_report(
+    let html = wingbeat_report::html::plain_report(
         &format!("wingbeat sweep: {}", sweep.source),
         &facts,
         &sweep.assumptions(),
-        table.as_ref().map(|(h, r)| (h.as_slice(), r.as_slice())),
+        table
+            .as_ref()
+            .map(|(h, r)| wingbeat_report::html::TextTable {
+                heading: "Cases",
+                heads: h,
+                rows: r,
+            }),
         &plots,
     );
     let p = dir.join("report.html");

@@ -223,14 +223,27 @@ fn figures(o: &mut String, plots: &[Plot]) {
     }
 }
 
-/// A sweep's report: what it ran (`facts`), what it assumed, its cases as
-/// a table (`heads`, `rows`; none for a large sweep) and its figures.
+/// A table of text for [`plain_report`].
+#[derive(Debug, Clone, Copy)]
+pub struct TextTable<'a> {
+    /// Its heading.
+    pub heading: &'a str,
+    /// Column heads.
+    pub heads: &'a [String],
+    /// Rows of cells.
+    pub rows: &'a [Vec<String>],
+}
+
+/// A report of facts, assumptions, a table and figures (a sweep's, a
+/// flights run's): what it ran (`facts`), what it assumed, its cases as
+/// a table (`heading`, `heads`, `rows`; none for a large sweep) and its
+/// figures.
 #[must_use]
-pub fn sweep_report(
+pub fn plain_report(
     title: &str,
     facts: &[String],
     assumptions: &[String],
-    table: Option<(&[String], &[Vec<String>])>,
+    table: Option<TextTable<'_>>,
     plots: &[Plot],
 ) -> String {
     let mut o = head(title);
@@ -246,8 +259,17 @@ pub fn sweep_report(
     }
     let _ = writeln!(o, "<h2>Figures</h2>");
     figures(&mut o, plots);
-    if let Some((heads, rows)) = table {
-        let _ = writeln!(o, "<h2>Cases</h2><table class=\"numbers\"><thead><tr>");
+    if let Some(TextTable {
+        heading,
+        heads,
+        rows,
+    }) = table
+    {
+        let _ = writeln!(
+            o,
+            "<h2>{}</h2><table class=\"numbers\"><thead><tr>",
+            esc(heading)
+        );
         for h in heads {
             let _ = write!(o, "<th>{}</th>", esc(h));
         }

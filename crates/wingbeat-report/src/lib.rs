@@ -10,6 +10,7 @@
 
 pub mod figure;
 pub mod figures;
+pub mod flights;
 pub mod html;
 pub mod render;
 pub mod snapshots;

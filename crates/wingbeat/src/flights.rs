@@ -111,7 +111,14 @@ pub struct FlightWingbeat {
     pub mean_velocity_m_s: [f64; 2],
     /// Mean body pitch (deg).
     pub mean_pitch_deg: f64,
+    /// The vertical force of both wings (N) at phases 0, 1/50, ..., 1 of
+    /// the wingbeat (linear between frames), for the normalised wingbeat.
+    pub phase_vertical_force_both_wings_n: Vec<f64>,
 }
+
+/// Phases at which a wingbeat's force is sampled for the normalised
+/// wingbeat: 0 to 1 in 50 steps.
+pub const PHASES: usize = 51;
 
 /// A stretch of a sequence without a long hole.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -468,6 +475,14 @@ fn record(
             .sum()
     };
     let (r, l) = (impulse(right), impulse(left));
+    let fy = |k: usize| right.frames[k].forces.total().y + left.frames[k].forces.total().y;
+    let phase = (0..PHASES)
+        .map(|s| {
+            let x = b.start as f64 + s as f64 / (PHASES - 1) as f64 * b.frames() as f64;
+            let k = (x.floor() as usize).min(b.end - 1);
+            fy(k) + (x - k as f64) * (fy(k + 1) - fy(k))
+        })
+        .collect();
     let both = r + l;
     let w = c.weight;
     let need = trajectory::required_impulse(w.mass, w.g, t, v[b.start], v[b.end]);
@@ -484,6 +499,7 @@ fn record(
         lift_ratio: both.y / (w.mass * w.g * t),
         mean_velocity_m_s: [mean_v.x, mean_v.y],
         mean_pitch_deg: pitch[b.start..b.end].iter().sum::<f64>() / b.frames() as f64,
+        phase_vertical_force_both_wings_n: phase,
     }
 }
 

@@ -185,8 +185,13 @@ fn the_hawk_runs_end_to_end_with_finite_results_and_its_assumptions() {
 /// body flying level at 5.5 m/s; `skip` rows left out.
 fn synthetic_table(dir: &Path, skip: &[usize]) -> std::path::PathBuf {
     let markers = ["wingtip", "primary", "secondary"];
-    let rest = [DVec3::new(0.24, -0.02, 0.0), DVec3::new(0.16, 0.01, -0.01), DVec3::new(0.12, -0.11, 0.035)];
-    let mut head = "seqID,frameID,time_s,horz_distance_m,vert_distance_m,body_pitch_deg,behaviour".to_string();
+    let rest = [
+        DVec3::new(0.24, -0.02, 0.0),
+        DVec3::new(0.16, 0.01, -0.01),
+        DVec3::new(0.12, -0.11, 0.035),
+    ];
+    let mut head =
+        "seqID,frameID,time_s,horz_distance_m,vert_distance_m,body_pitch_deg,behaviour".to_string();
     for side in ["left", "right"] {
         for m in markers {
             head.push_str(&format!(",{side}_{m}_x,{side}_{m}_y,{side}_{m}_z"));
@@ -222,7 +227,10 @@ fn synthetic_table(dir: &Path, skip: &[usize]) -> std::path::PathBuf {
 fn holes_in_time_are_filled_and_the_result_barely_moves() {
     let whole = tempfile::tempdir().unwrap();
     let holed = tempfile::tempdir().unwrap();
-    let o = |p| FlightsOptions { file: p, ..FlightsOptions::default() };
+    let o = |p| FlightsOptions {
+        file: p,
+        ..FlightsOptions::default()
+    };
     let a = run(&o(synthetic_table(whole.path(), &[]))).unwrap();
     // Holes of one, two and three frames, as in the real data.
     let b = run(&o(synthetic_table(holed.path(), &[30, 61, 62, 97, 98, 99]))).unwrap();
@@ -234,15 +242,25 @@ fn holes_in_time_are_filled_and_the_result_barely_moves() {
     assert_eq!(wa.len(), wb.len());
     for (x, y) in wa.iter().zip(wb) {
         assert_eq!((x.start_s, x.end_s), (y.start_s, y.end_s));
-        let (ix, iy) = (x.aero_impulse_both_wings_n_s[1], y.aero_impulse_both_wings_n_s[1]);
+        let (ix, iy) = (
+            x.aero_impulse_both_wings_n_s[1],
+            y.aero_impulse_both_wings_n_s[1],
+        );
         assert!((ix - iy).abs() < 0.02 * ix.abs(), "{ix} against {iy}");
         // A level body at constant speed: the motion needs the weight only.
-        assert!((x.required_impulse_n_s[1] - 0.9 * 9.81 * (x.end_s - x.start_s)).abs() < 1e-3 * x.required_impulse_n_s[1]);
+        assert!(
+            (x.required_impulse_n_s[1] - 0.9 * 9.81 * (x.end_s - x.start_s)).abs()
+                < 1e-3 * x.required_impulse_n_s[1]
+        );
         assert!(x.required_impulse_n_s[0].abs() < 1e-3);
         // The wings are mirror images, so they make the same impulse.
         let (r, l) = (x.right_wing_impulse_n_s[1], x.left_wing_impulse_n_s[1]);
         assert!((r - l).abs() < 1e-9 * r.abs(), "{r} against {l}");
-        assert!((x.mean_velocity_m_s[0] - 5.5).abs() < 1e-6, "{:?}", x.mean_velocity_m_s);
+        assert!(
+            (x.mean_velocity_m_s[0] - 5.5).abs() < 1e-6,
+            "{:?}",
+            x.mean_velocity_m_s
+        );
     }
     // A row on the previous row's frame is left out, and said so.
     let mut text = std::fs::read_to_string(whole.path().join("flight.csv")).unwrap();
@@ -254,5 +272,12 @@ fn holes_in_time_are_filled_and_the_result_barely_moves() {
     moved.extend(&lines[4..lines.len() - 1]);
     std::fs::write(whole.path().join("flight.csv"), moved.join("\n") + "\n").unwrap();
     let c = run(&o(whole.path().join("flight.csv"))).unwrap();
-    assert!(c.sequences[0].notes.iter().any(|n| n.contains("1 row(s) repeat")), "{:?}", c.sequences[0].notes);
+    assert!(
+        c.sequences[0]
+            .notes
+            .iter()
+            .any(|n| n.contains("1 row(s) repeat")),
+        "{:?}",
+        c.sequences[0].notes
+    );
 }
