@@ -142,6 +142,9 @@ fn print_table(s: &MarkersSummary, path: &Path) {
             w.mean_force_y_one_wing_n,
             w.lift_ratio.map_or("-".into(), |r| format!("{r:.3}"))
         );
+        for warning in &w.warnings {
+            println!("          warning: {warning}");
+        }
         if let Some(f) = &w.feathered {
             println!(
                 "          feathered (IK): I_y {:.3e} N s, lift ratio {}, worst marker residual {:.1} mm{}",

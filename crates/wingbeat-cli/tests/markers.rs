@@ -431,7 +431,10 @@ fn the_hawk_preset_runs_every_sequence_against_the_motion_it_needed() {
     assert!(!csv.contains("NaN") && !csv.contains("inf"));
     // Holes too long to fill split sequences, and the summary says where.
     assert!(s.to_string().contains("too short for a whole wingbeat"));
-    for p in ["plots/flights_ratios.png", "plots/flights_vertical_force.svg"] {
+    for p in [
+        "plots/flights_ratios.png",
+        "plots/flights_vertical_force.svg",
+    ] {
         assert!(out.join(p).is_file(), "{p}");
     }
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();

@@ -562,6 +562,39 @@ pub struct WingbeatRecord {
     pub period_s: f64,
     /// Its number, from 1.
     pub wingbeat: usize,
+    /// Signs that the flight velocity (constant, and often assumed) or the
+    /// body's attitude is wrong ([`velocity_warnings`]).
+    pub warnings: Vec<String>,
+}
+
+/// Signs in an analysis that its constant flight velocity or the body's
+/// attitude is wrong: the wing at a negative mean angle of attack through
+/// most of its downstroke, or the vertical lift and drag of the wingbeat
+/// nearly cancelling each other (opposite signs, their sum under a quarter
+/// of the larger).
+#[must_use]
+pub fn velocity_warnings(a: &wingbeat_core::Analysis) -> Vec<String> {
+    let mut w = Vec::new();
+    let down: Vec<_> = a.frames.iter().filter(|f| f.downstroke).collect();
+    if !down.is_empty() {
+        let negative =
+            down.iter().filter(|f| f.mean_alpha < 0.0).count() as f64 / down.len() as f64;
+        if negative > 0.5 {
+            let mean = down.iter().map(|f| f.mean_alpha).sum::<f64>() / down.len() as f64;
+            w.push(format!(
+                "the wing is at a negative mean angle of attack through {:.0} % of its downstroke (mean {:.1} deg): a sign that the flight velocity or the body's attitude assumed is wrong",
+                negative * 100.0,
+                mean.to_degrees()
+            ));
+        }
+    }
+    let (lift, drag) = (a.impulse.lift.y, a.impulse.drag.y);
+    if lift * drag < 0.0 && (lift + drag).abs() < 0.25 * lift.abs().max(drag.abs()) {
+        w.push(format!(
+            "vertically, lift ({lift:.3e} N s) and drag ({drag:.3e} N s) nearly cancel: a sign that the flight velocity or the body's attitude assumed is wrong"
+        ));
+    }
+    w
 }
 
 /// The feathered wing's result in the record.
@@ -874,6 +907,7 @@ fn record(w: &WingbeatRun, weight: Option<Weight>) -> WingbeatRecord {
         mean_force_y_one_wing_n: w.analysis.mean_force().total().y,
         period_s: w.period_s,
         wingbeat: w.number,
+        warnings: velocity_warnings(&w.analysis),
     }
 }
 

@@ -281,3 +281,32 @@ fn holes_in_time_are_filled_and_the_result_barely_moves() {
         c.sequences[0].notes
     );
 }
+
+#[test]
+fn an_impossible_flight_velocity_is_flagged_and_a_plausible_one_is_not() {
+    use wingbeat::motion_capture::velocity_warnings;
+    let mesh = wingbeat_core::synthetic::FlappingWing::blackbird_like(4, 8, 40)
+        .unwrap()
+        .to_mesh()
+        .unwrap();
+    let at = |v: DVec3| {
+        analyze(
+            &mesh,
+            &SolveOptions {
+                model: ForceModel::default(),
+                flight_velocity: v,
+                per_face: false,
+            },
+        )
+        .unwrap()
+    };
+    assert!(velocity_warnings(&at(DVec3::new(4.36, 0.0, 0.0))).is_empty());
+    // Air from above (the body sinking fast, or pitched far nose-down):
+    // the wing meets it at a negative angle through its downstroke.
+    let w = velocity_warnings(&at(DVec3::new(4.36, 10.0, 0.0)));
+    assert!(
+        w.iter()
+            .any(|m| m.contains("negative mean angle of attack")),
+        "{w:?}"
+    );
+}
