@@ -19,6 +19,7 @@ pub mod marker_set;
 pub mod noise;
 pub mod panels;
 pub mod pipeline;
+pub mod rigid;
 pub mod timeline;
 pub mod trajectory;
 pub mod wingbeats;
