@@ -215,7 +215,7 @@ fn flights_csv(r: &wingbeat::flights::FlightsRun) -> String {
         for p in &s.pieces {
             for w in &p.wingbeats {
                 o.push_str(&format!(
-                    "{},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?},{:?}\n",
+                    "{},{:?},{},{:?},{:?},{:?},{:?},{:?},{},{:?},{:?},{:?},{:?},{:?},{:?},{:?}\n",
                     s.id,
                     p.start_s,
                     w.wingbeat,
@@ -224,7 +224,8 @@ fn flights_csv(r: &wingbeat::flights::FlightsRun) -> String {
                     w.aero_impulse_both_wings_n_s[0],
                     w.aero_impulse_both_wings_n_s[1],
                     w.right_wing_impulse_n_s[1],
-                    w.left_wing_impulse_n_s[1],
+                    w.left_wing_impulse_n_s
+                        .map_or(String::new(), |l| format!("{:?}", l[1])),
                     w.required_impulse_n_s[0],
                     w.required_impulse_n_s[1],
                     w.trajectory_ratio,
@@ -258,14 +259,19 @@ fn print_flights(r: &wingbeat::flights::FlightsRun, path: &Path) {
         }
         let n = w.len() as f64;
         println!(
-            "{:<14} {:>9}  {:>21.3}  {:>15.3}  {:>16.2}  {:>16.2}",
+            "{:<14} {:>9}  {:>21.3}  {:>15.3}  {:>16.2}  {:>16}",
             s.id,
             w.len(),
             w.iter().map(|x| x.trajectory_ratio).sum::<f64>() / n,
             w.iter().map(|x| x.lift_ratio).sum::<f64>() / n,
             w.iter().map(|x| x.mean_velocity_m_s[0]).sum::<f64>() / n,
-            w.iter().map(|x| x.left_wing_impulse_n_s[1]).sum::<f64>()
-                / w.iter().map(|x| x.right_wing_impulse_n_s[1]).sum::<f64>()
+            w.iter()
+                .map(|x| x.left_wing_impulse_n_s.map(|l| l[1]))
+                .sum::<Option<f64>>()
+                .map_or("-".to_string(), |l| format!(
+                    "{:.2}",
+                    l / w.iter().map(|x| x.right_wing_impulse_n_s[1]).sum::<f64>()
+                ))
         );
     }
     if let Some(t) = &r.trajectory_ratio {

@@ -152,10 +152,11 @@ fn the_hawk_runs_end_to_end_with_finite_results_and_its_assumptions() {
                 // Weight dominates what the motion required.
                 assert!(w.required_impulse_n_s[1] > 0.0);
                 // Both wings are the two wings' sum, and the left one makes lift too.
-                let sum = w.right_wing_impulse_n_s[1] + w.left_wing_impulse_n_s[1];
+                let left = w.left_wing_impulse_n_s.expect("both wings are analysed")[1];
+                let sum = w.right_wing_impulse_n_s[1] + left;
                 assert!((w.aero_impulse_both_wings_n_s[1] - sum).abs() <= 1e-12 * sum.abs());
                 assert!(
-                    w.left_wing_impulse_n_s[1] > 0.0 && w.right_wing_impulse_n_s[1] > 0.0,
+                    left > 0.0 && w.right_wing_impulse_n_s[1] > 0.0,
                     "{}: {w:?}",
                     s.id
                 );
@@ -254,7 +255,10 @@ fn holes_in_time_are_filled_and_the_result_barely_moves() {
         );
         assert!(x.required_impulse_n_s[0].abs() < 1e-3);
         // The wings are mirror images, so they make the same impulse.
-        let (r, l) = (x.right_wing_impulse_n_s[1], x.left_wing_impulse_n_s[1]);
+        let (r, l) = (
+            x.right_wing_impulse_n_s[1],
+            x.left_wing_impulse_n_s.unwrap()[1],
+        );
         assert!((r - l).abs() < 1e-9 * r.abs(), "{r} against {l}");
         assert!(
             (x.mean_velocity_m_s[0] - 5.5).abs() < 1e-6,

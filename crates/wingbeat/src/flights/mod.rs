@@ -99,8 +99,11 @@ pub struct FlightWingbeat {
     pub aero_impulse_both_wings_n_s: [f64; 2],
     /// The right wing's (N s).
     pub right_wing_impulse_n_s: [f64; 2],
-    /// The left wing's, analysed mirrored (N s, its side force dropped).
-    pub left_wing_impulse_n_s: [f64; 2],
+    /// The left wing's, analysed mirrored (N s, its side force dropped);
+    /// absent when only one wing was analysed (both wings are then twice
+    /// its x and y).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub left_wing_impulse_n_s: Option<[f64; 2]>,
     /// The impulse the body's motion required, `m (g T y + dv)` (N s).
     pub required_impulse_n_s: [f64; 2],
     /// Vertical aerodynamic impulse over the vertical required impulse.
@@ -458,24 +461,39 @@ fn piece_motion(
 }
 
 /// One wingbeat's record from the piece's per-frame forces and motion.
+/// How a wingbeat's record is made: the frame step, the weight, the
+/// time of the piece's first frame.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Clock {
+    dt: f64,
+    weight: Weight,
+    t0: f64,
+}
+
+/// One wingbeat's record from the piece's per-frame forces of the right
+/// wing and the left (`None`: taken as the right's mirror image) and the
+/// body's velocity and pitch (deg) at each frame.
 fn record(
-    c: &Frame<'_>,
+    k: Clock,
     i: usize,
     b: &wingbeats::Wingbeat,
-    [right, left]: [&wingbeat_core::Analysis; 2],
+    (right, left): (&wingbeat_core::Analysis, Option<&wingbeat_core::Analysis>),
     v: &[DVec3],
     pitch: &[f64],
-    t0: f64,
 ) -> FlightWingbeat {
-    let dt = HAWK_STEP_S;
+    let (dt, t0) = (k.dt, k.t0);
     let t = b.frames() as f64 * dt;
     let impulse = |a: &wingbeat_core::Analysis| -> DVec3 {
         (b.start..b.end)
             .map(|k| a.frames[k].forces.total() * dt)
             .sum()
     };
-    let (r, l) = (impulse(right), impulse(left));
-    let fy = |k: usize| right.frames[k].forces.total().y + left.frames[k].forces.total().y;
+    let r = impulse(right);
+    let l = left.map(impulse);
+    let fy = |k: usize| {
+        let fr = right.frames[k].forces.total().y;
+        fr + left.map_or(fr, |a| a.frames[k].forces.total().y)
+    };
     let phase = (0..PHASES)
         .map(|s| {
             let x = b.start as f64 + s as f64 / (PHASES - 1) as f64 * b.frames() as f64;
@@ -483,8 +501,11 @@ fn record(
             fy(k) + (x - k as f64) * (fy(k + 1) - fy(k))
         })
         .collect();
-    let both = r + l;
-    let w = c.weight;
+    let both = match l {
+        Some(l) => r + l,
+        None => wingbeat_core::analysis::both_wings(r),
+    };
+    let w = k.weight;
     let need = trajectory::required_impulse(w.mass, w.g, t, v[b.start], v[b.end]);
     let mean_v = v[b.start..b.end].iter().sum::<DVec3>() / b.frames() as f64;
     FlightWingbeat {
@@ -493,7 +514,7 @@ fn record(
         end_s: t0 + b.end as f64 * dt,
         aero_impulse_both_wings_n_s: [both.x, both.y],
         right_wing_impulse_n_s: [r.x, r.y],
-        left_wing_impulse_n_s: [l.x, l.y],
+        left_wing_impulse_n_s: l.map(|l| [l.x, l.y]),
         required_impulse_n_s: [need.x, need.y],
         trajectory_ratio: both.y / need.y,
         lift_ratio: both.y / (w.mass * w.g * t),
@@ -535,7 +556,14 @@ fn piece(
     let out: Vec<FlightWingbeat> = beats
         .iter()
         .enumerate()
-        .map(|(i, b)| record(c, i, b, [&wings[0], &wings[1]], &velocity, &pitch, t0))
+        .map(|(i, b)| {
+            let k = Clock {
+                dt: HAWK_STEP_S,
+                weight: c.weight,
+                t0,
+            };
+            record(k, i, b, (&wings[0], Some(&wings[1])), &velocity, &pitch)
+        })
         .collect();
     if out.is_empty() {
         return Ok(Err(format!(
