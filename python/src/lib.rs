@@ -385,6 +385,17 @@ fn flights(py: Python<'_>, options: &str) -> PyResult<String> {
     Ok(serde_json::to_string(&run).expect("the record serializes"))
 }
 
+/// A lab-frame flight (`body=`): the options as the JSON of
+/// `wingbeat::flights::LabFlightOptions`; the record as JSON text.
+#[pyfunction]
+fn flights_lab(py: Python<'_>, options: &str) -> PyResult<String> {
+    let options: wingbeat::flights::LabFlightOptions = from_json(options).map_err(api_error)?;
+    let run = py
+        .detach(|| wingbeat::flights::run_lab(&options))
+        .map_err(api_error)?;
+    Ok(serde_json::to_string(&run).expect("the record serializes"))
+}
+
 #[pyfunction]
 fn markers<'py>(py: Python<'py>, options: &str) -> PyResult<Bound<'py, PyDict>> {
     let options: wingbeat::motion_capture::MarkersOptions =
@@ -688,6 +699,7 @@ fn _wingbeat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load_markers, m)?)?;
     m.add_function(wrap_pyfunction!(markers, m)?)?;
     m.add_function(wrap_pyfunction!(flights, m)?)?;
+    m.add_function(wrap_pyfunction!(flights_lab, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_plan, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_batch, m)?)?;
     m.add_function(wrap_pyfunction!(_reads_in_place, m)?)?;

@@ -444,3 +444,8 @@ def test_the_hawk_preset_runs_from_python_as_from_the_command_line(tmp_path):
     assert any("turn with the body" in a for a in body["assumptions"])
     with pytest.raises(ValueError, match="marker_frame"):
         wingbeat.markers(str(hawk), preset="hawk", marker_frame="tilted")
+
+
+def test_lab_frame_markers_need_three_body_markers_from_python_too():
+    with pytest.raises(ValueError, match="three or more body markers"):
+        wingbeat.markers("x.csv", "A,B,C,D", body=["A", "B"], mass=1.0)

@@ -130,6 +130,12 @@ pub struct MarkersArgs {
     /// File layout.
     #[arg(long, value_enum, default_value_t = Layout::Auto)]
     pub format: Layout,
+    /// Lab-frame data: three or more markers fixed on the body
+    /// (`A,B,C`), whose rigid fit gives the body's pose and velocity at
+    /// every frame; the wing's faces then move as the markers do, with no
+    /// flight velocity assumed. Needs --panels and --mass.
+    #[arg(long, value_name = "A,B,C", conflicts_with_all = ["preset", "flight_velocity"])]
+    pub body: Option<String>,
     /// With --preset hawk: the fixed points (shoulders), default
     /// mean_hawk_shape.csv beside the file.
     #[arg(long, value_name = "CSV")]
@@ -202,6 +208,35 @@ pub struct MarkersArgs {
 }
 
 impl MarkersArgs {
+    /// The options of a lab-frame flight (`--body`) these flags give.
+    pub fn lab_options(&self) -> anyhow::Result<wingbeat::flights::LabFlightOptions> {
+        let d = wingbeat::flights::LabFlightOptions::default();
+        let flight = self.flight.options()?;
+        Ok(wingbeat::flights::LabFlightOptions {
+            file: self.file.clone().unwrap_or_default(),
+            body: self
+                .body
+                .as_deref()
+                .unwrap_or_default()
+                .split(',')
+                .map(|s| s.trim().to_string())
+                .filter(|s| !s.is_empty())
+                .collect(),
+            panels: self.panels.clone().ok_or_else(|| {
+                anyhow::anyhow!("--panels: a lab-frame flight needs the wing's panels")
+            })?,
+            tip: self.tip.clone(),
+            fps: self.fps,
+            units: self.units.unwrap_or(d.units),
+            axes: self.axes.options(),
+            mass_kg: flight.mass,
+            g: flight.g,
+            max_gap: self.max_gap.unwrap_or(d.max_gap),
+            filter_hz: self.filter_hz.unwrap_or(d.filter_hz),
+            model: self.model.options(),
+        })
+    }
+
     /// The options of a flights run (`--preset hawk`) these flags give.
     pub fn flights_options(&self) -> anyhow::Result<wingbeat::flights::FlightsOptions> {
         let d = wingbeat::flights::FlightsOptions::default();

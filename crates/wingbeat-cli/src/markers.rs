@@ -13,7 +13,14 @@ use crate::args::{MarkersArgs, OutputArgs};
 pub fn run(mut a: MarkersArgs) -> Result<()> {
     crate::markers_config::apply(&mut a)?;
     if a.preset == Some(wingbeat::motion_capture::MarkerPreset::Hawk) {
-        return flights(&a);
+        let options = a.flights_options()?;
+        let out = crate::output::Output::begin(&a.output, "markers")?;
+        return write_flights(&wingbeat::flights::run(&options)?, options.g, out);
+    }
+    if a.body.is_some() {
+        let options = a.lab_options()?;
+        let out = crate::output::Output::begin(&a.output, "markers")?;
+        return write_flights(&wingbeat::flights::run_lab(&options)?, options.g, out);
     }
     let options = a.options()?;
     let out = crate::output::Output::begin(&a.output, "markers")?;
@@ -182,28 +189,29 @@ fn print_table(s: &MarkersSummary, path: &Path) {
     println!("wrote {} and a folder per wingbeat", path.display());
 }
 
-/// `--preset hawk`: every sequence of the table, every wingbeat, against
-/// the impulse the bird's motion required.
-fn flights(a: &MarkersArgs) -> Result<()> {
-    let options = a.flights_options()?;
-    let out = crate::output::Output::begin(&a.output, "markers")?;
-    let run = wingbeat::flights::run(&options)?;
+/// The files of a flights run (`--preset hawk`, or lab-frame data with
+/// `--body`): every sequence, every wingbeat, against the impulse the
+/// bird's motion required.
+fn write_flights(
+    run: &wingbeat::flights::FlightsRun,
+    g: f64,
+    out: crate::output::Output<'_>,
+) -> Result<()> {
     let path = out.dir().join("markers_summary.json");
-    let text = serde_json::to_string_pretty(&run)?;
+    let text = serde_json::to_string_pretty(run)?;
     std::fs::write(&path, text.clone() + "\n")
         .with_context(|| format!("writing {}", path.display()))?;
     let csv = out.dir().join("wingbeats.csv");
-    std::fs::write(&csv, flights_csv(&run))
-        .with_context(|| format!("writing {}", csv.display()))?;
+    std::fs::write(&csv, flights_csv(run)).with_context(|| format!("writing {}", csv.display()))?;
     if !out.no_plots {
-        flights_report(&run, options.g, out.dir())?;
+        flights_report(run, g, out.dir())?;
     }
     let (json, quiet, path) = (out.json, out.quiet, out.shown(&path));
     out.commit()?;
     if json {
         println!("{text}");
     } else if !quiet {
-        print_flights(&run, &path);
+        print_flights(run, &path);
     }
     Ok(())
 }

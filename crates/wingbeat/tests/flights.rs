@@ -314,3 +314,206 @@ fn an_impossible_flight_velocity_is_flagged_and_a_plausible_one_is_not() {
         "{w:?}"
     );
 }
+
+/// The synthetic truth of a flight: a body descending and slowing its
+/// climb (`a_y = -1 m/s^2`) at 5.5 m/s forward while it pitches, its right
+/// wing flapping at 5 Hz; three body markers around its origin.
+mod truth {
+    use glam::{DMat3, DVec3};
+
+    pub const DT: f64 = 0.005;
+    pub const FRAMES: usize = 200;
+    pub const BODY: [DVec3; 3] = [
+        DVec3::new(0.06, 0.0, 0.0),
+        DVec3::new(-0.03, 0.02, 0.03),
+        DVec3::new(-0.03, -0.02, -0.03),
+    ];
+    pub const WING: [&str; 4] = ["shoulder", "primary", "wingtip", "secondary"];
+
+    pub fn t(k: usize) -> f64 {
+        k as f64 * DT
+    }
+    pub fn path(k: usize) -> DVec3 {
+        let t = t(k);
+        DVec3::new(5.5 * t, 0.3 * t - 0.5 * t * t, 0.0)
+    }
+    pub fn pitch(k: usize) -> f64 {
+        0.08 * (2.0 * std::f64::consts::PI * 2.0 * t(k)).sin()
+    }
+    /// The right wing's four markers in the body frame (x forward, y up,
+    /// z right); the left wing's are their mirror images.
+    pub fn wing(k: usize) -> [DVec3; 4] {
+        let phi = 0.7 * (2.0 * std::f64::consts::PI * 5.0 * t(k)).cos();
+        let s = DVec3::new(0.0, 0.0, 0.06);
+        let flap = DMat3::from_rotation_x(-phi);
+        let rest = [
+            DVec3::new(0.02, 0.0, 0.10),
+            DVec3::new(-0.01, 0.0, 0.19),
+            DVec3::new(-0.08, 0.0, 0.07),
+        ];
+        [
+            s,
+            s + flap * rest[0],
+            s + flap * rest[1],
+            s + flap * rest[2],
+        ]
+    }
+    pub fn lab(k: usize, p: DVec3) -> DVec3 {
+        path(k) + DMat3::from_rotation_z(pitch(k)) * p
+    }
+}
+
+#[test]
+fn lab_frame_and_pitching_body_frame_markers_give_the_rigs_forces() {
+    use truth::*;
+    let dir = tempfile::tempdir().unwrap();
+    // Untracked in the lab file, missing rows in the table.
+    let holes = [50usize, 90, 91, 130, 131, 132];
+    // The lab-frame file: body markers and the right wing, in metres.
+    let mut names: Vec<String> = ["b1", "b2", "b3"].map(String::from).to_vec();
+    names.extend(WING.map(|w| format!("right_{w}")));
+    let mut lab = "time_s".to_string();
+    for n in &names {
+        lab.push_str(&format!(",{n}_x,{n}_y,{n}_z"));
+    }
+    lab.push('\n');
+    for k in 0..FRAMES {
+        lab.push_str(&format!("{}", t(k)));
+        let pts: Vec<DVec3> = BODY.iter().copied().chain(wing(k)).collect();
+        for (j, p) in pts.iter().enumerate() {
+            let q = truth::lab(k, *p);
+            if holes.contains(&k) && j == 5 {
+                lab.push_str(",,,");
+            } else {
+                lab.push_str(&format!(",{},{},{}", q.x, q.y, q.z));
+            }
+        }
+        lab.push('\n');
+    }
+    std::fs::write(dir.path().join("lab.csv"), lab).unwrap();
+    // The same flight as a table of body-frame markers (the hawk's layout
+    // and axes: x right, y forward, z up) with its trajectory and pitch.
+    let hawk = |p: DVec3| DVec3::new(p.z, p.x, p.y);
+    let mut head =
+        "seqID,frameID,time_s,horz_distance_m,vert_distance_m,body_pitch_deg,behaviour".to_string();
+    for side in ["left", "right"] {
+        for m in ["wingtip", "primary", "secondary"] {
+            head.push_str(&format!(",{side}_{m}_x,{side}_{m}_y,{side}_{m}_z"));
+        }
+    }
+    let mut table = head + "\n";
+    for k in (0..FRAMES).filter(|k| !holes.contains(k)) {
+        let p = path(k);
+        table.push_str(&format!(
+            "s,f{k},{},{},{},{},flapping",
+            t(k),
+            8.0 - p.x,
+            p.y,
+            pitch(k).to_degrees()
+        ));
+        let w = wing(k);
+        for mirror in [-1.0, 1.0] {
+            for i in [2, 1, 3] {
+                let q = hawk(DVec3::new(w[i].x, w[i].y, w[i].z * mirror));
+                table.push_str(&format!(",{},{},{}", q.x, q.y, q.z));
+            }
+        }
+        table.push('\n');
+    }
+    std::fs::write(dir.path().join("table.csv"), table).unwrap();
+    std::fs::write(
+        dir.path().join("mean_hawk_shape.csv"),
+        "left_shoulder_x,left_shoulder_y,left_shoulder_z,right_shoulder_x,right_shoulder_y,right_shoulder_z\n-0.06,0,0,0.06,0,0\n",
+    )
+    .unwrap();
+    let from_lab = wingbeat::flights::run_lab(&wingbeat::flights::LabFlightOptions {
+        file: dir.path().join("lab.csv"),
+        body: vec!["b1".into(), "b2".into(), "b3".into()],
+        panels: "right_shoulder,right_primary,right_wingtip,right_secondary".into(),
+        tip: Some("right_wingtip".into()),
+        mass_kg: Some(0.9),
+        ..Default::default()
+    })
+    .unwrap();
+    let from_body = run(&FlightsOptions {
+        file: dir.path().join("table.csv"),
+        marker_frame: MarkerFrame::Body,
+        ..FlightsOptions::default()
+    })
+    .unwrap();
+    // The rig itself: its exact lab-frame wing, unfiltered.
+    let data: Vec<DVec3> = (0..FRAMES)
+        .flat_map(|k| wing(k).map(|p| truth::lab(k, p)))
+        .collect();
+    let exact = MarkerSet::new(WING.map(String::from).to_vec(), DT, data).unwrap();
+    let rig = lab_analysis(
+        &exact,
+        &panels::parse("shoulder,primary,wingtip,secondary").unwrap(),
+        &ForceModel::default(),
+        true,
+    )
+    .unwrap();
+    let a = &from_lab.sequences[0].pieces[0].wingbeats;
+    let b = &from_body.sequences[0].pieces[0].wingbeats;
+    assert!(
+        a.len() >= 3 && a.len() == b.len(),
+        "{} and {} wingbeats",
+        a.len(),
+        b.len()
+    );
+    for (x, y) in a.iter().zip(b) {
+        assert_eq!(
+            (x.start_s, x.end_s),
+            (y.start_s, y.end_s),
+            "the same wingbeats"
+        );
+        let (k0, k1) = (
+            (x.start_s / DT).round() as usize,
+            (x.end_s / DT).round() as usize,
+        );
+        let truth: f64 = (k0..k1).map(|k| rig.frames[k].forces.total().y * DT).sum();
+        for (route, i) in [
+            ("lab", x.right_wing_impulse_n_s[1]),
+            ("body", y.right_wing_impulse_n_s[1]),
+        ] {
+            assert!(
+                (i - truth).abs() < 0.02 * truth.abs(),
+                "{route}: {i} against the rig's {truth}"
+            );
+        }
+        // m (g + a_y) T, with a_y = -1 m/s^2 and no horizontal acceleration.
+        let need = 0.9 * (9.81 - 1.0) * (x.end_s - x.start_s);
+        for r in [x.required_impulse_n_s, y.required_impulse_n_s] {
+            assert!((r[1] - need).abs() < 0.01 * need, "{r:?} against {need}");
+            assert!(r[0].abs() < 0.01 * need);
+        }
+        assert!(
+            (x.mean_pitch_deg - y.mean_pitch_deg).abs() < 0.1,
+            "{} and {}",
+            x.mean_pitch_deg,
+            y.mean_pitch_deg
+        );
+    }
+}
+
+#[test]
+fn a_lab_frame_fit_needs_three_body_markers_and_a_mass() {
+    let e = wingbeat::flights::run_lab(&wingbeat::flights::LabFlightOptions {
+        body: vec!["a".into(), "b".into()],
+        mass_kg: Some(1.0),
+        ..Default::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("--body: a lab-frame fit needs three or more body markers, got 2"),
+        "{e}"
+    );
+    let e = wingbeat::flights::run_lab(&wingbeat::flights::LabFlightOptions {
+        body: vec!["a".into(), "b".into(), "c".into()],
+        ..Default::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("--mass"), "{e}");
+}

@@ -356,6 +356,7 @@ def markers(
     element: Optional[str] = None,
     marker_frame: Optional[str] = None,
     template: Optional[str] = None,
+    body: Optional[Sequence[str]] = None,
 ) -> Dict[str, Any]:
     """Motion capture to forces, as ``wingbeat markers`` (the same pipeline,
     the same options and defaults): read the markers (CSV, DLTdv, C3D), map
@@ -375,10 +376,23 @@ def markers(
     ``aero_impulse_both_wings_n_s``, ``required_impulse_n_s``,
     ``trajectory_ratio`` and ``lift_ratio``, and the assumptions).
 
+    ``body=["A", "B", "C"]`` (three or more body markers) reads lab-frame
+    data as ``wingbeat markers --body``: the body's pose by a rigid fit,
+    the wing (``panels``) analysed from its lab-frame motion with no flight
+    velocity assumed, each wingbeat against the impulse the motion
+    required (``mass`` is needed); the same record as for the hawk.
+
     Returns ``{"frame_rate_hz", "gaps": [(marker, start, frames, filled)],
     "left_out": [(start, end, marker, frame)], "wingbeats": [{"frames",
     "period_s", "turned_panels", "result": Result}]}``.
     """
+    if body is not None:
+        lab = _given(
+            file=str(path), body=[str(b) for b in body], panels=panels, tip=tip, fps=fps, units=units,
+            axes=_given(map=axes, up=up, forward=forward), mass_kg=mass, g=g, max_gap=max_gap,
+            filter_hz=filter_hz, model=_given(model=model, element=element),
+        )
+        return json.loads(_wingbeat.flights_lab(json.dumps(lab)))
     if preset == "hawk":
         flights = _given(
             file=str(path), template=template, mass_kg=mass, g=g, marker_frame=marker_frame,

@@ -21,6 +21,8 @@ def sweep_plan(path: str) -> Dict[str, Any]:
     """A checked sweep file: text, source, dir, cases, fingerprint, record (JSON)."""
 def sweep_batch(text: str, source: str, dir: str, fingerprint: str, ids: List[int]) -> List[Tuple[str, str, List[Any]]]:
     """The results table's columns for the cases ids: (name, kind, values)."""
+def flights_lab(options: str) -> str:
+    """A lab-frame flight (body markers): the record as JSON."""
 def flights(options: str) -> str:
     """A flights run (preset hawk): the record as JSON."""
 def markers(options: str) -> Dict[str, Any]:

@@ -27,6 +27,9 @@ use wingbeat_core::{analyze, AnimatedMesh, SolveOptions, Timing, Weight};
 use wingbeat_formats::flights::{read_flights, read_template, FlightColumns, FlightRows};
 use wingbeat_mocap::{clean, panels, timeline, trajectory, wingbeats, AxisMap, MarkerSet};
 
+mod lab;
+pub use lab::{run_lab, LabFlightOptions};
+
 use crate::options::ModelOptions;
 
 /// Whether the markers' frame turns with the body's pitch.
