@@ -70,7 +70,8 @@ pub struct FlightsOptions {
 
 /// The Harris' hawk data's frame step (s): its times are binned at 5 ms.
 pub const HAWK_STEP_S: f64 = 0.005;
-/// Assumed mass of the Harris' hawk (kg): adults weigh roughly 0.5 to 1.2 kg.
+/// Assumed mass of the Harris' hawk (kg): males weigh 550 to 877 g and
+/// females 825 to 1,200 g (Handbook of the Birds of the World).
 pub const HAWK_MASS_KG: f64 = 0.9;
 
 impl Default for FlightsOptions {
@@ -254,7 +255,7 @@ pub fn run(o: &FlightsOptions) -> Result<FlightsRun> {
 fn assumptions(o: &FlightsOptions, mass: f64) -> Vec<String> {
     let mut a = Vec::new();
     if o.mass_kg.is_none() {
-        a.push(format!("Mass {mass} kg is ASSUMED: the data do not give it; adult Harris' hawks weigh roughly 0.5 to 1.2 kg. Set the mass to change it."));
+        a.push(format!("Mass {mass} kg is ASSUMED: the data do not give it; adult Harris' hawks weigh 550 to 877 g (males) and 825 to 1,200 g (females) (Handbook of the Birds of the World). Set the mass to change it."));
     }
     a.push(match o.marker_frame {
         MarkerFrame::Level => "The markers' frame is ASSUMED to stay level (x forward, z up) while the body pitches; the source does not say. Choose the body frame to make them turn with the pitch.".to_string(),
