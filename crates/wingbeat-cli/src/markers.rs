@@ -281,6 +281,18 @@ fn print_flights(r: &wingbeat::flights::FlightsRun, path: &Path) {
                     l / w.iter().map(|x| x.right_wing_impulse_n_s[1]).sum::<f64>()
                 ))
         );
+        for x in &w {
+            println!(
+                "    wingbeat {} ({:.3}..{:.3} s): I_y {:.4} N s (both wings), needed {:.4} N s, trajectory ratio {:.3}, lift ratio {:.3}",
+                x.wingbeat,
+                x.start_s,
+                x.end_s,
+                x.aero_impulse_both_wings_n_s[1],
+                x.required_impulse_n_s[1],
+                x.trajectory_ratio,
+                x.lift_ratio
+            );
+        }
     }
     if let Some(t) = &r.trajectory_ratio {
         println!(
