@@ -8,7 +8,7 @@ fuzz_target!(|text: &str| {
     if let Err(e) = wingbeat_bird::Scenario::from_toml(text) {
         assert!(!e.to_string().is_empty());
     }
-    if let Err(e) = wingbeat_bird::angle_wing::WingScenario::from_toml(text) {
+    if let Err(e) = wingbeat_wing::WingScenario::from_toml(text) {
         assert!(!e.to_string().is_empty());
     }
 });
