@@ -204,3 +204,15 @@ fn the_example_sweeps_are_valid() {
     }
     assert!(seen >= 3, "{seen} examples in {}", dir.display());
 }
+
+#[test]
+fn a_normal_mass_stays_in_its_bounds_and_a_bad_one_is_refused() {
+    let s = sweep("version = 1\nbase = \"blackbird\"\ncase = \"coarse_markers\"\nplan = \"latin-hypercube\"\nsamples = 40\nseed = 5\n[[axis]]\nfield = \"bird.mass_kg\"\ndistribution = { kind = \"normal\", mean = 0.043, sd = 0.01, low = 0.03, high = 0.06 }\n").unwrap();
+    assert!((0..40).all(|i| (0.03..=0.06).contains(&s.point(i)[0])));
+    let e = err("version = 1\nbase = \"blackbird\"\ncase = \"coarse_markers\"\nplan = \"random\"\nsamples = 4\n[[axis]]\nfield = \"bird.mass_kg\"\ndistribution = { kind = \"normal\", mean = 0.043, sd = -1.0 }\n");
+    assert!(e.contains("line 6") && e.contains("positive sd"), "{e}");
+    // Untruncated, a draw may fall where the field is invalid: refused
+    // before anything runs, naming the case.
+    let e = err("version = 1\nbase = \"blackbird\"\ncase = \"coarse_markers\"\nplan = \"random\"\nsamples = 200\n[[axis]]\nfield = \"bird.mass_kg\"\ndistribution = { kind = \"normal\", mean = 0.01, sd = 0.02 }\n");
+    assert!(e.contains("bird.mass_kg: must be a positive number"), "{e}");
+}

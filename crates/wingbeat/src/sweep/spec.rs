@@ -131,6 +131,26 @@ pub enum Distribution {
         /// Upper bound.
         high: f64,
     },
+    /// Normal (Gaussian) with `mean` and standard deviation `sd`,
+    /// truncated to `low`..`high` where they are given (a mass that must
+    /// stay positive, say).
+    Normal {
+        /// Mean.
+        mean: f64,
+        /// Standard deviation (positive).
+        sd: f64,
+        /// Lower bound, if any.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        low: Option<f64>,
+        /// Upper bound, if any.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        high: Option<f64>,
+    },
+}
+
+/// The normal distribution's cumulative probability at `x`.
+fn normal_cdf(x: f64, mean: f64, sd: f64) -> f64 {
+    0.5 * puruspe::erfc(-(x - mean) / (sd * std::f64::consts::SQRT_2))
 }
 
 impl Distribution {
@@ -140,11 +160,46 @@ impl Distribution {
         match self {
             Distribution::Uniform { low, high } => low + u * (high - low),
             Distribution::LogUniform { low, high } => (low.ln() + u * (high / low).ln()).exp(),
+            Distribution::Normal {
+                mean,
+                sd,
+                low,
+                high,
+            } => {
+                let a = low.map_or(0.0, |l| normal_cdf(l, mean, sd));
+                let b = high.map_or(1.0, |h| normal_cdf(h, mean, sd));
+                // Keep away from 0 and 1, where the quantile is infinite.
+                let p = (a + u * (b - a)).clamp(1e-15, 1.0 - 1e-15);
+                let x = mean - sd * std::f64::consts::SQRT_2 * puruspe::inverfc(2.0 * p);
+                x.clamp(low.unwrap_or(f64::MIN), high.unwrap_or(f64::MAX))
+            }
         }
     }
 
     fn check(self) -> Result<(), String> {
-        let (Distribution::Uniform { low, high } | Distribution::LogUniform { low, high }) = self;
+        let (low, high) = match self {
+            Distribution::Uniform { low, high } | Distribution::LogUniform { low, high } => {
+                (low, high)
+            }
+            Distribution::Normal {
+                mean,
+                sd,
+                low,
+                high,
+            } => {
+                if !(mean.is_finite() && sd.is_finite() && sd > 0.0) {
+                    return Err(format!("a normal distribution needs a finite mean and a positive sd, got {mean} and {sd}"));
+                }
+                let (l, h) = (low.unwrap_or(f64::MIN), high.unwrap_or(f64::MAX));
+                if !(l.is_finite() && h.is_finite() && l < h) {
+                    return Err(format!("a normal distribution's `low` and `high` must be finite with low < high, got {l} and {h}"));
+                }
+                if normal_cdf(h, mean, sd) - normal_cdf(l, mean, sd) < 1e-12 {
+                    return Err(format!("`low` {l} and `high` {h} leave no probability to the normal distribution of mean {mean} and sd {sd}"));
+                }
+                return Ok(());
+            }
+        };
         if !(low.is_finite() && high.is_finite() && low < high) {
             return Err(format!(
                 "the distribution's `low` and `high` must be finite numbers with low < high, got {low} and {high}"
@@ -364,6 +419,57 @@ mod tests {
             seen_log[((q[1].log10() / 2.0) * n as f64) as usize] = true;
         }
         assert!(seen.iter().all(|s| *s) && seen_log.iter().all(|s| *s));
+    }
+
+    #[test]
+    fn the_normal_distribution_has_its_quantiles_and_moments() {
+        let d = Distribution::Normal {
+            mean: 0.043,
+            sd: 0.004,
+            low: None,
+            high: None,
+        };
+        let q = |u: f64| (d.at(u) - 0.043) / 0.004;
+        assert!((q(0.975) - 1.959963984540054).abs() < 1e-9, "{}", q(0.975));
+        assert!(q(0.5).abs() < 1e-12);
+        assert!((q(0.001) + 3.090232306167813).abs() < 1e-9, "{}", q(0.001));
+        assert!(d.at(0.0).is_finite() && d.at(1.0 - 1e-17).is_finite());
+        // A Latin hypercube of it has the distribution's mean and sd.
+        let p = points(Plan::LatinHypercube, &[Values::Sampled(d)], 2000, 3);
+        let x: Vec<f64> = p.iter().map(|q| q[0]).collect();
+        let m = x.iter().sum::<f64>() / 2000.0;
+        let s = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / 1999.0).sqrt();
+        assert!(
+            (m - 0.043).abs() < 1e-5 && (s - 0.004).abs() < 1e-4,
+            "{m} {s}"
+        );
+        // Truncated: every draw within its bounds.
+        let t = Distribution::Normal {
+            mean: 0.043,
+            sd: 0.02,
+            low: Some(0.03),
+            high: Some(0.05),
+        };
+        assert!(t.check().is_ok());
+        let p = points(Plan::Random, &[Values::Sampled(t)], 1000, 1);
+        assert!(p.iter().all(|q| (0.03..=0.05).contains(&q[0])));
+        assert!(Distribution::Normal {
+            mean: 0.0,
+            sd: 0.0,
+            low: None,
+            high: None
+        }
+        .check()
+        .is_err());
+        assert!(Distribution::Normal {
+            mean: 0.0,
+            sd: 1.0,
+            low: Some(40.0),
+            high: Some(41.0)
+        }
+        .check()
+        .unwrap_err()
+        .contains("leave no probability"));
     }
 
     #[test]
