@@ -684,21 +684,8 @@ pub fn run(
 ) -> Result<MarkersRun> {
     let st = settings(a)?;
     let model = a.model.force_model()?;
-    let raw = load(a, &st, read_c3d)?;
-    let used = needed(&raw, &st, &ik_markers(a.ik.as_deref()))?;
-    let tip = match &st.tip {
-        Some(t) => raw.index(t)?,
-        None => pipeline::default_tip(&raw, &st.panels)?,
-    };
+    let (raw, used, prepared) = prepare_trial(a, &st, read_c3d, &ik_markers(a.ik.as_deref()))?;
     let source = a.file.display().to_string();
-    let prepared = pipeline::prepare(
-        &raw,
-        &used,
-        tip,
-        cleaning(a, &st),
-        Selection::parse(&a.wingbeats)?,
-    )
-    .map_err(|e| anyhow!("{source}: {e}"))?;
     let pipeline::Prepared {
         set,
         gaps,
@@ -795,34 +782,70 @@ pub fn replicate(
         flight_velocity: st.velocity,
         per_face: false,
     };
-    let raw = load(a, &st, read_c3d)?;
-    let used = needed(&raw, &st, &[])?;
+    let (raw, used, prepared) = prepare_trial(a, &st, read_c3d, &[])?;
+    let set = match noise {
+        None => prepared.set,
+        Some((sigma, seed)) => with_noise(a, &st, &raw, &used, sigma, seed),
+    };
+    let analyses = wingbeat_analyses(a, &st, &set, &prepared.kept, &options)?;
+    Ok((analyses, st.weight, st.assumptions))
+}
+
+/// The trial read and prepared as the options say: the markers as read,
+/// those the run needs (the panels', the tip's and `ik_names`), and the
+/// cleaned markers with the wingbeats kept and left out.
+fn prepare_trial(
+    a: &MarkersOptions,
+    st: &Settings,
+    read_c3d: C3dReader,
+    ik_names: &[String],
+) -> Result<(MarkerSet, Vec<usize>, pipeline::Prepared)> {
+    let raw = load(a, st, read_c3d)?;
+    let used = needed(&raw, st, ik_names)?;
     let tip = match &st.tip {
         Some(t) => raw.index(t)?,
         None => pipeline::default_tip(&raw, &st.panels)?,
     };
-    let source = a.file.display().to_string();
     let prepared = pipeline::prepare(
         &raw,
         &used,
         tip,
-        cleaning(a, &st),
+        cleaning(a, st),
         Selection::parse(&a.wingbeats)?,
     )
-    .map_err(|e| anyhow!("{source}: {e}"))?;
-    let set = match noise {
-        None => prepared.set,
-        Some((sigma, seed)) => {
-            let noisy = noise::perturbed(&raw, sigma, seed);
-            pipeline::clean(&noisy, &used, cleaning(a, &st)).0
-        }
-    };
-    let mut analyses = Vec::new();
-    for (i, b) in prepared.kept.iter().enumerate() {
-        let (mesh, _) = pipeline::wingbeat_mesh(&set, b, &st.panels, a.subdivide, a.orient)?;
-        analyses.push(analyze(&mesh, &options).with_context(|| format!("wingbeat {}", i + 1))?);
-    }
-    Ok((analyses, st.weight, st.assumptions))
+    .map_err(|e| anyhow!("{}: {e}", a.file.display()))?;
+    Ok((raw, used, prepared))
+}
+
+/// The markers with Gaussian noise of `sigma` (m) from `seed` added to
+/// every tracked coordinate, then cleaned as the run cleans them.
+fn with_noise(
+    a: &MarkersOptions,
+    st: &Settings,
+    raw: &MarkerSet,
+    used: &[usize],
+    sigma: f64,
+    seed: u64,
+) -> MarkerSet {
+    let noisy = noise::perturbed(raw, sigma, seed);
+    pipeline::clean(&noisy, used, cleaning(a, st)).0
+}
+
+/// Each wingbeat of `kept` analysed on the markers `set`.
+fn wingbeat_analyses(
+    a: &MarkersOptions,
+    st: &Settings,
+    set: &MarkerSet,
+    kept: &[Wingbeat],
+    options: &SolveOptions,
+) -> Result<Vec<wingbeat_core::Analysis>> {
+    kept.iter()
+        .enumerate()
+        .map(|(i, b)| {
+            let (mesh, _) = pipeline::wingbeat_mesh(set, b, &st.panels, a.subdivide, a.orient)?;
+            analyze(&mesh, options).with_context(|| format!("wingbeat {}", i + 1))
+        })
+        .collect()
 }
 
 /// What the record of a whole run is made from.
@@ -1022,13 +1045,10 @@ fn uncertainty(
     let mut iy = Vec::new();
     let mut ratio = Vec::new();
     for s in 0..a.samples {
-        let noisy = noise::perturbed(raw, mm * 1e-3, a.seed.wrapping_add(s as u64));
-        let (set, _) = pipeline::clean(&noisy, used, cleaning(a, st));
+        let set = with_noise(a, st, raw, used, mm * 1e-3, a.seed.wrapping_add(s as u64));
         let mut total = 0.0;
         let mut r = 0.0;
-        for b in kept {
-            let (mesh, _) = pipeline::wingbeat_mesh(&set, b, &st.panels, a.subdivide, a.orient)?;
-            let an = analyze(&mesh, options)?;
+        for an in wingbeat_analyses(a, st, &set, kept, options)? {
             total += an.total_impulse().y;
             r += st.weight.map_or(0.0, |w| an.lift_ratio(w));
         }
