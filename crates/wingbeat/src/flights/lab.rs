@@ -180,8 +180,6 @@ pub fn run_lab(o: &LabFlightOptions) -> Result<FlightsRun> {
         .enumerate()
         .map(|(i, b)| record(clock, i, b, (&analysis, None), &velocity, &pitch))
         .collect();
-    let n = records.len();
-    let ratios: Vec<f64> = records.iter().map(|w| w.trajectory_ratio).collect();
     let name = o
         .file
         .file_name()
@@ -190,34 +188,31 @@ pub fn run_lab(o: &LabFlightOptions) -> Result<FlightsRun> {
     if records.is_empty() {
         notes.push("no whole wingbeat (two tops of the upstroke) in the trial".into());
     }
-    Ok(FlightsRun {
-        source: o.file.display().to_string(),
-        mass_kg: mass,
-        wingbeats: n,
-        trajectory_ratio: (!ratios.is_empty()).then(|| {
-            let (mean, sd) = wingbeat_mocap::noise::mean_sd(&ratios);
-            crate::motion_capture::MeanSd { mean, sd }
-        }),
-        sequences: vec![FlightSequence {
-            id: name,
-            pieces: if records.is_empty() {
-                Vec::new()
-            } else {
-                vec![FlightPiece {
-                    start_s: 0.0,
-                    frames: set.frames(),
-                    filled_frames: 0,
-                    wingbeats: records,
-                }]
-            },
-            notes,
-        }],
-        assumptions: vec![
+    let sequences = vec![FlightSequence {
+        id: name,
+        pieces: if records.is_empty() {
+            Vec::new()
+        } else {
+            vec![FlightPiece {
+                start_s: 0.0,
+                frames: set.frames(),
+                filled_frames: 0,
+                wingbeats: records,
+            }]
+        },
+        notes,
+    }];
+    let assumptions = vec![
             "Lab-frame markers: each face's velocity is from its lab-frame positions; no flight velocity is assumed.".into(),
             "The air is ASSUMED still: the markers' motion is their motion through the air.".into(),
             format!("The body's pose at each frame is the rigid fit of its markers ({}) to their positions at the first frame; its velocity is their centroid's, taken for the centre of mass's. Pitch is relative to the body's attitude at the first frame.", o.body.join(", ")),
             "One wing is analysed; both wings are twice its x and y (the other assumed its mirror image).".into(),
             format!("Mass {mass} kg, as given."),
-        ],
-    })
+        ];
+    Ok(FlightsRun::new(
+        o.file.display().to_string(),
+        mass,
+        sequences,
+        assumptions,
+    ))
 }

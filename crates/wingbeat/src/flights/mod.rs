@@ -231,25 +231,41 @@ pub fn run(o: &FlightsOptions) -> Result<FlightsRun> {
         };
         sequences.push(sequence(&c, f).with_context(at)?);
     }
-    let ratios: Vec<f64> = sequences
-        .iter()
-        .flat_map(|s| {
-            s.pieces
-                .iter()
-                .flat_map(|p| p.wingbeats.iter().map(|w| w.trajectory_ratio))
-        })
-        .collect();
-    Ok(FlightsRun {
-        source: o.file.display().to_string(),
-        mass_kg: mass,
-        wingbeats: ratios.len(),
-        trajectory_ratio: (!ratios.is_empty()).then(|| {
-            let (mean, sd) = wingbeat_mocap::noise::mean_sd(&ratios);
-            crate::motion_capture::MeanSd { mean, sd }
-        }),
+    Ok(FlightsRun::new(
+        o.file.display().to_string(),
+        mass,
         sequences,
-        assumptions: assumptions(o, mass),
-    })
+        assumptions(o, mass),
+    ))
+}
+
+impl FlightsRun {
+    /// The record of `sequences`, with the count of their wingbeats and
+    /// the mean and spread of their trajectory ratios.
+    #[must_use]
+    pub fn new(
+        source: String,
+        mass_kg: f64,
+        sequences: Vec<FlightSequence>,
+        assumptions: Vec<String>,
+    ) -> FlightsRun {
+        let ratios: Vec<f64> = sequences
+            .iter()
+            .flat_map(|s| &s.pieces)
+            .flat_map(|p| p.wingbeats.iter().map(|w| w.trajectory_ratio))
+            .collect();
+        FlightsRun {
+            source,
+            mass_kg,
+            wingbeats: ratios.len(),
+            trajectory_ratio: (!ratios.is_empty()).then(|| {
+                let (mean, sd) = wingbeat_mocap::noise::mean_sd(&ratios);
+                crate::motion_capture::MeanSd { mean, sd }
+            }),
+            sequences,
+            assumptions,
+        }
+    }
 }
 
 fn assumptions(o: &FlightsOptions, mass: f64) -> Vec<String> {
