@@ -25,6 +25,25 @@ pub(crate) fn header_and_rows<'a>(
     Ok((cols, lines))
 }
 
+/// A row's comma-separated cells, which must be as many as the header's
+/// `width` columns; the error names the file and `line` (from 1).
+pub(crate) fn row_cells<'a>(
+    line: &'a str,
+    line_no: usize,
+    width: usize,
+    path: &Path,
+) -> Result<Vec<&'a str>, FormatError> {
+    let cells: Vec<&str> = line.split(',').collect();
+    if cells.len() != width {
+        return Err(FormatError::syntax(
+            path,
+            line_no,
+            format!("{} fields, the header has {width}", cells.len()),
+        ));
+    }
+    Ok(cells)
+}
+
 /// The named columns (matched without regard to case) as finite numbers,
 /// one vector per name. Errors name the file, the line and the column.
 pub fn numeric_columns(

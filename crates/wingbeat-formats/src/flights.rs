@@ -12,7 +12,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use crate::columns::header_and_rows;
+use crate::columns::{header_and_rows, row_cells};
 use crate::error::FormatError;
 use crate::marker_files::{cell, marker_columns};
 
@@ -84,14 +84,7 @@ pub fn parse_flights(
     let mut flights: Vec<FlightRows> = Vec::new();
     for (i, line) in lines {
         let n = i + 1;
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != cols.len() {
-            return Err(FormatError::syntax(
-                path,
-                n,
-                format!("{} fields, the header has {}", cells.len(), cols.len()),
-            ));
-        }
+        let cells = row_cells(line, n, cols.len(), path)?;
         let id = cells[seq].trim();
         if id.is_empty() {
             return Err(FormatError::syntax(
@@ -166,14 +159,7 @@ pub fn parse_template(text: &str, path: &Path) -> Result<Vec<(String, DVec3)>, F
     let (i, line) = lines
         .next()
         .ok_or_else(|| FormatError::content(path, "has a header but no row of points"))?;
-    let cells: Vec<&str> = line.split(',').collect();
-    if cells.len() != cols.len() {
-        return Err(FormatError::syntax(
-            path,
-            i + 1,
-            format!("{} fields, the header has {}", cells.len(), cols.len()),
-        ));
-    }
+    let cells = row_cells(line, i + 1, cols.len(), path)?;
     names
         .into_iter()
         .zip(triples)

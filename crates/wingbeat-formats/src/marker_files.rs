@@ -14,7 +14,7 @@ use std::path::Path;
 use glam::DVec3;
 use wingbeat_mocap::MarkerSet;
 
-use crate::columns::header_and_rows;
+use crate::columns::{header_and_rows, row_cells};
 use crate::error::FormatError;
 
 /// A file's layout.
@@ -172,14 +172,7 @@ pub fn parse_csv(text: &str, path: &Path, fps: Option<f64>) -> Result<MarkerSet,
     let mut times = Vec::new();
     for (i, line) in lines {
         let n = i + 1;
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != cols.len() {
-            return Err(FormatError::syntax(
-                path,
-                n,
-                format!("{} fields, the header has {}", cells.len(), cols.len()),
-            ));
-        }
+        let cells = row_cells(line, n, cols.len(), path)?;
         if let Some(tc) = time_col {
             let t = cell(path, n, &cols[tc], cells[tc])?;
             if t.is_nan() {
@@ -269,14 +262,7 @@ pub fn parse_dltdv(
         .collect();
     let mut data = Vec::new();
     for (i, line) in lines {
-        let cells: Vec<&str> = line.split(',').collect();
-        if cells.len() != cols.len() {
-            return Err(FormatError::syntax(
-                path,
-                i + 1,
-                format!("{} fields, the header has {}", cells.len(), cols.len()),
-            ));
-        }
+        let cells = row_cells(line, i + 1, cols.len(), path)?;
         for p in 0..points {
             let v: Vec<f64> = (0..3)
                 .map(|j| cell(path, i + 1, &cols[3 * p + j], cells[3 * p + j]))
